@@ -1,0 +1,149 @@
+//! The typed configuration: one struct per TOML table.
+//!
+//! Every struct denies unknown fields, so a typo in a file is an error rather
+//! than a silently ignored key. Ranges are documented here and enforced in
+//! [`crate::validate`]; the documented default values live in
+//! `presets/default.toml`.
+
+mod mpc;
+mod perception;
+
+pub use mpc::MpcConfig;
+pub use perception::{CgfConfig, CgfGrouping, CovarianceModel, PredictorConfig, PredictorInput};
+
+use fonav_shared_types::units::{
+    Metres, MetresPerSecond, MetresPerSecond2, RadiansPerSecond, RadiansPerSecond2, Seconds,
+};
+use serde::{Deserialize, Serialize};
+
+/// The whole configuration of fonav, as loaded from TOML.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    /// `[timing]`: control period and MPC horizon.
+    pub timing: Timing,
+    /// `[robot]`: robot geometry and kinematic limits.
+    pub robot: RobotSpec,
+    /// `[pedestrian]`: simulated pedestrians.
+    pub pedestrian: PedestrianSpec,
+    /// `[mpc]`: weights, constraints and solver settings of the MPC.
+    pub mpc: MpcConfig,
+    /// `[cgf]`: clustering of predicted positions into ellipses.
+    pub cgf: CgfConfig,
+    /// `[predictor]`: the learned/NCVM trajectory predictor.
+    pub predictor: PredictorConfig,
+    /// `[eval]`: episode termination and metrics.
+    pub eval: EvalConfig,
+    /// `[deadlines]`: real-time budgets and staleness limits.
+    pub deadlines: Deadlines,
+}
+
+/// `[timing]`: control period and MPC horizon.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Timing {
+    /// Control period `ts` in seconds, (0, 1].
+    pub tick_s: Seconds,
+    /// MPC horizon length `N` in steps, 1..=100.
+    pub horizon_steps: usize,
+    /// Critical horizon `N_crit` (hard constraints), 0..=`horizon_steps`.
+    pub critical_steps: usize,
+}
+
+/// `[robot]`: robot geometry and kinematic limits (unicycle model).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// Robot body radius in metres, (0, 2].
+    pub radius_m: Metres,
+    /// Vehicle safety margin in metres, [0, 2].
+    pub margin_m: Metres,
+    /// Extra social margin to pedestrians in metres, [0, 2].
+    pub social_margin_m: Metres,
+    /// Minimum (reverse) linear speed in m/s; must be <= 0 and < `v_max_m_s`.
+    pub v_min_m_s: MetresPerSecond,
+    /// Maximum linear speed in m/s, (0, 5].
+    pub v_max_m_s: MetresPerSecond,
+    /// Maximum angular speed (symmetric) in rad/s, (0, 5].
+    pub omega_max_rad_s: RadiansPerSecond,
+    /// Minimum (braking) linear acceleration in m/s², < 0.
+    pub acc_min_m_s2: MetresPerSecond2,
+    /// Maximum linear acceleration in m/s², > 0.
+    pub acc_max_m_s2: MetresPerSecond2,
+    /// Maximum angular acceleration (symmetric) in rad/s², > 0.
+    pub alpha_max_rad_s2: RadiansPerSecond2,
+    /// Reference speed as a fraction of `v_max_m_s`, (0, 1].
+    pub nominal_speed_ratio: f64,
+    /// Base sample spacing of the reference path in metres (authors: `v_max * ts`), (0, 2].
+    pub reference_spacing_m: Metres,
+}
+
+/// `[pedestrian]`: simulated pedestrians.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PedestrianSpec {
+    /// Pedestrian body radius in metres, (0, 1].
+    pub radius_m: Metres,
+    /// Preferred walking speed in m/s, (0, 3].
+    pub speed_m_s: MetresPerSecond,
+    /// Amplitude of the per-step speed noise in m/s, [0, 3].
+    pub stagger_m_s: MetresPerSecond,
+    /// Interaction model of the pedestrians.
+    pub model: PedestrianModel,
+    /// [EBM2] The social-force heading clamp uses `(h + 4 * desired) / 5`.
+    pub blend_desired_heading: bool,
+    /// `[pedestrian.sf]`: parameters of the `sf` social-force model.
+    pub sf: SocialForceParams,
+    /// `[pedestrian.minisf]`: parameters of the `minisf` social-force model.
+    pub minisf: SocialForceParams,
+}
+
+/// How simulated pedestrians react to others.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum PedestrianModel {
+    /// Walk straight to the goal, ignoring everyone (`"none"`).
+    None,
+    /// Social force with the `[pedestrian.sf]` parameters (`"sf"`).
+    Sf,
+    /// Reduced social force with the `[pedestrian.minisf]` parameters (`"minisf"`).
+    Minisf,
+}
+
+/// Parameters of a social-force pedestrian model.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SocialForceParams {
+    /// Neighbours farther than this (metres) exert no force, > 0.
+    pub max_distance_m: Metres,
+    /// Neighbours outside this half-angle of the heading (radians) exert no force, (0, π].
+    pub max_angle_rad: f64,
+    /// Magnitude cap of the repulsive force (dimensionless), > 0.
+    pub max_force: f64,
+}
+
+/// `[eval]`: episode termination and metrics.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct EvalConfig {
+    /// An episode that has not reached its goal by then times out, seconds, (0, 3600].
+    pub time_limit_s: Seconds,
+    /// Distance to the goal that counts as arrived, metres, (0, 5].
+    pub goal_tolerance_m: Metres,
+    /// Speed below which the robot counts as stopped, m/s, (0, 5].
+    pub stop_speed_m_s: MetresPerSecond,
+    /// Solve-time samples dropped at the start of each run, 0..=1000.
+    pub warmup_ticks: usize,
+}
+
+/// `[deadlines]`: real-time budgets and staleness limits.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Deadlines {
+    /// Prediction budget per pedestrian in seconds, > 0.
+    pub inference_per_person_s: Seconds,
+    /// The world/base brakes if no fresh command arrives within this, seconds, > 0.
+    pub command_timeout_s: Seconds,
+    /// A prediction older than this many ticks is stale, >= 0.
+    pub stale_prediction_ticks: usize,
+}

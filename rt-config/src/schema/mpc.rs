@@ -1,0 +1,58 @@
+//! `[mpc]`: the distributed MPC of the robot.
+
+use fonav_shared_types::units::{Metres, Seconds};
+use serde::{Deserialize, Serialize};
+
+/// `[mpc]`: weights, constraints and solver settings of the MPC.
+///
+/// All weights (`q_*`, `beta`) are dimensionless, finite and >= 0.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MpcConfig {
+    /// Weight on the distance to the reference path (`q_rpd`).
+    pub q_rpd: f64,
+    /// Weight on the deviation from the reference speed (`q_vel`).
+    pub q_vel: f64,
+    /// Weight on linear acceleration.
+    pub q_acc_lin: f64,
+    /// Weight on angular acceleration.
+    pub q_acc_ang: f64,
+    /// Terminal weight on the distance to the goal.
+    pub q_terminal_pos: f64,
+    /// Terminal weight on the heading error.
+    pub q_terminal_heading: f64,
+    /// Weight on the soft dynamic-obstacle term inside the critical horizon.
+    pub q_crit_dyn: f64,
+    /// Per-step weights `β_k` of the dynamic-obstacle term; length = `timing.horizon_steps`.
+    pub beta: Vec<f64>,
+    /// `true`: mode weight `α_m` = cluster share (authors' code); `false`: `α = 1` (paper).
+    pub use_mode_weights: bool,
+    /// Weight on fleet (other robots) distance inside the critical distance.
+    pub q_fleet_crit: f64,
+    /// Weight on fleet distance between the critical and the safe distance.
+    pub q_fleet: f64,
+    /// Critical distance to other robots in metres, [0, 10].
+    pub fleet_crit_distance_m: Metres,
+    /// Safe distance to other robots in metres, >= `fleet_crit_distance_m`, at most 10.
+    pub fleet_safe_distance_m: Metres,
+    /// Added to the ellipse semi-axes in the soft term, metres, [0, 5]
+    /// (authors: width 0.5 + margin 0.2).
+    pub obstacle_extra_m: Metres,
+    /// Added to the ellipse semi-axes in the hard `N_crit` constraint, metres, [0, 5].
+    pub obstacle_hard_extra_m: Metres,
+    /// Static-obstacle constraints in the MPC; `false` reproduces the authors'
+    /// pixel-unit bug (no static avoidance in the MPC).
+    pub static_constraints: bool,
+    /// Inflation of static polygons for the MPC, metres, [0, 5].
+    pub static_margin_m: Metres,
+    /// Most static obstacles passed to the MPC (nearest first), 0..=64.
+    pub max_static_obstacles: usize,
+    /// Solve deadline in seconds, (0, 1].
+    pub deadline_s: Seconds,
+    /// Most SQP iterations per solve, 1..=50.
+    pub max_sqp_iterations: usize,
+    /// Convergence tolerance of the solver (dimensionless), (0, 1e-2].
+    pub solver_tolerance: f64,
+    /// SQP trust-region radius in metres, (0, 10].
+    pub trust_region_m: Metres,
+}

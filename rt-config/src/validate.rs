@@ -1,0 +1,570 @@
+//! Range and cross-field checks, run after deserialization.
+//!
+//! Every floating-point value must be finite; NaN and infinities are rejected
+//! everywhere. The first violation found is returned as [`Error::OutOfRange`],
+//! naming the layer that last set the key.
+
+use std::fmt;
+
+use crate::layers::Origins;
+use crate::{Config, Error};
+
+/// An interval of allowed real values; `None` means unbounded on that side.
+#[derive(Clone, Copy, Debug)]
+struct Interval {
+    /// Lower bound and whether it is included.
+    lo: Option<(f64, bool)>,
+    /// Upper bound and whether it is included.
+    hi: Option<(f64, bool)>,
+}
+
+impl Interval {
+    /// `(lo, hi]`
+    const fn oc(lo: f64, hi: f64) -> Self {
+        Interval {
+            lo: Some((lo, false)),
+            hi: Some((hi, true)),
+        }
+    }
+    /// `[lo, hi]`
+    const fn cc(lo: f64, hi: f64) -> Self {
+        Interval {
+            lo: Some((lo, true)),
+            hi: Some((hi, true)),
+        }
+    }
+    /// `[lo, hi)`
+    const fn co(lo: f64, hi: f64) -> Self {
+        Interval {
+            lo: Some((lo, true)),
+            hi: Some((hi, false)),
+        }
+    }
+    /// `> lo`
+    const fn gt(lo: f64) -> Self {
+        Interval {
+            lo: Some((lo, false)),
+            hi: None,
+        }
+    }
+    /// `>= lo`
+    const fn ge(lo: f64) -> Self {
+        Interval {
+            lo: Some((lo, true)),
+            hi: None,
+        }
+    }
+    /// `< hi`
+    const fn lt(hi: f64) -> Self {
+        Interval {
+            lo: None,
+            hi: Some((hi, false)),
+        }
+    }
+    /// `<= hi`
+    const fn le(hi: f64) -> Self {
+        Interval {
+            lo: None,
+            hi: Some((hi, true)),
+        }
+    }
+
+    fn contains(&self, v: f64) -> bool {
+        let lo_ok = match self.lo {
+            Some((lo, true)) => v >= lo,
+            Some((lo, false)) => v > lo,
+            None => true,
+        };
+        let hi_ok = match self.hi {
+            Some((hi, true)) => v <= hi,
+            Some((hi, false)) => v < hi,
+            None => true,
+        };
+        v.is_finite() && lo_ok && hi_ok
+    }
+}
+
+impl fmt::Display for Interval {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match (self.lo, self.hi) {
+            (Some((lo, lc)), Some((hi, hc))) => {
+                let open = if lc { '[' } else { '(' };
+                let close = if hc { ']' } else { ')' };
+                write!(f, "{open}{}, {}{close}", num(lo), num(hi))
+            }
+            (Some((lo, c)), None) => {
+                write!(f, "finite and {} {}", if c { ">=" } else { ">" }, num(lo))
+            }
+            (None, Some((hi, c))) => {
+                write!(f, "finite and {} {}", if c { "<=" } else { "<" }, num(hi))
+            }
+            (None, None) => write!(f, "any finite number"),
+        }
+    }
+}
+
+/// A number as a user would write it in TOML (`-1`, `0.2`, `1e-6`, `nan`).
+pub(crate) fn num(v: f64) -> String {
+    if v.is_nan() {
+        "nan".to_string()
+    } else if v.is_infinite() {
+        if v > 0.0 { "inf" } else { "-inf" }.to_string()
+    } else if v != 0.0 && (v.abs() < 1e-4 || v.abs() >= 1e15) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+/// Appends a unit to an allowed-range description, if there is one.
+fn with_unit(allowed: impl fmt::Display, unit: &str) -> String {
+    if unit.is_empty() {
+        allowed.to_string()
+    } else {
+        format!("{allowed} {unit}")
+    }
+}
+
+/// One side of a two-key constraint: the key, its value and what would be
+/// allowed for it given the other key (`note` says which).
+struct Side<'k> {
+    key: &'k str,
+    value: String,
+    /// The allowed range, e.g. `0..=20`.
+    allowed: String,
+    /// Which other key implies it, e.g. `at most timing.horizon_steps = 20`.
+    note: String,
+}
+
+/// Builds errors that name the origin of each key.
+struct Check<'a> {
+    origins: &'a Origins,
+}
+
+impl Check<'_> {
+    fn fail(&self, key: &str, value: impl fmt::Display, allowed: impl Into<String>) -> Error {
+        Error::OutOfRange {
+            file: self.origins.origin_of(key).to_string(),
+            key: key.to_string(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+
+    /// `, set in <origin>` when `other` came from a different layer than `key`.
+    fn other_origin(&self, key: &str, other: &str) -> String {
+        let (a, b) = (self.origins.origin_of(key), self.origins.origin_of(other));
+        if a == b {
+            String::new()
+        } else {
+            format!(", set in {b}")
+        }
+    }
+
+    /// A violated constraint between two keys: names the one set by the later
+    /// layer (the likelier edit), `a` on a tie. The note says where the other
+    /// key was set, if elsewhere.
+    fn conflict(&self, a: Side<'_>, b: Side<'_>) -> Error {
+        let (this, other) = if self.origins.layer_of(b.key) > self.origins.layer_of(a.key) {
+            (b, a)
+        } else {
+            (a, b)
+        };
+        let origin = self.other_origin(this.key, other.key);
+        let allowed = format!("{} ({}{origin})", this.allowed, this.note);
+        self.fail(this.key, this.value, allowed)
+    }
+
+    fn real(&self, key: &str, v: f64, allowed: Interval, unit: &str) -> Result<(), Error> {
+        if allowed.contains(v) {
+            Ok(())
+        } else {
+            Err(self.fail(key, num(v), with_unit(allowed, unit)))
+        }
+    }
+
+    /// A dimensionless weight: finite and >= 0.
+    fn weight(&self, key: &str, v: f64) -> Result<(), Error> {
+        self.real(key, v, Interval::ge(0.0), "")
+    }
+
+    fn count(&self, key: &str, v: usize, lo: usize, hi: usize) -> Result<(), Error> {
+        if (lo..=hi).contains(&v) {
+            Ok(())
+        } else {
+            Err(self.fail(key, v, format!("{lo}..={hi}")))
+        }
+    }
+
+    fn at_least(&self, key: &str, v: usize, lo: usize) -> Result<(), Error> {
+        if v >= lo {
+            Ok(())
+        } else {
+            Err(self.fail(key, v, format!(">= {lo}")))
+        }
+    }
+}
+
+/// Checks every range and cross-field constraint of `cfg`.
+pub(crate) fn validate(cfg: &Config, origins: &Origins) -> Result<(), Error> {
+    let c = Check { origins };
+    timing(&c, cfg)?;
+    robot(&c, cfg)?;
+    pedestrian(&c, cfg)?;
+    mpc(&c, cfg)?;
+    perception(&c, cfg)?;
+    eval_and_deadlines(&c, cfg)
+}
+
+fn timing(c: &Check, cfg: &Config) -> Result<(), Error> {
+    let t = &cfg.timing;
+    c.real("timing.tick_s", t.tick_s.get(), Interval::oc(0.0, 1.0), "s")?;
+    c.count("timing.horizon_steps", t.horizon_steps, 1, 100)?;
+    let (n, n_crit) = (t.horizon_steps, t.critical_steps);
+    if n_crit > n {
+        return Err(c.conflict(
+            Side {
+                key: "timing.critical_steps",
+                value: n_crit.to_string(),
+                allowed: format!("0..={n}"),
+                note: format!("at most timing.horizon_steps = {n}"),
+            },
+            Side {
+                key: "timing.horizon_steps",
+                value: n.to_string(),
+                allowed: format!("{n_crit}..=100"),
+                note: format!("at least timing.critical_steps = {n_crit}"),
+            },
+        ));
+    }
+    Ok(())
+}
+
+fn robot(c: &Check, cfg: &Config) -> Result<(), Error> {
+    let r = &cfg.robot;
+    c.real(
+        "robot.radius_m",
+        r.radius_m.get(),
+        Interval::oc(0.0, 2.0),
+        "m",
+    )?;
+    c.real(
+        "robot.margin_m",
+        r.margin_m.get(),
+        Interval::cc(0.0, 2.0),
+        "m",
+    )?;
+    c.real(
+        "robot.social_margin_m",
+        r.social_margin_m.get(),
+        Interval::cc(0.0, 2.0),
+        "m",
+    )?;
+    c.real(
+        "robot.v_max_m_s",
+        r.v_max_m_s.get(),
+        Interval::oc(0.0, 5.0),
+        "m/s",
+    )?;
+    let key = "robot.v_min_m_s";
+    let (v_min, v_max) = (r.v_min_m_s.get(), r.v_max_m_s.get());
+    c.real(key, v_min, Interval::le(0.0), "m/s")?;
+    if v_min >= v_max {
+        let other = c.other_origin(key, "robot.v_max_m_s");
+        return Err(c.fail(
+            key,
+            num(v_min),
+            format!("<= 0 and < robot.v_max_m_s = {} m/s{other}", num(v_max)),
+        ));
+    }
+    c.real(
+        "robot.omega_max_rad_s",
+        r.omega_max_rad_s.get(),
+        Interval::oc(0.0, 5.0),
+        "rad/s",
+    )?;
+    c.real(
+        "robot.acc_min_m_s2",
+        r.acc_min_m_s2.get(),
+        Interval::lt(0.0),
+        "m/s²",
+    )?;
+    c.real(
+        "robot.acc_max_m_s2",
+        r.acc_max_m_s2.get(),
+        Interval::gt(0.0),
+        "m/s²",
+    )?;
+    c.real(
+        "robot.alpha_max_rad_s2",
+        r.alpha_max_rad_s2.get(),
+        Interval::gt(0.0),
+        "rad/s²",
+    )?;
+    c.real(
+        "robot.nominal_speed_ratio",
+        r.nominal_speed_ratio,
+        Interval::oc(0.0, 1.0),
+        "",
+    )?;
+    c.real(
+        "robot.reference_spacing_m",
+        r.reference_spacing_m.get(),
+        Interval::oc(0.0, 2.0),
+        "m",
+    )
+}
+
+fn pedestrian(c: &Check, cfg: &Config) -> Result<(), Error> {
+    let p = &cfg.pedestrian;
+    c.real(
+        "pedestrian.radius_m",
+        p.radius_m.get(),
+        Interval::oc(0.0, 1.0),
+        "m",
+    )?;
+    c.real(
+        "pedestrian.speed_m_s",
+        p.speed_m_s.get(),
+        Interval::oc(0.0, 3.0),
+        "m/s",
+    )?;
+    c.real(
+        "pedestrian.stagger_m_s",
+        p.stagger_m_s.get(),
+        Interval::cc(0.0, 3.0),
+        "m/s",
+    )?;
+    for (table, sf) in [("pedestrian.sf", &p.sf), ("pedestrian.minisf", &p.minisf)] {
+        let key = |k: &str| format!("{table}.{k}");
+        c.real(
+            &key("max_distance_m"),
+            sf.max_distance_m.get(),
+            Interval::gt(0.0),
+            "m",
+        )?;
+        let angle = Interval::oc(0.0, std::f64::consts::PI);
+        if !angle.contains(sf.max_angle_rad) {
+            return Err(c.fail(&key("max_angle_rad"), num(sf.max_angle_rad), "(0, pi] rad"));
+        }
+        c.real(&key("max_force"), sf.max_force, Interval::gt(0.0), "")?;
+    }
+    Ok(())
+}
+
+fn mpc(c: &Check, cfg: &Config) -> Result<(), Error> {
+    let m = &cfg.mpc;
+    for (key, v) in [
+        ("mpc.q_rpd", m.q_rpd),
+        ("mpc.q_vel", m.q_vel),
+        ("mpc.q_acc_lin", m.q_acc_lin),
+        ("mpc.q_acc_ang", m.q_acc_ang),
+        ("mpc.q_terminal_pos", m.q_terminal_pos),
+        ("mpc.q_terminal_heading", m.q_terminal_heading),
+        ("mpc.q_crit_dyn", m.q_crit_dyn),
+        ("mpc.q_fleet_crit", m.q_fleet_crit),
+        ("mpc.q_fleet", m.q_fleet),
+    ] {
+        c.weight(key, v)?;
+    }
+    let n = cfg.timing.horizon_steps;
+    let len = m.beta.len();
+    if len != n {
+        return Err(c.conflict(
+            Side {
+                key: "mpc.beta",
+                value: format!("[{len} values]"),
+                allowed: format!("exactly {n} values, each finite and >= 0"),
+                note: format!("timing.horizon_steps = {n}"),
+            },
+            Side {
+                key: "timing.horizon_steps",
+                value: n.to_string(),
+                allowed: len.to_string(),
+                note: "the length of mpc.beta; change both together".to_string(),
+            },
+        ));
+    }
+    for (k, &b) in m.beta.iter().enumerate() {
+        c.weight(&format!("mpc.beta[{k}]"), b)?;
+    }
+    let crit = m.fleet_crit_distance_m.get();
+    c.real(
+        "mpc.fleet_crit_distance_m",
+        crit,
+        Interval::cc(0.0, 10.0),
+        "m",
+    )?;
+    let safe = m.fleet_safe_distance_m.get();
+    c.real(
+        "mpc.fleet_safe_distance_m",
+        safe,
+        Interval::cc(0.0, 10.0),
+        "m",
+    )?;
+    if safe < crit {
+        return Err(c.conflict(
+            Side {
+                key: "mpc.fleet_safe_distance_m",
+                value: num(safe),
+                allowed: format!("[{}, 10] m", num(crit)),
+                note: format!("at least mpc.fleet_crit_distance_m = {}", num(crit)),
+            },
+            Side {
+                key: "mpc.fleet_crit_distance_m",
+                value: num(crit),
+                allowed: format!("[0, {}] m", num(safe)),
+                note: format!("at most mpc.fleet_safe_distance_m = {}", num(safe)),
+            },
+        ));
+    }
+    c.real(
+        "mpc.obstacle_extra_m",
+        m.obstacle_extra_m.get(),
+        Interval::cc(0.0, 5.0),
+        "m",
+    )?;
+    c.real(
+        "mpc.obstacle_hard_extra_m",
+        m.obstacle_hard_extra_m.get(),
+        Interval::cc(0.0, 5.0),
+        "m",
+    )?;
+    c.real(
+        "mpc.static_margin_m",
+        m.static_margin_m.get(),
+        Interval::cc(0.0, 5.0),
+        "m",
+    )?;
+    c.count("mpc.max_static_obstacles", m.max_static_obstacles, 0, 64)?;
+    c.real(
+        "mpc.deadline_s",
+        m.deadline_s.get(),
+        Interval::oc(0.0, 1.0),
+        "s",
+    )?;
+    c.count("mpc.max_sqp_iterations", m.max_sqp_iterations, 1, 50)?;
+    c.real(
+        "mpc.solver_tolerance",
+        m.solver_tolerance,
+        Interval::oc(0.0, 1e-2),
+        "",
+    )?;
+    c.real(
+        "mpc.trust_region_m",
+        m.trust_region_m.get(),
+        Interval::oc(0.0, 10.0),
+        "m",
+    )
+}
+
+fn perception(c: &Check, cfg: &Config) -> Result<(), Error> {
+    let g = &cfg.cgf;
+    c.real("cgf.eps_m", g.eps_m.get(), Interval::gt(0.0), "m")?;
+    c.at_least("cgf.min_samples", g.min_samples, 1)?;
+    c.real("cgf.k_sigma", g.k_sigma, Interval::gt(0.0), "")?;
+    c.count("cgf.max_ellipses", g.max_ellipses, 1, 64)?;
+
+    let p = &cfg.predictor;
+    if !(16..=512).contains(&p.crop_px) || !p.crop_px.is_multiple_of(16) {
+        return Err(c.fail(
+            "predictor.crop_px",
+            p.crop_px,
+            "a multiple of 16 in 16..=512 px",
+        ));
+    }
+    c.real(
+        "predictor.resolution_m_px",
+        p.resolution_m_px,
+        Interval::oc(0.0, 1.0),
+        "m/px",
+    )?;
+    c.count("predictor.history", p.history, 2, 20)?;
+    c.count("predictor.samples_per_map", p.samples_per_map, 1, 10_000)?;
+    c.count("predictor.ncvm_samples", p.ncvm_samples, 1, 1000)?;
+    c.real(
+        "predictor.ncvm_sigma_deg",
+        p.ncvm_sigma_deg,
+        Interval::cc(0.0, 90.0),
+        "deg",
+    )?;
+    c.real(
+        "predictor.threshold_ratio",
+        p.threshold_ratio,
+        Interval::co(0.0, 1.0),
+        "",
+    )?;
+    c.count("predictor.intra_threads", p.intra_threads, 1, 64)
+}
+
+fn eval_and_deadlines(c: &Check, cfg: &Config) -> Result<(), Error> {
+    let e = &cfg.eval;
+    c.real(
+        "eval.time_limit_s",
+        e.time_limit_s.get(),
+        Interval::oc(0.0, 3600.0),
+        "s",
+    )?;
+    c.real(
+        "eval.goal_tolerance_m",
+        e.goal_tolerance_m.get(),
+        Interval::oc(0.0, 5.0),
+        "m",
+    )?;
+    c.real(
+        "eval.stop_speed_m_s",
+        e.stop_speed_m_s.get(),
+        Interval::oc(0.0, 5.0),
+        "m/s",
+    )?;
+    c.count("eval.warmup_ticks", e.warmup_ticks, 0, 1000)?;
+
+    let d = &cfg.deadlines;
+    c.real(
+        "deadlines.inference_per_person_s",
+        d.inference_per_person_s.get(),
+        Interval::gt(0.0),
+        "s",
+    )?;
+    c.real(
+        "deadlines.command_timeout_s",
+        d.command_timeout_s.get(),
+        Interval::gt(0.0),
+        "s",
+    )
+    // `stale_prediction_ticks` is a usize: every value is allowed.
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn intervals_render_like_the_docs() {
+        assert_eq!(Interval::oc(0.0, 5.0).to_string(), "(0, 5]");
+        assert_eq!(Interval::cc(0.0, 2.0).to_string(), "[0, 2]");
+        assert_eq!(Interval::co(0.0, 1.0).to_string(), "[0, 1)");
+        assert_eq!(Interval::gt(0.0).to_string(), "finite and > 0");
+        assert_eq!(Interval::le(0.0).to_string(), "finite and <= 0");
+        assert_eq!(Interval::oc(0.0, 1e-2).to_string(), "(0, 0.01]");
+    }
+
+    #[test]
+    fn intervals_exclude_open_ends_and_non_finite() {
+        let iv = Interval::oc(0.0, 1.0);
+        assert!(!iv.contains(0.0) && iv.contains(1.0) && iv.contains(0.5));
+        assert!(!Interval::co(0.0, 1.0).contains(1.0));
+        assert!(!Interval::ge(0.0).contains(f64::INFINITY));
+        assert!(!Interval::le(0.0).contains(f64::NEG_INFINITY));
+        assert!(!Interval::cc(0.0, 1.0).contains(f64::NAN));
+    }
+
+    #[test]
+    fn numbers_print_as_toml() {
+        assert_eq!(num(-1.0), "-1");
+        assert_eq!(num(0.2), "0.2");
+        assert_eq!(num(1e-6), "1e-6");
+        assert_eq!(num(f64::NAN), "nan");
+        assert_eq!(num(f64::NEG_INFINITY), "-inf");
+    }
+}

@@ -1,0 +1,292 @@
+//! Static-map geometry in world metres: convex polygons, inflation, containment, distance and
+//! segment queries, all on `parry2d` (f64) so nothing here re-implements a collision library.
+
+use glam::DVec2;
+use parry2d_f64::math::Pose;
+use parry2d_f64::query::{PointQuery, Ray, RayCast};
+use parry2d_f64::shape::ConvexPolygon;
+use serde::{Deserialize, Serialize};
+
+/// Why a polygon was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GeometryError {
+    /// Fewer than three vertices, or all of them on one line.
+    #[error("polygon has no area (needs at least 3 vertices not on one line), got {vertices} vertices")]
+    Degenerate {
+        /// How many vertices were given.
+        vertices: usize,
+    },
+    /// A vertex is NaN or infinite.
+    #[error("polygon vertex {index} is not finite: ({x}, {y})")]
+    NotFinite {
+        /// Index of the bad vertex.
+        index: usize,
+        /// Its x coordinate.
+        x: f64,
+        /// Its y coordinate.
+        y: f64,
+    },
+    /// The vertices do not form a convex polygon (self-intersecting or concave).
+    #[error("polygon is not convex (self-intersecting or concave)")]
+    NotConvex,
+}
+
+/// A convex polygon in world metres (counter-clockwise once built).
+#[derive(Debug, Clone)]
+pub struct Polygon {
+    shape: ConvexPolygon,
+}
+
+impl Polygon {
+    /// Builds a convex polygon from vertices in either winding order.
+    pub fn new(vertices: &[DVec2]) -> Result<Self, GeometryError> {
+        for (index, v) in vertices.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(GeometryError::NotFinite { index, x: v.x, y: v.y });
+            }
+        }
+        let mut pts = dedup_closed(vertices);
+        if pts.len() < 3 {
+            return Err(GeometryError::Degenerate { vertices: vertices.len() });
+        }
+        let area = signed_area(&pts);
+        if area.abs() < 1e-12 {
+            return Err(GeometryError::Degenerate { vertices: vertices.len() });
+        }
+        if area < 0.0 {
+            pts.reverse();
+        }
+        if !is_strictly_convex_ccw(&pts) {
+            return Err(GeometryError::NotConvex);
+        }
+        let shape = ConvexPolygon::from_convex_polyline(pts)
+            .ok_or(GeometryError::Degenerate { vertices: vertices.len() })?;
+        Ok(Self { shape })
+    }
+
+    /// An axis-aligned rectangle from its min and max corners.
+    pub fn rectangle(min: DVec2, max: DVec2) -> Result<Self, GeometryError> {
+        Self::new(&[min, DVec2::new(max.x, min.y), max, DVec2::new(min.x, max.y)])
+    }
+
+    /// The vertices, counter-clockwise.
+    pub fn vertices(&self) -> &[DVec2] {
+        self.shape.points()
+    }
+
+    /// The outward unit normal of each edge (edge i runs from vertex i to vertex i+1).
+    pub fn normals(&self) -> &[DVec2] {
+        self.shape.normals()
+    }
+
+    /// The polygon grown by `margin` metres with mitred corners (shapely `buffer(join=mitre)`),
+    /// so a rectangle stays a rectangle.
+    pub fn inflated(&self, margin: f64) -> Self {
+        Self { shape: self.shape.offsetted(margin.max(0.0)) }
+    }
+
+    /// True when `p` lies inside or on the polygon.
+    pub fn contains(&self, p: DVec2) -> bool {
+        self.shape.contains_point(&Pose::IDENTITY, p)
+    }
+
+    /// Euclidean distance from `p` to the polygon; 0 inside.
+    pub fn distance(&self, p: DVec2) -> f64 {
+        self.shape.distance_to_point(&Pose::IDENTITY, p, true)
+    }
+
+    /// Signed distance: negative inside (depth to the nearest edge), positive outside.
+    pub fn signed_distance(&self, p: DVec2) -> f64 {
+        let proj = self.shape.project_point(&Pose::IDENTITY, p, false);
+        let d = (proj.point - p).length();
+        if proj.is_inside { -d } else { d }
+    }
+
+    /// The closest point of the polygon's boundary to `p`.
+    pub fn closest_boundary_point(&self, p: DVec2) -> DVec2 {
+        self.shape.project_point(&Pose::IDENTITY, p, false).point
+    }
+
+    /// Fraction t ∈ [0, 1] along `a → b` where the segment first touches the polygon.
+    pub fn segment_hit(&self, a: DVec2, b: DVec2) -> Option<f64> {
+        let d = b - a;
+        if d.length_squared() < 1e-24 {
+            return self.contains(a).then_some(0.0);
+        }
+        let ray = Ray::new(a, d);
+        self.shape.cast_ray(&Pose::IDENTITY, &ray, 1.0, true)
+    }
+
+    /// Axis-aligned bounds (min, max).
+    pub fn bounds(&self) -> (DVec2, DVec2) {
+        let v = self.vertices();
+        let min = v.iter().fold(DVec2::splat(f64::INFINITY), |m, p| m.min(*p));
+        let max = v.iter().fold(DVec2::splat(f64::NEG_INFINITY), |m, p| m.max(*p));
+        (min, max)
+    }
+}
+
+fn dedup_closed(vertices: &[DVec2]) -> Vec<DVec2> {
+    let mut out: Vec<DVec2> = Vec::with_capacity(vertices.len());
+    for v in vertices {
+        if out.last().is_none_or(|l| l.distance_squared(*v) > 1e-18) {
+            out.push(*v);
+        }
+    }
+    while out.len() > 1 && out[0].distance_squared(out[out.len() - 1]) <= 1e-18 {
+        out.pop();
+    }
+    out
+}
+
+fn signed_area(pts: &[DVec2]) -> f64 {
+    let n = pts.len();
+    (0..n).map(|i| pts[i].perp_dot(pts[(i + 1) % n])).sum::<f64>() * 0.5
+}
+
+fn is_strictly_convex_ccw(pts: &[DVec2]) -> bool {
+    let n = pts.len();
+    // Every turn left and the winding once around: rules out concave and self-intersecting rings.
+    let mut turning = 0.0;
+    for i in 0..n {
+        let e0 = pts[(i + 1) % n] - pts[i];
+        let e1 = pts[(i + 2) % n] - pts[(i + 1) % n];
+        if e0.perp_dot(e1) < -1e-12 {
+            return false;
+        }
+        turning += e0.perp_dot(e1).atan2(e0.dot(e1));
+    }
+    (turning - std::f64::consts::TAU).abs() < 1e-6
+}
+
+/// The raw, serialisable form of a static map: what fonav's map files hold.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapSpec {
+    /// Map name (e.g. `warehouse`).
+    pub name: String,
+    /// The outer boundary, a convex ring in world metres.
+    pub boundary: Vec<[f64; 2]>,
+    /// Obstacles, each a convex ring in world metres.
+    pub obstacles: Vec<Vec<[f64; 2]>>,
+}
+
+/// A validated static map: a convex boundary and convex obstacle polygons, world metres.
+#[derive(Debug, Clone)]
+pub struct StaticMap {
+    /// Map name.
+    pub name: String,
+    /// The outer boundary.
+    pub boundary: Polygon,
+    /// The obstacles.
+    pub obstacles: Vec<Polygon>,
+}
+
+/// Which part of a map spec was bad.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{part}: {source}")]
+pub struct MapError {
+    /// `boundary` or `obstacles[i]`.
+    pub part: String,
+    /// What was wrong with it.
+    pub source: GeometryError,
+}
+
+impl StaticMap {
+    /// Validates a spec into a map.
+    pub fn from_spec(spec: &MapSpec) -> Result<Self, MapError> {
+        let ring = |r: &[[f64; 2]]| r.iter().map(|p| DVec2::new(p[0], p[1])).collect::<Vec<_>>();
+        let boundary = Polygon::new(&ring(&spec.boundary))
+            .map_err(|source| MapError { part: "boundary".into(), source })?;
+        let obstacles = spec
+            .obstacles
+            .iter()
+            .enumerate()
+            .map(|(i, o)| {
+                Polygon::new(&ring(o)).map_err(|source| MapError { part: format!("obstacles[{i}]"), source })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Self { name: spec.name.clone(), boundary, obstacles })
+    }
+
+    /// The same map with every obstacle grown by `margin` (the boundary is left as it is).
+    pub fn inflated(&self, margin: f64) -> Self {
+        Self {
+            name: self.name.clone(),
+            boundary: self.boundary.clone(),
+            obstacles: self.obstacles.iter().map(|o| o.inflated(margin)).collect(),
+        }
+    }
+
+    /// True when `p` is inside (or on) any obstacle.
+    pub fn in_obstacle(&self, p: DVec2) -> bool {
+        self.obstacles.iter().any(|o| o.contains(p))
+    }
+
+    /// True when `p` is in free space: inside the boundary and outside every obstacle.
+    pub fn is_free(&self, p: DVec2) -> bool {
+        self.boundary.contains(p) && !self.in_obstacle(p)
+    }
+
+    /// Distance from `p` to the nearest obstacle (0 inside one); the boundary is not an obstacle,
+    /// as in the authors' static-clearance metric.
+    pub fn obstacle_distance(&self, p: DVec2) -> f64 {
+        self.obstacles.iter().map(|o| o.distance(p)).fold(f64::INFINITY, f64::min)
+    }
+
+    /// True when the segment `a → b` touches no obstacle.
+    pub fn segment_clear(&self, a: DVec2, b: DVec2) -> bool {
+        self.obstacles.iter().all(|o| o.segment_hit(a, b).is_none())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unit_square() -> Polygon {
+        Polygon::rectangle(DVec2::ZERO, DVec2::ONE).unwrap()
+    }
+
+    #[test]
+    fn distance_and_containment_of_a_unit_square() {
+        let s = unit_square();
+        assert!(s.contains(DVec2::new(0.5, 0.5)));
+        assert!(!s.contains(DVec2::new(1.5, 0.5)));
+        assert!((s.distance(DVec2::new(2.0, 0.5)) - 1.0).abs() < 1e-12);
+        // 3-4-5 triangle to the corner (1, 1).
+        assert!((s.distance(DVec2::new(4.0, 5.0)) - 5.0).abs() < 1e-12);
+        assert_eq!(s.distance(DVec2::new(0.5, 0.5)), 0.0);
+        assert!((s.signed_distance(DVec2::new(0.5, 0.25)) + 0.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn inflation_is_mitred() {
+        let s = unit_square().inflated(0.25);
+        assert_eq!(s.vertices().len(), 4);
+        let (min, max) = s.bounds();
+        assert!((min - DVec2::splat(-0.25)).length() < 1e-12);
+        assert!((max - DVec2::splat(1.25)).length() < 1e-12);
+    }
+
+    #[test]
+    fn clockwise_input_is_accepted_and_bad_input_refused() {
+        let cw = [DVec2::new(0.0, 0.0), DVec2::new(0.0, 1.0), DVec2::new(1.0, 1.0), DVec2::new(1.0, 0.0)];
+        assert!(Polygon::new(&cw).unwrap().contains(DVec2::splat(0.5)));
+        let bowtie = [DVec2::new(0.0, 0.0), DVec2::new(1.0, 1.0), DVec2::new(1.0, 0.0), DVec2::new(0.0, 1.0)];
+        assert!(matches!(Polygon::new(&bowtie), Err(GeometryError::NotConvex) | Err(GeometryError::Degenerate { .. })));
+        let line = [DVec2::ZERO, DVec2::ONE, DVec2::splat(2.0)];
+        assert!(matches!(Polygon::new(&line), Err(GeometryError::Degenerate { .. })));
+        assert!(matches!(Polygon::new(&[DVec2::ZERO]), Err(GeometryError::Degenerate { vertices: 1 })));
+        let nan = [DVec2::ZERO, DVec2::new(f64::NAN, 0.0), DVec2::ONE];
+        assert!(matches!(Polygon::new(&nan), Err(GeometryError::NotFinite { index: 1, .. })));
+    }
+
+    #[test]
+    fn segment_hits_where_it_enters() {
+        let s = unit_square();
+        let t = s.segment_hit(DVec2::new(-1.0, 0.5), DVec2::new(3.0, 0.5)).unwrap();
+        assert!((t - 0.25).abs() < 1e-12);
+        assert!(s.segment_hit(DVec2::new(-1.0, 2.0), DVec2::new(3.0, 2.0)).is_none());
+    }
+}

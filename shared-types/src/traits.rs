@@ -1,0 +1,101 @@
+//! The two seams between an algorithm and a world: `Predictor` and `Controller`.
+//!
+//! The simulator, the multi-process pipeline and tests all drive algorithms only through these.
+
+use crate::domain::{Command, ObstacleForecast, Plan, Pose, Prediction, Track};
+use crate::geometry::StaticMap;
+use glam::DVec2;
+
+/// Turns tracked people into predicted future positions.
+pub trait Predictor: Send {
+    /// Short name used in reports (`cvm`, `ncvm`, `enll`…).
+    fn name(&self) -> &str;
+    /// Predicts `horizon` steps for every track into `out` (cleared first).
+    fn predict(&mut self, tracks: &[Track], horizon: usize, out: &mut Prediction);
+}
+
+/// A point on a robot's base reference path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReferenceSample {
+    /// Position, world metres.
+    pub position: DVec2,
+    /// Heading of the segment it lies on.
+    pub heading: f64,
+    /// Index (into the route) of the node this sample heads for.
+    pub target_node: usize,
+}
+
+/// What a robot is asked to do: follow a base reference path to its goal.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotTask {
+    /// Robot identity.
+    pub robot_id: u32,
+    /// The route's node positions, world metres.
+    pub route: Vec<DVec2>,
+    /// The base reference, resampled at fixed spacing along the route.
+    pub reference: Vec<ReferenceSample>,
+    /// Final pose (last node, heading of the last segment).
+    pub goal: Pose,
+}
+
+/// Everything a controller sees at one tick.
+#[derive(Debug, Clone, Copy)]
+pub struct Observation<'a> {
+    /// Tick number since the start of the episode.
+    pub tick: u64,
+    /// The robot's measured pose.
+    pub pose: Pose,
+    /// The command applied over the previous tick.
+    pub last_command: Command,
+    /// Current positions of the people, one per track.
+    pub people: &'a [Track],
+    /// Predicted obstacles (may have no slots when the controller runs without predictions).
+    pub obstacles: &'a ObstacleForecast,
+    /// Raw predicted samples (for controllers that use them directly, e.g. DWA-CVM).
+    pub prediction: &'a Prediction,
+    /// The fleet's latest plans (from the previous tick); a controller skips its own by `robot_id`.
+    pub fleet: &'a [Plan],
+}
+
+/// How a tick's command was obtained: solved, or which fallback was taken.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Outcome {
+    /// The controller's own answer (for a solver: converged).
+    Solved,
+    /// The solver stopped at its iteration limit; its iterate was used.
+    IterationLimit,
+    /// Out of time: the best feasible iterate was used.
+    DeadlineBestIterate,
+    /// The previous plan, shifted by one tick, was used.
+    ShiftedPlan,
+    /// Braking within the robot's limits.
+    Brake,
+}
+
+/// A controller's answer for one tick.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControlOutput {
+    /// The command to apply now.
+    pub command: Command,
+    /// The planned states (for the fleet and for visualisation), if the controller plans.
+    pub plan: Option<Plan>,
+    /// How the command was obtained.
+    pub outcome: Outcome,
+}
+
+/// Computes one command per tick for one robot.
+pub trait Controller: Send {
+    /// Short name used in reports (`rpp`, `mpc`…).
+    fn name(&self) -> &str;
+    /// Starts a new episode with this task on this map.
+    fn reset(&mut self, task: &RobotTask, map: &StaticMap);
+    /// Computes this tick's command.
+    fn control(&mut self, obs: &Observation<'_>) -> ControlOutput;
+}
+
+/// Turns predicted samples into weighted ellipses per horizon step (CGF in fonav).
+pub trait Grouper: Send {
+    /// Fills `out` with N + 1 slots: slot 0 the people now, slot k the obstacles k steps ahead.
+    fn group(&mut self, tracks: &[Track], prediction: &Prediction, out: &mut ObstacleForecast);
+}

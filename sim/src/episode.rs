@@ -1,0 +1,210 @@
+//! Runs one episode in-process: the world, one controller per robot, a predictor and an optional
+//! grouper, ticking as fast as the CPU allows. Produces a deterministic record (a function of
+//! config, scenario and seed) and, separately, the wall-clock timings.
+
+use crate::scenario::Scenario;
+use crate::world::{Collision, EndReason, World};
+use fonav_rt_config::Config;
+use fonav_shared_types::{
+    Command, Controller, Ellipse, Grouper, Observation, ObstacleForecast, Outcome, Plan, Pose, Prediction, Predictor,
+    RobotTask, Track,
+};
+use glam::DVec2;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+/// One robot's trajectory in a record.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobotTrace {
+    /// Poses from the start to the end of the episode or until the robot completed.
+    pub poses: Vec<Pose>,
+    /// Commands applied while active (`poses.len() − 1` of them).
+    pub commands: Vec<Command>,
+    /// Tick at which it completed, if it did.
+    pub completed_at: Option<u64>,
+    /// How many ticks each controller outcome (solved / fallbacks) occurred.
+    pub outcomes: BTreeMap<Outcome, u64>,
+}
+
+/// Everything deterministic about one episode: byte-identical for the same config, scenario and
+/// seed. Wall-clock timings are kept out of it on purpose (see [`EpisodeTiming`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeRecord {
+    /// Index of the run within an evaluation.
+    pub run: u32,
+    /// The seed the world's random draws came from.
+    pub seed: u64,
+    /// How it ended.
+    pub end: EndReason,
+    /// What collided, if anything.
+    pub collision: Option<Collision>,
+    /// Ticks simulated.
+    pub ticks: u64,
+    /// Per robot, by id.
+    pub robots: Vec<RobotTrace>,
+    /// Per tick (0..=ticks), every person's position `[x, y]`.
+    pub people: Vec<Vec<[f64; 2]>>,
+}
+
+/// Wall-clock timings of one episode (not deterministic).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeTiming {
+    /// Controller time per robot-tick, seconds, in tick order (robot-major within a tick).
+    pub solve_s: Vec<f64>,
+    /// Prediction (+ grouping) time per tick, seconds.
+    pub predict_s: Vec<f64>,
+}
+
+/// A finished episode.
+#[derive(Debug, Clone)]
+pub struct Episode {
+    /// The deterministic record.
+    pub record: EpisodeRecord,
+    /// The timings.
+    pub timing: EpisodeTiming,
+    /// The tasks the robots were given.
+    pub tasks: Vec<RobotTask>,
+}
+
+/// What an observer sees after each tick (for rendering).
+pub struct Frame<'a> {
+    /// Tick just completed.
+    pub tick: u64,
+    /// Robot poses after the tick.
+    pub robots: Vec<Pose>,
+    /// People positions after the tick.
+    pub people: Vec<DVec2>,
+    /// The plans the controllers returned this tick.
+    pub plans: &'a [Plan],
+    /// The obstacle forecast the controllers saw this tick.
+    pub forecast: &'a ObstacleForecast,
+}
+
+/// The algorithms that drive an episode.
+pub struct Agents<'a> {
+    /// One controller per robot, by id.
+    pub controllers: Vec<Box<dyn Controller + 'a>>,
+    /// The predictor.
+    pub predictor: Box<dyn Predictor + 'a>,
+    /// Turns predictions into ellipses; without one, the forecast holds only the people now.
+    pub grouper: Option<Box<dyn Grouper + 'a>>,
+}
+
+/// Runs one episode to its end. `observer` is called after every tick.
+pub fn run_episode(
+    scenario: &Scenario,
+    config: &Config,
+    run: u32,
+    seed: u64,
+    agents: &mut Agents<'_>,
+    mut observer: Option<&mut dyn FnMut(&Frame<'_>)>,
+) -> Episode {
+    let mut world = World::new(scenario, config, seed);
+    let tasks = world.tasks();
+    for (c, t) in agents.controllers.iter_mut().zip(&tasks) {
+        c.reset(t, world.map());
+    }
+    let horizon = config.timing.horizon_steps;
+    let history = config.predictor.history.max(2);
+    let person_radius = config.pedestrian.radius_m.get();
+    let n = world.robot_count();
+    let mut traces: Vec<RobotTrace> = (0..n)
+        .map(|i| RobotTrace {
+            poses: vec![world.robot_pose(i)],
+            commands: Vec::new(),
+            completed_at: None,
+            outcomes: BTreeMap::new(),
+        })
+        .collect();
+    let mut people = vec![world.people_positions().map(|p| p.to_array()).collect::<Vec<_>>()];
+    let mut timing = EpisodeTiming::default();
+    let (mut tracks, mut prediction, mut forecast) = (Vec::<Track>::new(), Prediction::default(), ObstacleForecast::default());
+    let mut plans: Vec<Plan> = Vec::new();
+    let mut next_plans: Vec<Plan> = Vec::new();
+    let mut commands = vec![Command::default(); n];
+    while world.end().is_none() {
+        world.tracks(history, &mut tracks);
+        let t0 = Instant::now();
+        agents.predictor.predict(&tracks, horizon, &mut prediction);
+        match agents.grouper.as_mut() {
+            Some(g) => g.group(&tracks, &prediction, &mut forecast),
+            None => current_positions_only(&tracks, person_radius, &mut forecast),
+        }
+        timing.predict_s.push(t0.elapsed().as_secs_f64());
+        next_plans.clear();
+        for i in 0..n {
+            commands[i] = Command::default();
+            if world.is_done(i) {
+                continue;
+            }
+            let obs = Observation {
+                tick: world.tick(),
+                pose: world.robot_pose(i),
+                last_command: world.last_command(i),
+                people: &tracks,
+                obstacles: &forecast,
+                prediction: &prediction,
+                fleet: &plans,
+            };
+            let t0 = Instant::now();
+            let out = agents.controllers[i].control(&obs);
+            timing.solve_s.push(t0.elapsed().as_secs_f64());
+            *traces[i].outcomes.entry(out.outcome).or_default() += 1;
+            commands[i] = out.command;
+            if let Some(p) = out.plan {
+                next_plans.push(p);
+            }
+        }
+        let was_done: Vec<bool> = (0..n).map(|i| world.is_done(i)).collect();
+        let applied = world.step(&commands);
+        for i in 0..n {
+            if was_done[i] {
+                continue;
+            }
+            traces[i].commands.push(applied[i]);
+            traces[i].poses.push(world.robot_pose(i));
+            if world.is_done(i) {
+                traces[i].completed_at = Some(world.tick());
+            }
+        }
+        people.push(world.people_positions().map(|p| p.to_array()).collect());
+        std::mem::swap(&mut plans, &mut next_plans);
+        if let Some(obs) = observer.as_mut() {
+            obs(&Frame {
+                tick: world.tick(),
+                robots: (0..n).map(|i| world.robot_pose(i)).collect(),
+                people: world.people_positions().collect(),
+                plans: &plans,
+                forecast: &forecast,
+            });
+        }
+    }
+    let (end, collision) = world.end().unwrap_or((EndReason::Timeout, None));
+    Episode {
+        record: EpisodeRecord { run, seed, end, collision, ticks: world.tick(), robots: traces, people },
+        timing,
+        tasks,
+    }
+}
+
+/// The forecast without a predictor: one slot with each person now, as the authors do.
+fn current_positions_only(tracks: &[Track], radius: f64, out: &mut ObstacleForecast) {
+    out.slots.resize_with(1, Vec::new);
+    out.slots[0].clear();
+    out.slots[0].extend(tracks.iter().filter_map(|t| t.current()).map(|c| Ellipse {
+        centre: c,
+        semi_axes: DVec2::splat(radius),
+        angle: 0.0,
+        weight: 1.0,
+    }));
+}
+
+/// The seed of run `run` of an evaluation seeded with `seed` (SplitMix64 of the pair), so runs
+/// are independent and each can be replayed alone.
+pub fn run_seed(seed: u64, run: u32) -> u64 {
+    let mut z = seed.wrapping_add(0x9E37_79B9_7F4A_7C15u64.wrapping_mul(u64::from(run) + 1));
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}

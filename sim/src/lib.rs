@@ -1,0 +1,24 @@
+//! fonav's simulator: maps and route graphs, reference paths, pedestrians (noisy path follower
+//! and modified social force), RK4 unicycle robots, scenarios, the episode loop with the paper's
+//! collision/completion rules, the Table I metrics, scene rasterisation and training datasets.
+//!
+//! It knows algorithms only through the `Predictor`, `Grouper` and `Controller` traits of
+//! `fonav-shared-types`; the harness in `tools/` wires it to the services.
+
+pub mod episode;
+pub mod error;
+pub mod map;
+pub mod metrics;
+pub mod pedestrian;
+pub mod raster;
+// raster: added by the raster work
+
+pub mod robot;
+pub mod scenario;
+pub mod world;
+
+pub use episode::{run_episode, run_seed, Agents, Episode, EpisodeRecord, EpisodeTiming, Frame};
+pub use error::SimError;
+pub use map::{Graph, Map, MapFile};
+pub use scenario::Scenario;
+pub use world::{Collision, EndReason, World};

@@ -1,0 +1,43 @@
+//! Errors at the binary's edge, each with its exit code.
+
+/// Why a `fonav` command failed. Exit codes: 2 for bad input (usage, configuration, scenario,
+/// map), 1 for failures while running (I/O and the like).
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// Bad command-line usage.
+    #[error("usage: {0}")]
+    Usage(String),
+    /// Bad configuration.
+    #[error(transparent)]
+    Config(#[from] fonav_rt_config::Error),
+    /// Bad scenario or map.
+    #[error("scenario error: {0}")]
+    Sim(#[from] fonav_sim::SimError),
+    /// A file could not be written or read.
+    #[error("{context}: {source}")]
+    Io {
+        /// What was being done.
+        context: String,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// Anything else that went wrong while running.
+    #[error("{0}")]
+    Run(String),
+}
+
+impl CliError {
+    /// The process exit code for this error.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Self::Usage(_) | Self::Config(_) | Self::Sim(_) => 2,
+            Self::Io { .. } | Self::Run(_) => 1,
+        }
+    }
+
+    /// Wraps an I/O error with what was being done.
+    pub fn io(context: impl Into<String>) -> impl FnOnce(std::io::Error) -> Self {
+        let context = context.into();
+        move |source| Self::Io { context, source }
+    }
+}

@@ -1,0 +1,242 @@
+//! `fonav eval`: many seeded episodes in-process on every core, the Table I row, and a run
+//! directory with per-run records and the summary.
+
+use crate::error::CliError;
+use crate::harness::{self, ConfigArgs, ControllerKind, PredictorKind};
+use crate::paper;
+use fonav_sim::metrics::{self, RobotMetrics, Summary};
+use fonav_sim::{run_episode, run_seed, Episode, Scenario};
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `fonav eval`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct EvalArgs {
+    /// Scenario: a built-in name (s1, s2, s3, s4, group-vs-individual, long-term) or a TOML file.
+    #[arg(long, default_value = "s2")]
+    pub scenario: String,
+    /// Controller of every robot.
+    #[arg(long, value_enum, default_value = "rpp")]
+    pub controller: ControllerKind,
+    /// Motion predictor.
+    #[arg(long, value_enum, default_value = "none")]
+    pub predictor: PredictorKind,
+    /// Number of episodes.
+    #[arg(long, default_value_t = 100)]
+    pub runs: u32,
+    /// Seed of the whole evaluation; run r uses a seed derived from (seed, r).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Where run directories go.
+    #[arg(long, default_value = "runs")]
+    pub out: PathBuf,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    /// Configuration.
+    pub config: ConfigArgs,
+}
+
+/// The `--json` output: the summary keys plus what was run.
+#[derive(Debug, Serialize)]
+struct JsonReport<'a> {
+    scenario: &'a str,
+    controller: &'a str,
+    predictor: &'a str,
+    runs: usize,
+    seed: u64,
+    #[serde(flatten)]
+    summary: Summary,
+    run_dir: String,
+}
+
+/// Runs the evaluation and prints its report.
+pub fn run(args: &EvalArgs) -> Result<(), CliError> {
+    if args.runs == 0 {
+        return Err(CliError::Usage("--runs must be at least 1".into()));
+    }
+    let scenario = Scenario::load(&args.scenario)?;
+    let config = args.config.build(&scenario)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads.unwrap_or(0))
+        .build()
+        .map_err(|e| CliError::Run(format!("cannot start worker threads: {e}")))?;
+    let bar = ProgressBar::new(u64::from(args.runs)).with_style(
+        ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} runs, {elapsed} (eta {eta})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(format!("eval {} {}/{}", scenario.file.name, args.controller.name(), args.predictor.name()));
+    let episodes: Vec<Episode> = pool.install(|| {
+        (0..args.runs)
+            .into_par_iter()
+            .map(|r| {
+                let mut agents = harness::agents(&scenario, &config, args.controller, args.predictor);
+                let ep = run_episode(&scenario, &config, r, run_seed(args.seed, r), &mut agents, None);
+                bar.inc(1);
+                ep
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+
+    let clearance_map = scenario.map.geometry.inflated(config.robot.radius_m.get());
+    let ts = config.timing.tick_s.get();
+    let stop = config.eval.stop_speed_m_s.get();
+    let per_run: Vec<Vec<RobotMetrics>> = episodes
+        .iter()
+        .map(|e| {
+            (0..e.tasks.len())
+                .map(|i| metrics::robot_metrics(&e.record, i, &e.tasks[i], &clearance_map, ts, stop))
+                .collect()
+        })
+        .collect();
+    let records: Vec<_> = episodes.iter().map(|e| e.record.clone()).collect();
+    let timings: Vec<_> = episodes.iter().map(|e| e.timing.clone()).collect();
+    let summary = metrics::summarise(&records, &per_run, &timings, scenario.file.robots.len(), config.eval.warmup_ticks);
+
+    let id = format!(
+        "{}-{}-{}-seed{}-n{}",
+        scenario.file.name,
+        args.controller.name(),
+        args.predictor.name(),
+        args.seed,
+        args.runs
+    );
+    let dir = args.out.join(&id);
+    write_run_dir(&dir, &config, &episodes, &per_run, &summary)?;
+
+    if args.json {
+        let report = JsonReport {
+            scenario: &scenario.file.name,
+            controller: args.controller.name(),
+            predictor: args.predictor.name(),
+            runs: summary.runs,
+            seed: args.seed,
+            summary: rounded_for_json(&summary),
+            run_dir: dir.display().to_string(),
+        };
+        let text = serde_json::to_string_pretty(&report).map_err(|e| CliError::Run(e.to_string()))?;
+        println!("{text}");
+    } else {
+        print_table(&scenario.file.name, args, &summary, &dir);
+    }
+    Ok(())
+}
+
+/// Solve times are wall-clock: the JSON carries them at 1 ms, the paper's resolution, so that
+/// repeated runs print identical output; `timing.json` in the run directory has them in full.
+fn rounded_for_json(s: &Summary) -> Summary {
+    let ms = |v: Option<f64>| v.map(|x| (x * 1e3).round() / 1e3);
+    Summary { solve_mean_s: ms(s.solve_mean_s), solve_p99_s: ms(s.solve_p99_s), solve_max_s: ms(s.solve_max_s), ..s.clone() }
+}
+
+fn write_run_dir(
+    dir: &Path,
+    config: &fonav_rt_config::Config,
+    episodes: &[Episode],
+    per_run: &[Vec<RobotMetrics>],
+    summary: &Summary,
+) -> Result<(), CliError> {
+    std::fs::create_dir_all(dir).map_err(CliError::io(format!("creating {}", dir.display())))?;
+    let write = |name: &str, bytes: &[u8]| {
+        let path = dir.join(name);
+        std::fs::write(&path, bytes).map_err(CliError::io(format!("writing {}", path.display())))
+    };
+    let json = |v: &dyn erased::Json| v.to_json();
+    write("config.toml", config.to_toml().as_bytes())?;
+    let mut records = Vec::new();
+    for (e, m) in episodes.iter().zip(per_run) {
+        #[derive(Serialize)]
+        struct Line<'a> {
+            #[serde(flatten)]
+            record: &'a fonav_sim::EpisodeRecord,
+            metrics: &'a [RobotMetrics],
+        }
+        serde_json::to_writer(&mut records, &Line { record: &e.record, metrics: m })
+            .map_err(|e| CliError::Run(e.to_string()))?;
+        records.write_all(b"\n").map_err(CliError::io("buffering records"))?;
+    }
+    write("records.jsonl", &records)?;
+    write("summary.json", json(summary).as_bytes())?;
+    let timings: Vec<_> = episodes.iter().map(|e| &e.timing).collect();
+    write("timing.json", json(&timings).as_bytes())?;
+    Ok(())
+}
+
+mod erased {
+    /// Pretty JSON of anything serialisable (serialising plain data cannot fail).
+    pub trait Json {
+        fn to_json(&self) -> String;
+    }
+    impl<T: serde::Serialize> Json for T {
+        fn to_json(&self) -> String {
+            serde_json::to_string_pretty(self).unwrap_or_default()
+        }
+    }
+}
+
+fn cell(v: Option<f64>, digits: usize) -> String {
+    v.map_or("-".into(), |x| format!("{x:.digits$}"))
+}
+
+fn print_table(scenario: &str, args: &EvalArgs, s: &Summary, dir: &Path) {
+    let method = paper::method_name(args.controller.name(), args.predictor.name());
+    println!(
+        "{scenario}: {} runs, seed {}: success {:.0} %, collision {:.0} %, timeout {:.0} %",
+        s.runs, args.seed, s.success_pct, s.collision_pct, s.timeout_pct
+    );
+    println!(
+        "{:<16} {:>6} {:>6} {:>7} {:>6} {:>8} {:>7} {:>7} {:>10} {:>10} {:>8}",
+        "method", "lin", "ang", "static", "dyn", "dev mean", "dev std", "dev max", "solve mean", "solve max", "success"
+    );
+    let ours = [
+        s.smoothness_lin,
+        s.smoothness_ang,
+        s.clearance_static_m,
+        s.clearance_dynamic_m,
+        s.deviation_mean_m,
+        s.deviation_std_m,
+        s.deviation_max_m,
+        s.solve_mean_s,
+        s.solve_max_s,
+        Some(s.success_pct),
+    ];
+    print_row(&format!("fonav {method}"), &ours);
+    if let Some(p) = paper::lookup(scenario, &method) {
+        print_row(&format!("paper {method}"), &p.values);
+    }
+    println!(
+        "per-run deviation mean {} ± {} m; closest person {} m; stopped {} s per run; solve p99 {} ms",
+        cell(s.deviation_run_mean_m, 3),
+        cell(s.deviation_run_std_m, 3),
+        cell(s.min_person_distance_m, 3),
+        cell(s.stopped_mean_s, 1),
+        cell(s.solve_p99_s.map(|x| x * 1e3), 3),
+    );
+    println!("records, summary and config in {}", dir.display());
+}
+
+fn print_row(label: &str, v: &[Option<f64>; 10]) {
+    println!(
+        "{:<16} {:>6} {:>6} {:>7} {:>6} {:>8} {:>7} {:>7} {:>10} {:>10} {:>7}%",
+        label,
+        cell(v[0], 3),
+        cell(v[1], 3),
+        cell(v[2], 3),
+        cell(v[3], 3),
+        cell(v[4], 3),
+        cell(v[5], 3),
+        cell(v[6], 3),
+        cell(v[7], 4),
+        cell(v[8], 4),
+        cell(v[9], 0),
+    );
+}

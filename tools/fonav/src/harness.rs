@@ -1,0 +1,97 @@
+//! Wires simulator and services together: builds the configuration for a scenario and the
+//! controllers and predictor named on the command line.
+
+use crate::error::CliError;
+use fonav_baselines::{Rpp, RppParams};
+use fonav_predictor::{ConstantVelocity, NoPrediction};
+use fonav_rt_config::Config;
+use fonav_sim::{Agents, Scenario};
+use std::path::PathBuf;
+
+/// Controllers `fonav` can run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ControllerKind {
+    /// Regulated Pure Pursuit, the paper's stop-and-wait baseline.
+    Rpp,
+}
+
+impl ControllerKind {
+    /// Name used in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Rpp => "rpp",
+        }
+    }
+}
+
+/// Predictors `fonav` can run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PredictorKind {
+    /// No prediction: controllers see the people's current positions only.
+    None,
+    /// Constant velocity (last displacement).
+    Cvm,
+}
+
+impl PredictorKind {
+    /// Name used in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::Cvm => "cvm",
+        }
+    }
+}
+
+/// How the configuration is put together from the command line.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct ConfigArgs {
+    /// Configuration preset (default: the one the scenario was published with, else `default`).
+    #[arg(long)]
+    pub preset: Option<String>,
+    /// A TOML configuration overlay (may be partial); repeatable, applied in order.
+    #[arg(long = "config", value_name = "FILE")]
+    pub configs: Vec<PathBuf>,
+    /// Set one key, e.g. `--set mpc.q_rpd=3`; repeatable, applied last.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+}
+
+impl ConfigArgs {
+    /// The configuration for `scenario`: its preset (or `--preset`), then files, then `--set`s.
+    pub fn build(&self, scenario: &Scenario) -> Result<Config, CliError> {
+        let mut b = Config::builder();
+        if let Some(p) = self.preset.as_deref().or(scenario.file.preset.as_deref()) {
+            b = b.preset(p);
+        }
+        for f in &self.configs {
+            b = b.file(f);
+        }
+        for s in &self.sets {
+            let (k, v) = s
+                .split_once('=')
+                .ok_or_else(|| CliError::Usage(format!("--set `{s}`: expected KEY=VALUE, e.g. mpc.q_rpd=3")))?;
+            b = b.set(k.trim(), v.trim());
+        }
+        Ok(b.build()?)
+    }
+}
+
+/// Fresh algorithms for one episode.
+pub fn agents(
+    scenario: &Scenario,
+    config: &Config,
+    controller: ControllerKind,
+    predictor: PredictorKind,
+) -> Agents<'static> {
+    let controllers = (0..scenario.file.robots.len())
+        .map(|_| match controller {
+            ControllerKind::Rpp => Box::new(Rpp::new(config, RppParams::default())) as Box<dyn fonav_shared_types::Controller>,
+        })
+        .collect();
+    let predictor: Box<dyn fonav_shared_types::Predictor> = match predictor {
+        PredictorKind::None => Box::new(NoPrediction),
+        PredictorKind::Cvm => Box::new(ConstantVelocity),
+    };
+    Agents { controllers, predictor, grouper: None }
+}

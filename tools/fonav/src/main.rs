@@ -1,0 +1,36 @@
+//! `fonav`: evaluate, render and generate datasets for future-oriented navigation.
+//!
+//! Exit codes: 0 success; 1 a failure while running (I/O…); 2 bad input (usage, configuration,
+//! scenario or map).
+
+mod error;
+mod eval;
+mod harness;
+mod paper;
+
+use clap::{Parser, Subcommand};
+
+/// Future-oriented navigation: robots among people, planned around predicted futures.
+#[derive(Debug, Parser)]
+#[command(name = "fonav", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run many seeded episodes of a scenario in-process and print the paper's Table I row.
+    Eval(eval::EvalArgs),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Eval(a) => eval::run(a),
+    };
+    if let Err(e) = result {
+        eprintln!("fonav: {e}");
+        std::process::exit(e.exit_code());
+    }
+}
