@@ -59,8 +59,8 @@ use layers::{Origins, Source};
 /// Names of the built-in presets, for [`ConfigBuilder::preset`].
 ///
 /// - `default`: the documented defaults (`presets/default.toml`);
-/// - `ral2025-table1`: Table I of Zhang et al., RA-L 2025 (authors' repo [EBM]);
-/// - `ral2025-s4-longterm`: hospital S4 and long-term runs (authors' repo [EBM2]).
+/// - `ral2025-table1`: Table I of Zhang et al., RA-L 2025 (authors' repo \[EBM\]);
+/// - `ral2025-s4-longterm`: hospital S4 and long-term runs (authors' repo \[EBM2\]).
 pub const PRESETS: &[&str] = &["default", "ral2025-table1", "ral2025-s4-longterm"];
 
 /// The TOML text of a built-in preset (`None` for an unknown name).

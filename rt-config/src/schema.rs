@@ -1,9 +1,9 @@
 //! The typed configuration: one struct per TOML table.
 //!
 //! Every struct denies unknown fields, so a typo in a file is an error rather
-//! than a silently ignored key. Ranges are documented here and enforced in
-//! [`crate::validate`]; the documented default values live in
-//! `presets/default.toml`.
+//! than a silently ignored key. Ranges are documented here and enforced by
+//! [`ConfigBuilder::build`](crate::ConfigBuilder::build); the documented
+//! default values live in `presets/default.toml`.
 
 mod mpc;
 mod perception;
@@ -90,7 +90,7 @@ pub struct PedestrianSpec {
     pub stagger_m_s: MetresPerSecond,
     /// Interaction model of the pedestrians.
     pub model: PedestrianModel,
-    /// [EBM2] The social-force heading clamp uses `(h + 4 * desired) / 5`.
+    /// \[EBM2\] The social-force heading clamp uses `(h + 4 * desired) / 5`.
     pub blend_desired_heading: bool,
     /// `[pedestrian.sf]`: parameters of the `sf` social-force model.
     pub sf: SocialForceParams,

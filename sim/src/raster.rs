@@ -172,7 +172,6 @@ pub fn rasterise_into(map: &StaticMap, grid: &Grid, out: &mut [f32]) {
         grid.height,
         grid.width * grid.height
     );
-    let w = grid.width;
 
     // Boundary. It is convex, so a grid whose four outer corners are all well inside it lies
     // wholly inside: the common case for crops, filled without a single test.
@@ -185,30 +184,54 @@ pub fn rasterise_into(map: &StaticMap, grid: &Grid, out: &mut [f32]) {
         out.fill(1.0);
     } else {
         out.fill(0.0);
-        let (b_lo, b_hi) = map.boundary.bounds();
-        if let Some(([c0, c1], [r0, r1])) = grid.pixel_span(b_lo, b_hi) {
-            for r in r0..=r1 {
-                for c in c0..=c1 {
-                    if inside(&map.boundary, grid.pixel_centre(c, r)) {
-                        out[r * w + c] = 1.0;
-                    }
-                }
+        paint(&map.boundary, grid, out, 1.0);
+    }
+    for obstacle in &map.obstacles {
+        paint(obstacle, grid, out, 0.0);
+    }
+}
+
+/// Sets to `value` every pixel whose centre is inside the convex `poly` (tie rule included).
+///
+/// Row by row: the half-planes cut the row's centre line to one interval, whose interior
+/// columns are filled outright; only the two or so columns at each end are tested pixel by
+/// pixel, so the result is exactly the per-pixel rule at the cost of a few flops per row.
+fn paint(poly: &Polygon, grid: &Grid, out: &mut [f32], value: f32) {
+    let (p_lo, p_hi) = poly.bounds();
+    let Some(([c0, c1], [r0, r1])) = grid.pixel_span(p_lo, p_hi) else {
+        return;
+    };
+    let (first, last) = (c0 as f64, c1 as f64);
+    let w = grid.width;
+    for r in r0..=r1 {
+        let y = grid.pixel_centre(c0, r).y;
+        // Each edge n·(p - v) <= tol reads n.x * x <= t along the row.
+        let (mut xl, mut xr) = (f64::NEG_INFINITY, f64::INFINITY);
+        let mut empty = false;
+        for (v, n) in poly.vertices().iter().zip(poly.normals()) {
+            let t = EDGE_TOLERANCE_M + n.dot(*v) - n.y * y;
+            if n.x > 0.0 {
+                xr = xr.min(t / n.x);
+            } else if n.x < 0.0 {
+                xl = xl.max(t / n.x);
+            } else if t < 0.0 {
+                empty = true;
             }
         }
-    }
-
-    // Obstacles: only the pixels under each one's bounding box can change.
-    for obstacle in &map.obstacles {
-        let (o_lo, o_hi) = obstacle.bounds();
-        let Some(([c0, c1], [r0, r1])) = grid.pixel_span(o_lo, o_hi) else {
+        if empty {
             continue;
-        };
-        for r in r0..=r1 {
-            for c in c0..=c1 {
-                let v = &mut out[r * w + c];
-                if *v != 0.0 && inside(obstacle, grid.pixel_centre(c, r)) {
-                    *v = 0.0;
-                }
+        }
+        // Columns whose centres fall in [xl, xr], up to rounding.
+        let a = ((xl - grid.min.x) / grid.resolution - 0.5).ceil();
+        let b = ((xr - grid.min.x) / grid.resolution - 0.5).floor();
+        let row = &mut out[r * w..(r + 1) * w];
+        let (fill_from, fill_to) = ((a + 1.0).max(first), (b - 1.0).min(last));
+        if fill_from <= fill_to {
+            row[fill_from as usize..=fill_to as usize].fill(value);
+        }
+        for c in [a - 1.0, a, b, b + 1.0] {
+            if c >= first && c <= last && inside(poly, grid.pixel_centre(c as usize, r)) {
+                row[c as usize] = value;
             }
         }
     }

@@ -7,6 +7,7 @@ mod error;
 mod eval;
 mod harness;
 mod paper;
+mod render;
 
 use clap::{Parser, Subcommand};
 
@@ -22,12 +23,15 @@ struct Cli {
 enum Command {
     /// Run many seeded episodes of a scenario in-process and print the paper's Table I row.
     Eval(eval::EvalArgs),
+    /// Run one episode and write it as an animated GIF.
+    Render(render::RenderArgs),
 }
 
 fn main() {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Eval(a) => eval::run(a),
+        Command::Render(a) => render::run(a),
     };
     if let Err(e) = result {
         eprintln!("fonav: {e}");

@@ -1,0 +1,27 @@
+//! Helpers for fonav's cross-crate tests (the tests themselves live in `tests/tests/`).
+
+use fonav_baselines::{Rpp, RppParams};
+use fonav_predictor::NoPrediction;
+use fonav_rt_config::Config;
+use fonav_shared_types::Controller;
+use fonav_sim::{Agents, Scenario};
+
+/// RPP on every robot of `scenario`, without a predictor.
+pub fn rpp_agents(scenario: &Scenario, config: &Config) -> Agents<'static> {
+    Agents {
+        controllers: (0..scenario.file.robots.len())
+            .map(|_| Box::new(Rpp::new(config, RppParams::default())) as Box<dyn Controller>)
+            .collect(),
+        predictor: Box::new(NoPrediction),
+        grouper: None,
+    }
+}
+
+/// The configuration a scenario was published with.
+pub fn scenario_config(scenario: &Scenario) -> Config {
+    let mut b = Config::builder();
+    if let Some(p) = &scenario.file.preset {
+        b = b.preset(p);
+    }
+    b.build().expect("built-in presets are valid")
+}
