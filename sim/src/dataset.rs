@@ -10,9 +10,9 @@ mod generate;
 mod samples;
 mod write;
 
-pub use generate::{generate, DatasetSpec, Scene, Trajectory, SAFETY_CAP_STEPS, TS};
-pub use samples::{samples, Sample, FUTURE, PAST};
-pub use write::{write_dataset, DatasetSummary};
+pub use generate::{DatasetSpec, SAFETY_CAP_STEPS, Scene, TS, Trajectory, generate};
+pub use samples::{FUTURE, PAST, Sample, samples};
+pub use write::{DatasetSummary, write_dataset};
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

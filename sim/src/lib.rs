@@ -5,6 +5,7 @@
 //! It knows algorithms only through the `Predictor`, `Grouper` and `Controller` traits of
 //! `fonav-shared-types`; the harness in `tools/` wires it to the services.
 
+pub mod dataset;
 pub mod episode;
 pub mod error;
 pub mod map;

@@ -182,3 +182,90 @@ pub fn summarise(
         solve_max_s: solve.iter().copied().reduce(f64::max),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::episode::RobotTrace;
+    use fonav_shared_types::geometry::Polygon;
+    use fonav_shared_types::{Command, Pose, ReferenceSample};
+    use std::collections::BTreeMap;
+
+    #[test]
+    fn second_differences_of_squares_are_two() {
+        assert_eq!(second_difference_mean(&[0.0, 1.0, 4.0, 9.0]), 2.0);
+        assert_eq!(second_difference_mean(&[1.0, 1.0]), 0.0);
+    }
+
+    #[test]
+    fn quantile_is_nearest_rank() {
+        let v: Vec<f64> = (1..=100).map(f64::from).collect();
+        assert_eq!(quantile(&v, 0.99), Some(99.0));
+        assert_eq!(quantile(&v, 1.0), Some(100.0));
+        assert_eq!(quantile(&[], 0.5), None);
+    }
+
+    fn straight_run() -> (EpisodeRecord, RobotTask, StaticMap) {
+        // Robot along y = 0.1 from x = 0 to 2 past a reference on y = 0 sampled at x = 0, 1, 2;
+        // a person stands at (1, 1); a box [0, 2]×[−2, −1] lies below the path.
+        let poses: Vec<Pose> = (0..=4).map(|i| Pose::new(0.5 * f64::from(i), 0.1, 0.0)).collect();
+        let commands = vec![Command::new(0.0, 0.0), Command::new(1.0, 0.1), Command::new(1.0, 0.0), Command::new(0.0, 0.0)];
+        let record = EpisodeRecord {
+            run: 0,
+            seed: 0,
+            end: EndReason::Success,
+            collision: None,
+            ticks: 4,
+            robots: vec![RobotTrace { poses, commands, completed_at: Some(4), outcomes: BTreeMap::new() }],
+            people: vec![vec![[1.0, 1.0]]; 5],
+        };
+        let reference = (0..3)
+            .map(|i| ReferenceSample { position: DVec2::new(f64::from(i), 0.0), heading: 0.0, target_node: 1 })
+            .collect();
+        let task = RobotTask { robot_id: 0, route: vec![DVec2::ZERO, DVec2::new(2.0, 0.0)], reference, goal: Pose::new(2.0, 0.0, 0.0) };
+        let map = StaticMap {
+            name: "t".into(),
+            boundary: Polygon::rectangle(DVec2::splat(-5.0), DVec2::splat(5.0)).unwrap(),
+            obstacles: vec![Polygon::rectangle(DVec2::new(0.0, -2.0), DVec2::new(2.0, -1.0)).unwrap()],
+        };
+        (record, task, map)
+    }
+
+    #[test]
+    fn robot_metrics_by_hand() {
+        let (record, task, map) = straight_run();
+        let m = robot_metrics(&record, 0, &task, &map, 0.2, 0.1);
+        // v = [0, 1, 1, 0]: Δ² = [−1, −1] → 1; ω = [0, .1, 0, 0]: Δ² = [−.2, .1] → .15.
+        assert!((m.smoothness_lin - 1.0).abs() < 1e-12);
+        assert!((m.smoothness_ang - 0.15).abs() < 1e-12);
+        // 1.1 m above the box all the way.
+        assert!((m.clearance_static_m - 1.1).abs() < 1e-12);
+        // Nearest sample points: x = 0, .5, 1, 1.5, 2 → 0.1, √0.26, 0.1, √0.26, 0.1.
+        let s = 0.26f64.sqrt();
+        assert!((m.deviation_mean_m - (0.3 + 2.0 * s) / 5.0).abs() < 1e-12);
+        assert!((m.deviation_max_m - s).abs() < 1e-12);
+        // Closest to the person at (1, 0.1): 0.9 m.
+        assert!((m.clearance_dynamic_m.unwrap() - 0.9).abs() < 1e-12);
+        // Two of the four commands are below 0.1 m/s.
+        assert!((m.stopped_s - 0.4).abs() < 1e-12);
+    }
+
+    #[test]
+    fn summary_pools_deviation_pairs_as_the_authors() {
+        let (record, task, map) = straight_run();
+        let m = robot_metrics(&record, 0, &task, &map, 0.2, 0.1);
+        let mut failed = record.clone();
+        failed.end = EndReason::Collision;
+        let timing = EpisodeTiming { solve_s: vec![1.0; 10], predict_s: vec![] };
+        let s = summarise(&[record, failed], &[vec![m.clone()], vec![m.clone()]], &[timing.clone(), timing], 1, 5);
+        assert_eq!((s.success_pct, s.collision_pct, s.timeout_pct), (50.0, 50.0, 0.0));
+        // Pooled [mean, max] of the one successful run.
+        let pair = [m.deviation_mean_m, m.deviation_max_m];
+        assert!((s.deviation_mean_m.unwrap() - (pair[0] + pair[1]) / 2.0).abs() < 1e-12);
+        assert!((s.deviation_std_m.unwrap() - (pair[1] - pair[0]) / 2.0).abs() < 1e-12);
+        assert_eq!(s.deviation_max_m, Some(pair[1]));
+        // Dynamic clearance over all runs; 5 warm-up ticks dropped from each run's 10.
+        assert!((s.clearance_dynamic_m.unwrap() - 0.9).abs() < 1e-12);
+        assert_eq!(s.solve_mean_s, Some(1.0));
+    }
+}

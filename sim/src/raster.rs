@@ -69,6 +69,11 @@ impl Grid {
     /// way; float noise below 1e-6 px is ignored, so that e.g. 16.05 m at 0.05 m/px gives the
     /// authors' 321 px, not 322.
     ///
+    /// Its pixel centres sit at the source image's half-integer pixel coordinates, which is where
+    /// the authors' half-pixel box corners lie, so each box gains a pixel row and column by the
+    /// tie rule. The authors' `background.png` centres its pixels on integer coordinates; to
+    /// reproduce it pixel for pixel, move `min` by `(-resolution / 2, +resolution / 2)`.
+    ///
     /// # Panics
     /// As [`Grid::new`].
     pub fn covering(map: &StaticMap, resolution: f64) -> Self {
@@ -110,7 +115,7 @@ impl Grid {
         let px = self.world_to_pixel(p);
         let inside =
             px.x >= 0.0 && px.y >= 0.0 && px.x < self.width as f64 && px.y < self.height as f64;
-        inside.then(|| (px.x as usize, px.y as usize))
+        inside.then_some((px.x as usize, px.y as usize))
     }
 
     /// Inclusive column and row ranges of the pixels whose centres may lie in the world box
@@ -125,7 +130,7 @@ impl Grid {
         let span = |a: f64, b: f64, n: usize| {
             let first = ((a - 0.5).ceil() - 1.0).max(0.0);
             let last = ((b - 0.5).floor() + 1.0).min(n as f64 - 1.0);
-            (first <= last).then(|| [first as usize, last as usize])
+            (first <= last).then_some([first as usize, last as usize])
         };
         Some((
             span(top_left.x, bottom_right.x, self.width)?,
@@ -145,13 +150,15 @@ fn edge_margin(poly: &Polygon, p: DVec2) -> f64 {
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
-/// `Polygon::contains` with the module's tie rule: on (or within tolerance of) the outline is inside.
+/// `Polygon::contains` with the module's tie rule: on (or within tolerance of) the outline is
+/// inside.
 fn inside(poly: &Polygon, p: DVec2) -> bool {
     edge_margin(poly, p) <= EDGE_TOLERANCE_M
 }
 
 /// Renders free = 1.0, occupied (outside the boundary or inside any obstacle, tested at the
-/// pixel centre with the module's tie rule) = 0.0; row-major, `grid.width * grid.height` values, row 0 (the top) first.
+/// pixel centre with the module's tie rule) = 0.0; row-major, `grid.width * grid.height`
+/// values, row 0 (the top) first.
 pub fn rasterise(map: &StaticMap, grid: &Grid) -> Vec<f32> {
     let mut out = vec![0.0; grid.width * grid.height];
     rasterise_into(map, grid, &mut out);

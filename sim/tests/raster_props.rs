@@ -26,11 +26,10 @@ fn near_an_outline(map: &StaticMap, p: DVec2) -> bool {
 }
 
 /// Every pixel not on an outline is 1 exactly when its centre is free, 0 when it lies in an
-/// obstacle or outside the boundary. Returns how many pixels were checked.
-fn check_against_is_free(map: &StaticMap, grid: &Grid) -> Result<usize, TestCaseError> {
+/// obstacle or outside the boundary.
+fn check_against_is_free(map: &StaticMap, grid: &Grid) -> Result<(), TestCaseError> {
     let r = rasterise(map, grid);
     prop_assert_eq!(r.len(), grid.width * grid.height);
-    let mut checked = 0;
     for row in 0..grid.height {
         for col in 0..grid.width {
             let p = grid.pixel_centre(col, row);
@@ -44,15 +43,18 @@ fn check_against_is_free(map: &StaticMap, grid: &Grid) -> Result<usize, TestCase
             if map.is_free(p) {
                 prop_assert_eq!(v, 1.0, "pixel ({}, {}) at {} is free", col, row, p);
             }
-            checked += 1;
         }
     }
-    Ok(checked)
+    Ok(())
 }
 
 proptest! {
     // No regression files: they would land beside this file, and a failure prints its case anyway.
-    #![proptest_config(ProptestConfig { cases: 256, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: 256,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn world_pixel_world_round_trip(
@@ -66,13 +68,15 @@ proptest! {
         // And the pixel a point falls in really contains it.
         if let Some((c, r)) = g.cell_of(p) {
             let px = g.world_to_pixel(p);
-            prop_assert!(px.x >= c as f64 && px.x < c as f64 + 1.0 && px.y >= r as f64 && px.y < r as f64 + 1.0);
+            prop_assert!(px.x >= c as f64 && px.x < c as f64 + 1.0);
+            prop_assert!(px.y >= r as f64 && px.y < r as f64 + 1.0);
         }
     }
 
     #[test]
     fn crossroad_raster_agrees_with_is_free(
-        cx in -1.0..11.0f64, cy in -1.0..11.0f64, res in 0.02..0.5f64, w in 1usize..48, h in 1usize..48,
+        cx in -1.0..11.0f64, cy in -1.0..11.0f64, res in 0.02..0.5f64,
+        w in 1usize..48, h in 1usize..48,
     ) {
         let g = Grid::centred(DVec2::new(cx, cy), res, w, h);
         check_against_is_free(&CROSSROAD.geometry, &g)?;
@@ -80,7 +84,8 @@ proptest! {
 
     #[test]
     fn warehouse_raster_agrees_with_is_free(
-        cx in -16.0..19.0f64, cy in -16.0..15.0f64, res in 0.03..0.5f64, w in 1usize..48, h in 1usize..48,
+        cx in -16.0..19.0f64, cy in -16.0..15.0f64, res in 0.03..0.5f64,
+        w in 1usize..48, h in 1usize..48,
     ) {
         let g = Grid::centred(DVec2::new(cx, cy), res, w, h);
         check_against_is_free(&WAREHOUSE.geometry, &g)?;
@@ -88,7 +93,8 @@ proptest! {
 
     #[test]
     fn whole_pixel_shifts_shift_the_raster(
-        cx in -1.0..11.0f64, cy in -1.0..11.0f64, res in 0.05..0.5f64, w in 1usize..40, h in 1usize..40,
+        cx in -1.0..11.0f64, cy in -1.0..11.0f64, res in 0.05..0.5f64,
+        w in 1usize..40, h in 1usize..40,
         kx in -12i64..12, ky in -12i64..12,
     ) {
         let map = &CROSSROAD.geometry;
@@ -110,12 +116,9 @@ proptest! {
     }
 }
 
-#[test]
-fn tolerance_is_below_the_skip_band() {
-    // The properties skip pixels within NEAR_OUTLINE_M of an outline; that band must contain
-    // every pixel the tie rule can decide differently from `is_free`.
-    assert!(EDGE_TOLERANCE_M < NEAR_OUTLINE_M);
-}
+// The properties skip pixels within NEAR_OUTLINE_M of an outline; that band must contain every
+// pixel the tie rule can decide differently from `is_free`.
+const _: () = assert!(EDGE_TOLERANCE_M < NEAR_OUTLINE_M);
 
 #[test]
 fn crossroad_at_native_resolution() {

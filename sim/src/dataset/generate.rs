@@ -86,7 +86,12 @@ pub struct DatasetSpec {
 impl DatasetSpec {
     /// The paper's dataset for `scene`: full count, half of the samples kept.
     pub fn paper(scene: Scene, seed: u64) -> Self {
-        Self { scene, seed, trajectories: None, keep_probability: 0.5 }
+        Self {
+            scene,
+            seed,
+            trajectories: None,
+            keep_probability: 0.5,
+        }
     }
 }
 
@@ -181,7 +186,10 @@ pub fn generate(spec: &DatasetSpec) -> Result<Vec<Trajectory>, SimError> {
     if let Some(n) = spec.trajectories {
         slots.truncate(n);
     }
-    slots.into_iter().map(|slot| simulate(spec.scene, &map.graph, slot, spec.seed)).collect()
+    slots
+        .into_iter()
+        .map(|slot| simulate(spec.scene, &map.graph, slot, spec.seed))
+        .collect()
 }
 
 /// The parameters a scene's trajectories are drawn with, for `dataset.json`.
@@ -257,7 +265,12 @@ impl WalkRules {
     }
 
     /// A random route from `start` and the gait to walk it with.
-    fn draw(&self, graph: &Graph, start: u32, rng: &mut impl Rng) -> Result<(Vec<DVec2>, Gait), SimError> {
+    fn draw(
+        &self,
+        graph: &Graph,
+        start: u32,
+        rng: &mut impl Rng,
+    ) -> Result<(Vec<DVec2>, Gait), SimError> {
         let edges = rng.random_range(self.edges.clone());
         let walk = random_walk(graph, start, edges, rng);
         let mut route = graph.route(&walk).map_err(|id| SimError::Invalid {
@@ -277,16 +290,26 @@ impl WalkRules {
             // path, and the walker starts at the moved first point.
             let j = self.jitter_px;
             for p in &mut route {
-                let d = DVec2::new(f64::from(rng.random_range(-j..=j)), f64::from(rng.random_range(-j..=j)));
+                let d = DVec2::new(
+                    f64::from(rng.random_range(-j..=j)),
+                    f64::from(rng.random_range(-j..=j)),
+                );
                 *p += d * self.m_per_px;
             }
         }
-        let px_s = |(base, extra): (u32, u32), rng: &mut dyn rand::RngCore| {
-            f64::from(base + rng.random_range(1..=extra)) * self.m_per_px
-        };
-        let stagger = px_s(self.stagger_px_s, rng);
-        let speed = px_s(self.speed_px_s, rng);
-        Ok((route, Gait { speed, stagger, social_force: None, blend_desired_heading: false }))
+        let ((stagger_base, stagger_extra), (speed_base, speed_extra)) =
+            (self.stagger_px_s, self.speed_px_s);
+        let stagger = f64::from(stagger_base + rng.random_range(1..=stagger_extra)) * self.m_per_px;
+        let speed = f64::from(speed_base + rng.random_range(1..=speed_extra)) * self.m_per_px;
+        Ok((
+            route,
+            Gait {
+                speed,
+                stagger,
+                social_force: None,
+                blend_desired_heading: false,
+            },
+        ))
     }
 }
 
@@ -300,7 +323,11 @@ fn random_walk(graph: &Graph, start: u32, edges: usize, rng: &mut impl Rng) -> V
     let mut walk = vec![start];
     while walk.len() <= edges {
         let here = walk[walk.len() - 1];
-        let fresh: Vec<u32> = graph.neighbours(here).into_iter().filter(|n| !walk.contains(n)).collect();
+        let fresh: Vec<u32> = graph
+            .neighbours(here)
+            .into_iter()
+            .filter(|n| !walk.contains(n))
+            .collect();
         match fresh.choose(rng) {
             Some(&next) => walk.push(next),
             None => break,
@@ -314,7 +341,10 @@ fn crossroad_route(track: u32, rng: &mut impl Rng) -> Vec<DVec2> {
     let end = match track {
         0 => DVec2::new(5.0, 10.0),
         1 => DVec2::new(0.0, 5.0),
-        _ => DVec2::new(10.0, rng.random_range(CROSSROAD_RIGHT_EXIT_Y.0..CROSSROAD_RIGHT_EXIT_Y.1)),
+        _ => DVec2::new(
+            10.0,
+            rng.random_range(CROSSROAD_RIGHT_EXIT_Y.0..CROSSROAD_RIGHT_EXIT_Y.1),
+        ),
     };
     vec![DVec2::new(5.0, 0.0), DVec2::new(5.0, 5.0), end]
 }
@@ -322,8 +352,16 @@ fn crossroad_route(track: u32, rng: &mut impl Rng) -> Vec<DVec2> {
 /// The trajectories of a scene in the authors' order, before truncation.
 fn plan(scene: Scene, graph: &Graph) -> Result<Vec<Slot>, SimError> {
     let groups: Vec<(u32, usize)> = match scene {
-        Scene::Warehouse => WAREHOUSE.start_nodes(graph)?.into_iter().map(|n| (n, WAREHOUSE.per_start)).collect(),
-        Scene::Hospital => HOSPITAL.start_nodes(graph)?.into_iter().map(|n| (n, HOSPITAL.per_start)).collect(),
+        Scene::Warehouse => WAREHOUSE
+            .start_nodes(graph)?
+            .into_iter()
+            .map(|n| (n, WAREHOUSE.per_start))
+            .collect(),
+        Scene::Hospital => HOSPITAL
+            .start_nodes(graph)?
+            .into_iter()
+            .map(|n| (n, HOSPITAL.per_start))
+            .collect(),
         Scene::Crossroad => (0..3).map(|track| (track, CROSSROAD_PER_TRACK)).collect(),
     };
     Ok(groups
@@ -346,13 +384,21 @@ fn simulate(scene: Scene, graph: &Graph, slot: Slot, seed: u64) -> Result<Trajec
             (route, gait, true)
         }
         Scene::Crossroad => {
-            let gait =
-                Gait { speed: CROSSROAD_SPEED, stagger: CROSSROAD_STAGGER, social_force: None, blend_desired_heading: false };
+            let gait = Gait {
+                speed: CROSSROAD_SPEED,
+                stagger: CROSSROAD_STAGGER,
+                social_force: None,
+                blend_desired_heading: false,
+            };
             (crossroad_route(slot.index, &mut rng), gait, false)
         }
     };
     let positions = follow(slot.id, &route, gait, pixel_frame, &mut rng);
-    Ok(Trajectory { id: slot.id, index: slot.index, positions })
+    Ok(Trajectory {
+        id: slot.id,
+        index: slot.index,
+        positions,
+    })
 }
 
 /// Walks `route` with the noisy follower until it is done (or the safety cap).
@@ -360,8 +406,20 @@ fn simulate(scene: Scene, graph: &Graph, slot: Slot, seed: u64) -> Result<Trajec
 /// With `pixel_frame` the walk runs mirrored in y: the authors simulate the warehouse and the
 /// hospital in image pixels (y down), so their noise s·(1, 1) px is s·(1, −1) in the world, while
 /// the follower adds s·(1, 1) in its own frame.
-fn follow(id: u32, route: &[DVec2], gait: Gait, pixel_frame: bool, rng: &mut impl Rng) -> Vec<DVec2> {
-    let frame = |p: DVec2| if pixel_frame { DVec2::new(p.x, -p.y) } else { p };
+fn follow(
+    id: u32,
+    route: &[DVec2],
+    gait: Gait,
+    pixel_frame: bool,
+    rng: &mut impl Rng,
+) -> Vec<DVec2> {
+    let frame = |p: DVec2| {
+        if pixel_frame {
+            DVec2::new(p.x, -p.y)
+        } else {
+            p
+        }
+    };
     let route: Vec<DVec2> = route.iter().map(|&p| frame(p)).collect();
     let mut walker = Pedestrian::new(id, route[0], &route, gait);
     let mut steps = 0;
@@ -382,7 +440,11 @@ mod tests {
     }
 
     fn quick(scene: Scene, seed: u64, n: usize) -> Vec<Trajectory> {
-        generate(&DatasetSpec { trajectories: Some(n), ..DatasetSpec::paper(scene, seed) }).unwrap()
+        generate(&DatasetSpec {
+            trajectories: Some(n),
+            ..DatasetSpec::paper(scene, seed)
+        })
+        .unwrap()
     }
 
     #[test]
@@ -408,7 +470,10 @@ mod tests {
         };
         let (n, groups) = count(Scene::Warehouse);
         assert_eq!(n, 580);
-        assert_eq!(groups.keys().copied().collect::<Vec<_>>(), (1..=29).collect::<Vec<_>>());
+        assert_eq!(
+            groups.keys().copied().collect::<Vec<_>>(),
+            (1..=29).collect::<Vec<_>>()
+        );
         assert!(groups.values().all(|&c| c == 20));
         let (n, groups) = count(Scene::Hospital);
         assert_eq!(n, 660);
@@ -446,7 +511,10 @@ mod tests {
                 seen.sort_unstable();
                 seen.dedup();
                 assert_eq!(seen.len(), walk.len(), "repeated node in {walk:?}");
-                assert!(walk.windows(2).all(|w| g.neighbours(w[0]).contains(&w[1])), "{walk:?}");
+                assert!(
+                    walk.windows(2).all(|w| g.neighbours(w[0]).contains(&w[1])),
+                    "{walk:?}"
+                );
                 if walk.len() <= edges {
                     // Stuck walks end where every neighbour is already visited.
                     let last = walk[walk.len() - 1];
@@ -487,13 +555,27 @@ mod tests {
         for start in g.node_ids().collect::<Vec<_>>() {
             for _ in 0..20 {
                 let (route, gait) = HOSPITAL.draw(&g, start, &mut rng).unwrap();
-                assert!((0.45 - 1e-12..=1.1 + 1e-12).contains(&gait.speed), "{}", gait.speed);
-                assert!((0.1 - 1e-12..=0.3 + 1e-12).contains(&gait.stagger), "{}", gait.stagger);
-                assert!((3..=10).contains(&route.len()), "5–9 edges (fewer if stuck)");
+                assert!(
+                    (0.45 - 1e-12..=1.1 + 1e-12).contains(&gait.speed),
+                    "{}",
+                    gait.speed
+                );
+                assert!(
+                    (0.1 - 1e-12..=0.3 + 1e-12).contains(&gait.stagger),
+                    "{}",
+                    gait.stagger
+                );
+                assert!(
+                    (3..=10).contains(&route.len()),
+                    "5–9 edges (fewer if stuck)"
+                );
                 let d = route[0] - g.node(start).unwrap();
                 assert!(d.x.abs() <= 0.5 + 1e-9 && d.y.abs() <= 0.5 + 1e-9, "{d}");
                 // Jitter comes in whole pixels of 0.05 m.
-                assert!(((d / 0.05).round() * 0.05 - d).abs().max_element() < 1e-9, "{d}");
+                assert!(
+                    ((d / 0.05).round() * 0.05 - d).abs().max_element() < 1e-9,
+                    "{d}"
+                );
                 moved += usize::from(d != DVec2::ZERO);
             }
         }
@@ -518,7 +600,10 @@ mod tests {
                 0 => assert!((last - DVec2::new(5.0, 10.0)).length() < 0.2, "{last}"),
                 1 => assert!((last - DVec2::new(0.0, 5.0)).length() < 0.2, "{last}"),
                 _ => {
-                    assert!((last.x - 10.0).abs() < 0.2 && (2.8..7.2).contains(&last.y), "{last}");
+                    assert!(
+                        (last.x - 10.0).abs() < 0.2 && (2.8..7.2).contains(&last.y),
+                        "{last}"
+                    );
                     (low, high) = (low.min(last.y), high.max(last.y));
                 }
             }
@@ -534,7 +619,11 @@ mod tests {
             assert_eq!(t.positions[0], g.node(t.index).unwrap());
             assert!(t.positions.len() > 20 && t.positions.len() < SAFETY_CAP_STEPS);
             // Every step moves at most (speed + √2·stagger)·ts = (1.5 + 1.14)·0.2 m.
-            assert!(t.positions.windows(2).all(|w| (w[1] - w[0]).length() <= 0.53));
+            assert!(
+                t.positions
+                    .windows(2)
+                    .all(|w| (w[1] - w[0]).length() <= 0.53)
+            );
         }
     }
 
@@ -542,11 +631,17 @@ mod tests {
     fn pixel_frame_noise_lies_on_the_world_anti_diagonal() {
         // A noisy walk east: in the image frame the noise is s·(1, 1) px, i.e. (s, −s) in the
         // world, so the world y offset mirrors the x one.
-        let gait = Gait { speed: 1.0, stagger: 0.5, social_force: None, blend_desired_heading: false };
+        let gait = Gait {
+            speed: 1.0,
+            stagger: 0.5,
+            social_force: None,
+            blend_desired_heading: false,
+        };
         let route = [DVec2::ZERO, DVec2::new(50.0, 0.0)];
         let mut rng = stream_rng(1, 0);
         let p = follow(1, &route, gait.clone(), true, &mut rng);
         let d = p[1] - p[0];
+        assert!(d.y != 0.0, "pick a seed whose first draw is noisy");
         assert!((d.x - 0.2 + d.y).abs() < 1e-12, "{d}");
         let mut rng = stream_rng(1, 0);
         let q = follow(1, &route, gait, false, &mut rng);
@@ -556,7 +651,15 @@ mod tests {
 
     #[test]
     fn a_bad_keep_probability_is_refused() {
-        let spec = DatasetSpec { keep_probability: 1.5, ..DatasetSpec::paper(Scene::Warehouse, 1) };
-        assert!(generate(&spec).unwrap_err().to_string().contains("keep_probability"));
+        let spec = DatasetSpec {
+            keep_probability: 1.5,
+            ..DatasetSpec::paper(Scene::Warehouse, 1)
+        };
+        assert!(
+            generate(&spec)
+                .unwrap_err()
+                .to_string()
+                .contains("keep_probability")
+        );
     }
 }
