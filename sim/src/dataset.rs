@@ -7,11 +7,14 @@
 //! `utils_data.py`). Unlike the authors', every random draw here comes from the seed.
 
 mod generate;
+mod rules;
 mod samples;
+mod spec;
 mod write;
 
-pub use generate::{DatasetSpec, SAFETY_CAP_STEPS, Scene, TS, Trajectory, generate};
+pub use generate::{SAFETY_CAP_STEPS, generate};
 pub use samples::{FUTURE, PAST, Sample, samples};
+pub use spec::{DatasetSpec, Scene, TS, Trajectory};
 pub use write::{DatasetSummary, write_dataset};
 
 use rand::SeedableRng;

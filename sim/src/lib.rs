@@ -12,7 +12,6 @@ pub mod map;
 pub mod metrics;
 pub mod pedestrian;
 pub mod raster;
-// raster: added by the raster work
 
 pub mod robot;
 pub mod scenario;

@@ -1,7 +1,7 @@
 //! fonav's dataset files: per-trajectory CSVs, the paper's sample table and a JSON manifest.
 
-use super::generate::{TS, generation_parameters};
-use super::{DatasetSpec, FUTURE, PAST, Sample, Trajectory};
+use super::rules::generation_parameters;
+use super::{DatasetSpec, FUTURE, PAST, Sample, TS, Trajectory};
 use serde::Serialize;
 use serde_json::json;
 use std::fs::{self, File};
