@@ -12,9 +12,9 @@ use glam::DVec2;
 use rand::Rng;
 
 /// Most steps one trajectory may take. The authors loop until the route is done; the cap only
-/// guards against a walker that never gets within reach of a waypoint, which the rules make
-/// practically impossible (the noise is always smaller than the speed). The longest of the
-/// authors' 580 warehouse trajectories has 340 positions.
+/// guards against a walker that never gets within reach of a waypoint, which the zero-mean noise
+/// makes practically impossible. The longest of the authors' 580 warehouse trajectories has 340
+/// positions.
 pub const SAFETY_CAP_STEPS: usize = 2000;
 
 /// One trajectory to simulate: its identity and scene group.
@@ -104,6 +104,10 @@ fn simulate(scene: Scene, graph: &Graph, slot: Slot, seed: u64) -> Result<Trajec
 /// With `pixel_frame` the walk runs mirrored in y: the authors simulate the warehouse and the
 /// hospital in image pixels (y down), so their noise s·(1, 1) px is s·(1, −1) in the world, while
 /// the follower adds s·(1, 1) in its own frame.
+///
+/// The follower decides that a waypoint is reached from the position's projection on the route
+/// (§3.1, the navigation simulator's rule), where the dataset generators use the position itself;
+/// the warehouse distribution test shows no measurable difference.
 fn follow(
     id: u32,
     route: &[DVec2],

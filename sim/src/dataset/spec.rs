@@ -8,6 +8,7 @@ use std::str::FromStr;
 
 /// Tick of every dataset, seconds (all three of the authors' generators use 0.2 s).
 pub const TS: f64 = 0.2;
+
 /// The scenes the authors generated datasets for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -89,7 +90,8 @@ pub struct Trajectory {
     /// Scene group: the start node (warehouse, hospital) or the crossroad track (0 forward,
     /// 1 left, 2 right).
     pub index: u32,
-    /// Positions every [`TS`] seconds, world metres, starting at the start point.
+    /// Positions every [`TS`] seconds, world metres, from the start point (in the hospital the
+    /// start node moved by the waypoint jitter) to within one step of the route's end.
     pub positions: Vec<DVec2>,
 }
 

@@ -3,6 +3,7 @@
 //! Exit codes: 0 success; 1 a failure while running (I/O…); 2 bad input (usage, configuration,
 //! scenario or map).
 
+mod dataset;
 mod error;
 mod eval;
 mod harness;
@@ -25,6 +26,8 @@ enum Command {
     Eval(eval::EvalArgs),
     /// Run one episode and write it as an animated GIF.
     Render(render::RenderArgs),
+    /// Generate a training dataset of simulated pedestrian trajectories.
+    Dataset(dataset::DatasetArgs),
 }
 
 fn main() {
@@ -32,6 +35,7 @@ fn main() {
     let result = match &cli.command {
         Command::Eval(a) => eval::run(a),
         Command::Render(a) => render::run(a),
+        Command::Dataset(a) => dataset::run(a),
     };
     if let Err(e) = result {
         eprintln!("fonav: {e}");

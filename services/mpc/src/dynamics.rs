@@ -1,0 +1,106 @@
+//! The RK4 unicycle (§4) and its Jacobians, for rolling plans out and linearising them.
+
+use fonav_shared_types::{Command, Pose};
+
+/// State [x, y, θ].
+pub type State = [f64; 3];
+
+fn f(s: State, u: Command) -> State {
+    [u.v * s[2].cos(), u.v * s[2].sin(), u.omega]
+}
+
+fn axpy(s: State, h: f64, k: State) -> State {
+    [s[0] + h * k[0], s[1] + h * k[1], s[2] + h * k[2]]
+}
+
+/// One RK4 step over `ts` with a constant command (the same integrator as the simulator's base).
+pub fn step(s: State, u: Command, ts: f64) -> State {
+    let k1 = f(s, u);
+    let k2 = f(axpy(s, ts / 2.0, k1), u);
+    let k3 = f(axpy(s, ts / 2.0, k2), u);
+    let k4 = f(axpy(s, ts, k3), u);
+    std::array::from_fn(|i| s[i] + ts / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+}
+
+/// ∂step/∂s (3×3, row-major) and ∂step/∂u (3×2) at (s, u), by the chain rule through the stages.
+pub fn jacobians(s: State, u: Command, ts: f64) -> ([[f64; 3]; 3], [[f64; 2]; 3]) {
+    // f depends on θ alone and θ at stage i is exactly θ + c_i·ts·ω, so
+    // x' = x + ts/6 Σ w_i v cos θ_i (likewise y) and θ' = θ + ts·ω differentiate in closed form.
+    let stages = [(0.0, 1.0), (0.5, 2.0), (0.5, 2.0), (1.0, 1.0)];
+    let mut a = [[0.0; 3]; 3];
+    let mut b = [[0.0; 2]; 3];
+    a[0][0] = 1.0;
+    a[1][1] = 1.0;
+    a[2][2] = 1.0;
+    b[2][1] = ts;
+    for (c, w) in stages {
+        let th = s[2] + c * ts * u.omega;
+        let (sn, cs) = th.sin_cos();
+        let g = ts / 6.0 * w;
+        // ∂(v cos θ_i)/∂θ = −v sin θ_i · 1 ; ∂/∂ω = −v sin θ_i · c·ts ; ∂/∂v = cos θ_i.
+        a[0][2] += g * (-u.v * sn);
+        a[1][2] += g * (u.v * cs);
+        b[0][0] += g * cs;
+        b[1][0] += g * sn;
+        b[0][1] += g * (-u.v * sn * c * ts);
+        b[1][1] += g * (u.v * cs * c * ts);
+    }
+    (a, b)
+}
+
+/// Rolls `u` out from `s0`: states 0..=N into `out` (`out[0] = s0`).
+pub fn rollout(s0: State, u: &[Command], ts: f64, out: &mut Vec<State>) {
+    out.clear();
+    out.push(s0);
+    let mut s = s0;
+    for &c in u {
+        s = step(s, c, ts);
+        out.push(s);
+    }
+}
+
+/// A pose as a state.
+pub fn state_of(p: Pose) -> State {
+    [p.x, p.y, p.theta]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn jacobians_match_finite_differences() {
+        let s = [1.0, -2.0, 0.7];
+        let u = Command::new(1.1, 0.4);
+        let ts = 0.2;
+        let (a, b) = jacobians(s, u, ts);
+        let h = 1e-6;
+        for j in 0..3 {
+            let mut sp = s;
+            sp[j] += h;
+            let mut sm = s;
+            sm[j] -= h;
+            let (p, m) = (step(sp, u, ts), step(sm, u, ts));
+            for i in 0..3 {
+                let fd = (p[i] - m[i]) / (2.0 * h);
+                assert!((a[i][j] - fd).abs() < 1e-8, "A[{i}][{j}] {} vs {fd}", a[i][j]);
+            }
+        }
+        for j in 0..2 {
+            let d = |sign: f64| {
+                let mut c = u;
+                if j == 0 {
+                    c.v += sign * h;
+                } else {
+                    c.omega += sign * h;
+                }
+                step(s, c, ts)
+            };
+            let (p, m) = (d(1.0), d(-1.0));
+            for i in 0..3 {
+                let fd = (p[i] - m[i]) / (2.0 * h);
+                assert!((b[i][j] - fd).abs() < 1e-8, "B[{i}][{j}] {} vs {fd}", b[i][j]);
+            }
+        }
+    }
+}

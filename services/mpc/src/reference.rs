@@ -1,0 +1,107 @@
+//! The local reference for one tick (§5.6): N + 1 points spaced v_ref·ts along the base
+//! reference from the docking point, and the speed reference v_ref.
+
+use fonav_shared_types::ReferenceSample;
+use fonav_shared_types::reference::Progress;
+use glam::DVec2;
+
+/// Points r_0 … r_N along the base reference and the speed reference for this tick.
+#[derive(Debug, Clone, Default)]
+pub struct LocalReference {
+    /// N + 1 points; p_{k+1} is held near the segment [r_k, r_{k+1}].
+    pub points: Vec<DVec2>,
+    /// Heading of the last point (terminal heading term).
+    pub final_heading: f64,
+    /// Speed reference, m/s, the same for every step.
+    pub v_ref: f64,
+}
+
+impl LocalReference {
+    /// Fills the reference from the docking index of `progress`.
+    ///
+    /// `base_speed` is the nominal speed; near the goal on the last leg the speed reference falls
+    /// to 2·dist/(N·ts) so the robot arrives at rest (the authors let it rise to 1.5 m/s first;
+    /// fonav never asks for more than the nominal speed).
+    pub fn update(
+        &mut self,
+        reference: &[ReferenceSample],
+        progress: &Progress,
+        route_len: usize,
+        position: DVec2,
+        goal: DVec2,
+        base_speed: f64,
+        horizon: usize,
+        ts: f64,
+    ) {
+        self.points.clear();
+        let d_goal = goal.distance(position);
+        self.v_ref = if progress.is_final_leg(reference, route_len) && d_goal < base_speed * horizon as f64 * ts {
+            (2.0 * d_goal / (horizon as f64 * ts)).min(base_speed)
+        } else {
+            base_speed
+        };
+        let Some(start) = reference.get(progress.docking()) else {
+            self.points.resize(horizon + 1, position);
+            return;
+        };
+        // Walk the base polyline from the docking sample at arc-length steps of v_ref·ts (at
+        // least 1 cm so a stopping robot still sees the path's direction).
+        let spacing = (self.v_ref * ts).max(0.01);
+        let mut seg = progress.docking();
+        let mut at = start.position;
+        self.points.push(at);
+        for _ in 0..horizon {
+            let mut left = spacing;
+            while left > 0.0 {
+                let Some(next) = reference.get(seg + 1) else {
+                    break;
+                };
+                let gap = at.distance(next.position);
+                if gap > left {
+                    at += (next.position - at) * (left / gap);
+                    left = 0.0;
+                } else {
+                    left -= gap;
+                    at = next.position;
+                    seg += 1;
+                }
+            }
+            self.points.push(at);
+        }
+        self.final_heading = reference.get(seg).map_or(start.heading, |r| r.heading);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fonav_shared_types::reference::sample_route;
+
+    #[test]
+    fn points_are_spaced_v_ref_ts_along_the_path() {
+        let route = [DVec2::ZERO, DVec2::new(20.0, 0.0)];
+        let r = sample_route(&route, 0.3);
+        let mut p = Progress::new();
+        p.update(&r, DVec2::new(0.3, 0.05));
+        let mut l = LocalReference::default();
+        l.update(&r, &p, 2, DVec2::new(0.3, 0.05), DVec2::new(20.0, 0.0), 1.2, 20, 0.2);
+        assert_eq!(l.points.len(), 21);
+        assert_eq!(l.v_ref, 1.2);
+        assert!((l.points[0] - DVec2::new(0.3, 0.0)).length() < 1e-9);
+        // 0.24 m apart: the 20th is 4.8 m further on.
+        assert!((l.points[20] - DVec2::new(5.1, 0.0)).length() < 1e-6, "{}", l.points[20]);
+    }
+
+    #[test]
+    fn speed_reference_falls_near_the_goal() {
+        let route = [DVec2::ZERO, DVec2::new(2.0, 0.0)];
+        let r = sample_route(&route, 0.3);
+        let mut p = Progress::new();
+        p.update(&r, DVec2::new(1.0, 0.0));
+        let mut l = LocalReference::default();
+        l.update(&r, &p, 2, DVec2::new(1.0, 0.0), DVec2::new(2.0, 0.0), 1.2, 20, 0.2);
+        // 1 m from the goal: 2·1/4 = 0.5 m/s; the points stop at the goal.
+        assert!((l.v_ref - 0.5).abs() < 1e-12);
+        assert!((l.points[20] - DVec2::new(2.0, 0.0)).length() < 1e-9);
+    }
+}
