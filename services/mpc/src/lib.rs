@@ -1,1 +1,15 @@
-//! MPC
+//! fonav's MPC: one per robot, following its reference path while avoiding static polygons, the
+//! predicted ellipses and the other robots' plans. Sequential convex programming on Clarabel
+//! (linearised RK4 unicycle, obstacles as half-planes around the previous iterate, soft terms
+//! as slacks), under a hard per-tick deadline with counted fallbacks.
+
+pub mod controller;
+pub mod dynamics;
+pub mod obstacles;
+pub mod params;
+pub mod problem;
+pub mod qp;
+pub mod reference;
+
+pub use controller::Mpc;
+pub use params::MpcParams;

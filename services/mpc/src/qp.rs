@@ -44,6 +44,13 @@ impl Qp {
         self.n
     }
 
+    /// Appends a fresh variable (a slack) and returns its index.
+    pub fn new_var(&mut self) -> usize {
+        self.n += 1;
+        self.q.push(0.0);
+        self.n - 1
+    }
+
     /// Adds w·(Σ aᵢ z_i − c)² to the objective.
     pub fn square(&mut self, w: f64, a: &[(usize, f64)], c: f64) {
         if w == 0.0 {

@@ -44,11 +44,23 @@ impl LocalReference {
             self.points.resize(horizon + 1, position);
             return;
         };
-        // Walk the base polyline from the docking sample at arc-length steps of v_ref·ts (at
-        // least 1 cm so a stopping robot still sees the path's direction).
+        // Start from the robot's projection onto the base polyline around the docking sample (a
+        // docking sample behind the robot would hold it back), then walk at arc-length steps of
+        // v_ref·ts (at least 1 cm so a stopping robot still sees the path's direction).
         let spacing = (self.v_ref * ts).max(0.01);
-        let mut seg = progress.docking();
-        let mut at = start.position;
+        let d = progress.docking();
+        let (mut seg, mut at) = (d, start.position);
+        let mut best = start.position.distance_squared(position);
+        for i in d.saturating_sub(1)..(d + 1).min(reference.len().saturating_sub(1)) {
+            let (a, b) = (reference[i].position, reference[i + 1].position);
+            let ab = b - a;
+            let t = if ab.length_squared() > 0.0 { ((position - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+            let q = a + t * ab;
+            if q.distance_squared(position) < best {
+                best = q.distance_squared(position);
+                (seg, at) = (i, q);
+            }
+        }
         self.points.push(at);
         for _ in 0..horizon {
             let mut left = spacing;
@@ -87,9 +99,11 @@ mod tests {
         l.update(&r, &p, 2, DVec2::new(0.3, 0.05), DVec2::new(20.0, 0.0), 1.2, 20, 0.2);
         assert_eq!(l.points.len(), 21);
         assert_eq!(l.v_ref, 1.2);
+        // From the robot's projection (0.3, 0), 0.24 m apart: the 20th is 4.8 m further on.
         assert!((l.points[0] - DVec2::new(0.3, 0.0)).length() < 1e-9);
-        // 0.24 m apart: the 20th is 4.8 m further on.
         assert!((l.points[20] - DVec2::new(5.1, 0.0)).length() < 1e-6, "{}", l.points[20]);
+        l.update(&r, &p, 2, DVec2::new(0.4, 0.05), DVec2::new(20.0, 0.0), 1.2, 20, 0.2);
+        assert!((l.points[0] - DVec2::new(0.4, 0.0)).length() < 1e-9, "{}", l.points[0]);
     }
 
     #[test]

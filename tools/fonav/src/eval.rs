@@ -78,8 +78,9 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         (0..args.runs)
             .into_par_iter()
             .map(|r| {
-                let mut agents = harness::agents(&scenario, &config, args.controller, args.predictor);
-                let ep = run_episode(&scenario, &config, r, run_seed(args.seed, r), &mut agents, None);
+                let seed = run_seed(args.seed, r);
+                let mut agents = harness::agents(&scenario, &config, args.controller, args.predictor, seed);
+                let ep = run_episode(&scenario, &config, r, seed, &mut agents, None);
                 bar.inc(1);
                 ep
             })

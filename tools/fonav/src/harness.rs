@@ -3,6 +3,8 @@
 
 use crate::error::CliError;
 use fonav_baselines::{Rpp, RppParams};
+use fonav_grouper::Cgf;
+use fonav_mpc::{Mpc, MpcParams};
 use fonav_predictor::{ConstantVelocity, NoPrediction};
 use fonav_rt_config::Config;
 use fonav_sim::{Agents, Scenario};
@@ -13,6 +15,8 @@ use std::path::PathBuf;
 pub enum ControllerKind {
     /// Regulated Pure Pursuit, the paper's stop-and-wait baseline.
     Rpp,
+    /// fonav's MPC (SCP on Clarabel) with CGF ellipses from the predictor.
+    Mpc,
 }
 
 impl ControllerKind {
@@ -20,6 +24,7 @@ impl ControllerKind {
     pub fn name(self) -> &'static str {
         match self {
             Self::Rpp => "rpp",
+            Self::Mpc => "mpc",
         }
     }
 }
@@ -77,21 +82,29 @@ impl ConfigArgs {
     }
 }
 
-/// Fresh algorithms for one episode.
+/// Fresh algorithms for one episode; `seed` drives the predictor's sampling.
 pub fn agents(
     scenario: &Scenario,
     config: &Config,
     controller: ControllerKind,
     predictor: PredictorKind,
+    seed: u64,
 ) -> Agents<'static> {
+    let _ = seed;
     let controllers = (0..scenario.file.robots.len())
         .map(|_| match controller {
             ControllerKind::Rpp => Box::new(Rpp::new(config, RppParams::default())) as Box<dyn fonav_shared_types::Controller>,
+            ControllerKind::Mpc => Box::new(Mpc::new(MpcParams::from_config(config))),
         })
         .collect();
+    let grouped = predictor != PredictorKind::None;
     let predictor: Box<dyn fonav_shared_types::Predictor> = match predictor {
         PredictorKind::None => Box::new(NoPrediction),
         PredictorKind::Cvm => Box::new(ConstantVelocity),
     };
-    Agents { controllers, predictor, grouper: None }
+    // Without predictions the forecast holds the people now (the episode's default); with them,
+    // CGF turns the samples into ellipses.
+    let grouper: Option<Box<dyn fonav_shared_types::Grouper>> =
+        grouped.then(|| Box::new(Cgf::new(&config.cgf, config.pedestrian.radius_m.get())) as Box<dyn fonav_shared_types::Grouper>);
+    Agents { controllers, predictor, grouper }
 }

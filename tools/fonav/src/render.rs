@@ -61,7 +61,8 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     }
     let scenario = Scenario::load(&args.scenario)?;
     let config = args.config.build(&scenario)?;
-    let mut agents = harness::agents(&scenario, &config, args.controller, args.predictor);
+    let seed = run_seed(args.seed, args.run);
+    let mut agents = harness::agents(&scenario, &config, args.controller, args.predictor, seed);
     let every = args.every.max(1);
     let mut frames: Vec<Snapshot> = Vec::new();
     let mut record = |f: &Frame<'_>| {
@@ -70,7 +71,7 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
             frames.push(Snapshot { robots: f.robots.clone(), people: f.people.clone(), plans: f.plans.to_vec(), ellipses });
         }
     };
-    let ep = run_episode(&scenario, &config, args.run, run_seed(args.seed, args.run), &mut agents, Some(&mut record));
+    let ep = run_episode(&scenario, &config, args.run, seed, &mut agents, Some(&mut record));
     let start: Vec<Pose> = ep.record.robots.iter().map(|r| r.poses[0]).collect();
     let (min, max) = scenario.map.geometry.boundary.bounds();
     let size = ((max - min) * args.scale).ceil();

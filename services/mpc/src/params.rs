@@ -1,0 +1,113 @@
+//! The MPC's parameters, read once from the configuration (paper symbols in the names).
+
+use fonav_rt_config::Config;
+
+/// Everything the MPC needs from the configuration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MpcParams {
+    /// Horizon N.
+    pub n: usize,
+    /// Critical horizon N_crit: steps with hard obstacle constraints.
+    pub n_crit: usize,
+    /// Tick ts, s.
+    pub ts: f64,
+    /// Robot radius, m.
+    pub radius: f64,
+    /// Speed box [v_min, v_max], m/s.
+    pub v_min: f64,
+    /// Maximum speed, m/s.
+    pub v_max: f64,
+    /// |ω| bound, rad/s.
+    pub omega_max: f64,
+    /// Acceleration bounds, m/s².
+    pub acc_min: f64,
+    /// Maximum acceleration, m/s².
+    pub acc_max: f64,
+    /// |dω/dt| bound, rad/s².
+    pub alpha_max: f64,
+    /// Nominal speed (reference), m/s.
+    pub base_speed: f64,
+    /// Q_rpd: reference-path deviation weight (eq. 3).
+    pub q_rpd: f64,
+    /// Q_v: speed-reference weight.
+    pub q_vel: f64,
+    /// Linear acceleration weight.
+    pub q_acc_lin: f64,
+    /// Angular acceleration weight.
+    pub q_acc_ang: f64,
+    /// Terminal position weight.
+    pub q_terminal_pos: f64,
+    /// Terminal heading weight.
+    pub q_terminal_heading: f64,
+    /// Weight of the soft term at the people's current positions over N_crit.
+    pub q_crit_dyn: f64,
+    /// β_k, the time weights of the predicted-obstacle term (eq. 5).
+    pub beta: Vec<f64>,
+    /// Use α_m = cluster share (authors) rather than 1 (paper).
+    pub use_mode_weights: bool,
+    /// Fleet: weight and safe distance of the soft term over the horizon.
+    pub q_fleet: f64,
+    /// Safe fleet distance, m.
+    pub fleet_safe: f64,
+    /// Critical fleet distance kept hard over N_crit, m.
+    pub fleet_crit: f64,
+    /// Added to ellipse semi-axes in the soft term, m.
+    pub extra_soft: f64,
+    /// Added to ellipse semi-axes in the hard N_crit constraint, m.
+    pub extra_hard: f64,
+    /// Static polygon constraints on/off.
+    pub static_constraints: bool,
+    /// Polygon inflation for the MPC, m.
+    pub static_margin: f64,
+    /// How many nearest polygons are constrained.
+    pub max_static: usize,
+    /// Hard deadline per tick, s.
+    pub deadline: f64,
+    /// QPs per tick at most.
+    pub max_iterations: usize,
+    /// Clarabel tolerance.
+    pub tolerance: f64,
+    /// Trust region radius (proximal weight 1/Δ² on positions), m.
+    pub trust_region: f64,
+}
+
+impl MpcParams {
+    /// Reads the parameters from a validated configuration.
+    pub fn from_config(c: &Config) -> Self {
+        let (r, m) = (&c.robot, &c.mpc);
+        Self {
+            n: c.timing.horizon_steps,
+            n_crit: c.timing.critical_steps,
+            ts: c.timing.tick_s.get(),
+            radius: r.radius_m.get(),
+            v_min: r.v_min_m_s.get(),
+            v_max: r.v_max_m_s.get(),
+            omega_max: r.omega_max_rad_s.get(),
+            acc_min: r.acc_min_m_s2.get(),
+            acc_max: r.acc_max_m_s2.get(),
+            alpha_max: r.alpha_max_rad_s2.get(),
+            base_speed: r.nominal_speed_ratio * r.v_max_m_s.get(),
+            q_rpd: m.q_rpd,
+            q_vel: m.q_vel,
+            q_acc_lin: m.q_acc_lin,
+            q_acc_ang: m.q_acc_ang,
+            q_terminal_pos: m.q_terminal_pos,
+            q_terminal_heading: m.q_terminal_heading,
+            q_crit_dyn: m.q_crit_dyn,
+            beta: m.beta.clone(),
+            use_mode_weights: m.use_mode_weights,
+            q_fleet: m.q_fleet,
+            fleet_safe: m.fleet_safe_distance_m.get(),
+            fleet_crit: m.fleet_crit_distance_m.get(),
+            extra_soft: m.obstacle_extra_m.get(),
+            extra_hard: m.obstacle_hard_extra_m.get(),
+            static_constraints: m.static_constraints,
+            static_margin: m.static_margin_m.get(),
+            max_static: m.max_static_obstacles,
+            deadline: m.deadline_s.get(),
+            max_iterations: m.max_sqp_iterations,
+            tolerance: m.solver_tolerance,
+            trust_region: m.trust_region_m.get(),
+        }
+    }
+}
