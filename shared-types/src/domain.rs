@@ -90,7 +90,7 @@ pub struct Ellipse {
 }
 
 /// Predicted obstacles over the horizon: `slots[0]` = the people now, `slots[k]` = step k.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct ObstacleForecast {
     /// N + 1 slots of ellipses.
     pub slots: Vec<Vec<Ellipse>>,

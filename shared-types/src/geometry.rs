@@ -11,7 +11,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GeometryError {
     /// Fewer than three vertices, or all of them on one line.
-    #[error("polygon has no area (needs at least 3 vertices not on one line), got {vertices} vertices")]
+    #[error(
+        "polygon has no area (needs at least 3 vertices not on one line), got {vertices} vertices"
+    )]
     Degenerate {
         /// How many vertices were given.
         vertices: usize,
@@ -42,16 +44,24 @@ impl Polygon {
     pub fn new(vertices: &[DVec2]) -> Result<Self, GeometryError> {
         for (index, v) in vertices.iter().enumerate() {
             if !v.is_finite() {
-                return Err(GeometryError::NotFinite { index, x: v.x, y: v.y });
+                return Err(GeometryError::NotFinite {
+                    index,
+                    x: v.x,
+                    y: v.y,
+                });
             }
         }
         let mut pts = dedup_closed(vertices);
         if pts.len() < 3 {
-            return Err(GeometryError::Degenerate { vertices: vertices.len() });
+            return Err(GeometryError::Degenerate {
+                vertices: vertices.len(),
+            });
         }
         let area = signed_area(&pts);
         if area.abs() < 1e-12 {
-            return Err(GeometryError::Degenerate { vertices: vertices.len() });
+            return Err(GeometryError::Degenerate {
+                vertices: vertices.len(),
+            });
         }
         if area < 0.0 {
             pts.reverse();
@@ -59,8 +69,9 @@ impl Polygon {
         if !is_strictly_convex_ccw(&pts) {
             return Err(GeometryError::NotConvex);
         }
-        let shape = ConvexPolygon::from_convex_polyline(pts)
-            .ok_or(GeometryError::Degenerate { vertices: vertices.len() })?;
+        let shape = ConvexPolygon::from_convex_polyline(pts).ok_or(GeometryError::Degenerate {
+            vertices: vertices.len(),
+        })?;
         Ok(Self { shape })
     }
 
@@ -82,7 +93,9 @@ impl Polygon {
     /// The polygon grown by `margin` metres with mitred corners (shapely `buffer(join=mitre)`),
     /// so a rectangle stays a rectangle.
     pub fn inflated(&self, margin: f64) -> Self {
-        Self { shape: self.shape.offsetted(margin.max(0.0)) }
+        Self {
+            shape: self.shape.offsetted(margin.max(0.0)),
+        }
     }
 
     /// True when `p` lies inside or on the polygon.
@@ -121,7 +134,9 @@ impl Polygon {
     pub fn bounds(&self) -> (DVec2, DVec2) {
         let v = self.vertices();
         let min = v.iter().fold(DVec2::splat(f64::INFINITY), |m, p| m.min(*p));
-        let max = v.iter().fold(DVec2::splat(f64::NEG_INFINITY), |m, p| m.max(*p));
+        let max = v
+            .iter()
+            .fold(DVec2::splat(f64::NEG_INFINITY), |m, p| m.max(*p));
         (min, max)
     }
 }
@@ -141,7 +156,10 @@ fn dedup_closed(vertices: &[DVec2]) -> Vec<DVec2> {
 
 fn signed_area(pts: &[DVec2]) -> f64 {
     let n = pts.len();
-    (0..n).map(|i| pts[i].perp_dot(pts[(i + 1) % n])).sum::<f64>() * 0.5
+    (0..n)
+        .map(|i| pts[i].perp_dot(pts[(i + 1) % n]))
+        .sum::<f64>()
+        * 0.5
 }
 
 fn is_strictly_convex_ccw(pts: &[DVec2]) -> bool {
@@ -196,17 +214,26 @@ impl StaticMap {
     /// Validates a spec into a map.
     pub fn from_spec(spec: &MapSpec) -> Result<Self, MapError> {
         let ring = |r: &[[f64; 2]]| r.iter().map(|p| DVec2::new(p[0], p[1])).collect::<Vec<_>>();
-        let boundary = Polygon::new(&ring(&spec.boundary))
-            .map_err(|source| MapError { part: "boundary".into(), source })?;
+        let boundary = Polygon::new(&ring(&spec.boundary)).map_err(|source| MapError {
+            part: "boundary".into(),
+            source,
+        })?;
         let obstacles = spec
             .obstacles
             .iter()
             .enumerate()
             .map(|(i, o)| {
-                Polygon::new(&ring(o)).map_err(|source| MapError { part: format!("obstacles[{i}]"), source })
+                Polygon::new(&ring(o)).map_err(|source| MapError {
+                    part: format!("obstacles[{i}]"),
+                    source,
+                })
             })
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(Self { name: spec.name.clone(), boundary, obstacles })
+        Ok(Self {
+            name: spec.name.clone(),
+            boundary,
+            obstacles,
+        })
     }
 
     /// The same map with every obstacle grown by `margin` (the boundary is left as it is).
@@ -231,7 +258,10 @@ impl StaticMap {
     /// Distance from `p` to the nearest obstacle (0 inside one); the boundary is not an obstacle,
     /// as in the authors' static-clearance metric.
     pub fn obstacle_distance(&self, p: DVec2) -> f64 {
-        self.obstacles.iter().map(|o| o.distance(p)).fold(f64::INFINITY, f64::min)
+        self.obstacles
+            .iter()
+            .map(|o| o.distance(p))
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// True when the segment `a → b` touches no obstacle.
@@ -271,22 +301,49 @@ mod tests {
 
     #[test]
     fn clockwise_input_is_accepted_and_bad_input_refused() {
-        let cw = [DVec2::new(0.0, 0.0), DVec2::new(0.0, 1.0), DVec2::new(1.0, 1.0), DVec2::new(1.0, 0.0)];
+        let cw = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(0.0, 1.0),
+            DVec2::new(1.0, 1.0),
+            DVec2::new(1.0, 0.0),
+        ];
         assert!(Polygon::new(&cw).unwrap().contains(DVec2::splat(0.5)));
-        let bowtie = [DVec2::new(0.0, 0.0), DVec2::new(1.0, 1.0), DVec2::new(1.0, 0.0), DVec2::new(0.0, 1.0)];
-        assert!(matches!(Polygon::new(&bowtie), Err(GeometryError::NotConvex) | Err(GeometryError::Degenerate { .. })));
+        let bowtie = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.0, 1.0),
+            DVec2::new(1.0, 0.0),
+            DVec2::new(0.0, 1.0),
+        ];
+        assert!(matches!(
+            Polygon::new(&bowtie),
+            Err(GeometryError::NotConvex) | Err(GeometryError::Degenerate { .. })
+        ));
         let line = [DVec2::ZERO, DVec2::ONE, DVec2::splat(2.0)];
-        assert!(matches!(Polygon::new(&line), Err(GeometryError::Degenerate { .. })));
-        assert!(matches!(Polygon::new(&[DVec2::ZERO]), Err(GeometryError::Degenerate { vertices: 1 })));
+        assert!(matches!(
+            Polygon::new(&line),
+            Err(GeometryError::Degenerate { .. })
+        ));
+        assert!(matches!(
+            Polygon::new(&[DVec2::ZERO]),
+            Err(GeometryError::Degenerate { vertices: 1 })
+        ));
         let nan = [DVec2::ZERO, DVec2::new(f64::NAN, 0.0), DVec2::ONE];
-        assert!(matches!(Polygon::new(&nan), Err(GeometryError::NotFinite { index: 1, .. })));
+        assert!(matches!(
+            Polygon::new(&nan),
+            Err(GeometryError::NotFinite { index: 1, .. })
+        ));
     }
 
     #[test]
     fn segment_hits_where_it_enters() {
         let s = unit_square();
-        let t = s.segment_hit(DVec2::new(-1.0, 0.5), DVec2::new(3.0, 0.5)).unwrap();
+        let t = s
+            .segment_hit(DVec2::new(-1.0, 0.5), DVec2::new(3.0, 0.5))
+            .unwrap();
         assert!((t - 0.25).abs() < 1e-12);
-        assert!(s.segment_hit(DVec2::new(-1.0, 2.0), DVec2::new(3.0, 2.0)).is_none());
+        assert!(
+            s.segment_hit(DVec2::new(-1.0, 2.0), DVec2::new(3.0, 2.0))
+                .is_none()
+        );
     }
 }

@@ -2,12 +2,14 @@
 //! static-map geometry, and the `Predictor` / `Controller` traits that join an algorithm to a
 //! world. Every other crate builds on this one; it depends on nothing of fonav's.
 
-pub mod units;
-pub mod geometry;
 pub mod domain;
+pub mod geometry;
 pub mod traits;
+pub mod units;
 
 pub use domain::{Command, Ellipse, ObstacleForecast, Plan, Pose, Prediction, Track};
 pub use geometry::{MapSpec, Polygon, StaticMap};
-pub use traits::{ControlOutput, Controller, Grouper, Observation, Outcome, Predictor, ReferenceSample, RobotTask};
+pub use traits::{
+    ControlOutput, Controller, Grouper, Observation, Outcome, Predictor, ReferenceSample, RobotTask,
+};
 pub mod reference;

@@ -18,12 +18,20 @@ pub fn sample_route(route: &[DVec2], spacing: f64) -> Vec<ReferenceSample> {
         let d = p2 - p1;
         // The authors add 1e-6 so an exact multiple still yields its end sample.
         let length = d.length() + 1e-6;
-        let unit = if d.length() > 0.0 { d / d.length() } else { DVec2::X };
+        let unit = if d.length() > 0.0 {
+            d / d.length()
+        } else {
+            DVec2::X
+        };
         heading = unit.y.atan2(unit.x);
         let n = ((length + remainder) / spacing).floor() as usize;
         for j in 1..=n {
             let s = j as f64 * spacing - remainder;
-            out.push(ReferenceSample { position: p1 + s * unit, heading, target_node: i + 1 });
+            out.push(ReferenceSample {
+                position: p1 + s * unit,
+                heading,
+                target_node: i + 1,
+            });
         }
         remainder = (length + remainder) % spacing;
     }
@@ -31,7 +39,11 @@ pub fn sample_route(route: &[DVec2], spacing: f64) -> Vec<ReferenceSample> {
         && remainder > 0.0
         && route.len() > 1
     {
-        out.push(ReferenceSample { position: last, heading, target_node: route.len() - 1 });
+        out.push(ReferenceSample {
+            position: last,
+            heading,
+            target_node: route.len() - 1,
+        });
     }
     out
 }
@@ -89,7 +101,9 @@ impl Progress {
 
     /// True once the docked sample heads for the route's last node (the authors' "planner idle").
     pub fn is_final_leg(&self, reference: &[ReferenceSample], route_len: usize) -> bool {
-        reference.get(self.docking).is_some_and(|s| s.target_node + 1 >= route_len)
+        reference
+            .get(self.docking)
+            .is_some_and(|s| s.target_node + 1 >= route_len)
     }
 
     /// `n` reference samples from the docking index on, padded with the last one.
@@ -124,7 +138,11 @@ mod tests {
     #[test]
     fn remainder_carries_round_a_corner() {
         // 0.5 m east then north: samples at 0.3 (east), then 0.1 m up the second leg (0.2 carried).
-        let route = [DVec2::new(0.0, 0.0), DVec2::new(0.5, 0.0), DVec2::new(0.5, 1.0)];
+        let route = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(0.5, 0.0),
+            DVec2::new(0.5, 1.0),
+        ];
         let s = sample_route(&route, 0.3);
         assert!((s[0].position - DVec2::new(0.3, 0.0)).length() < 1e-6);
         assert!((s[1].position - DVec2::new(0.5, 0.1)).length() < 1e-5);

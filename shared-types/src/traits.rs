@@ -58,7 +58,9 @@ pub struct Observation<'a> {
 }
 
 /// How a tick's command was obtained: solved, or which fallback was taken.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Outcome {
     /// The controller's own answer (for a solver: converged).

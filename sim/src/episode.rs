@@ -6,8 +6,8 @@ use crate::scenario::Scenario;
 use crate::world::{Collision, EndReason, World};
 use fonav_rt_config::Config;
 use fonav_shared_types::{
-    Command, Controller, Ellipse, Grouper, Observation, ObstacleForecast, Outcome, Plan, Pose, Prediction, Predictor,
-    RobotTask, Track,
+    Command, Controller, Ellipse, Grouper, Observation, ObstacleForecast, Outcome, Plan, Pose,
+    Prediction, Predictor, RobotTask, Track,
 };
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
@@ -117,9 +117,18 @@ pub fn run_episode(
             outcomes: BTreeMap::new(),
         })
         .collect();
-    let mut people = vec![world.people_positions().map(|p| p.to_array()).collect::<Vec<_>>()];
+    let mut people = vec![
+        world
+            .people_positions()
+            .map(|p| p.to_array())
+            .collect::<Vec<_>>(),
+    ];
     let mut timing = EpisodeTiming::default();
-    let (mut tracks, mut prediction, mut forecast) = (Vec::<Track>::new(), Prediction::default(), ObstacleForecast::default());
+    let (mut tracks, mut prediction, mut forecast) = (
+        Vec::<Track>::new(),
+        Prediction::default(),
+        ObstacleForecast::default(),
+    );
     let mut plans: Vec<Plan> = Vec::new();
     let mut next_plans: Vec<Plan> = Vec::new();
     let mut commands = vec![Command::default(); n];
@@ -182,7 +191,15 @@ pub fn run_episode(
     }
     let (end, collision) = world.end().unwrap_or((EndReason::Timeout, None));
     Episode {
-        record: EpisodeRecord { run, seed, end, collision, ticks: world.tick(), robots: traces, people },
+        record: EpisodeRecord {
+            run,
+            seed,
+            end,
+            collision,
+            ticks: world.tick(),
+            robots: traces,
+            people,
+        },
         timing,
         tasks,
     }

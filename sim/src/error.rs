@@ -38,7 +38,9 @@ pub enum SimError {
         known: String,
     },
     /// No built-in scenario of that name (and no such file).
-    #[error("unknown scenario `{name}`; known scenarios: {known} (or give a path to a scenario TOML file)")]
+    #[error(
+        "unknown scenario `{name}`; known scenarios: {known} (or give a path to a scenario TOML file)"
+    )]
     UnknownScenario {
         /// Asked-for name.
         name: String,

@@ -17,7 +17,7 @@ pub mod robot;
 pub mod scenario;
 pub mod world;
 
-pub use episode::{run_episode, run_seed, Agents, Episode, EpisodeRecord, EpisodeTiming, Frame};
+pub use episode::{Agents, Episode, EpisodeRecord, EpisodeTiming, Frame, run_episode, run_seed};
 pub use error::SimError;
 pub use map::{Graph, Map, MapFile};
 pub use scenario::Scenario;

@@ -108,8 +108,10 @@ impl Graph {
 impl Map {
     /// Parses and validates a map file's text; `origin` names it in errors.
     pub fn from_toml(origin: &str, text: &str) -> Result<Self, SimError> {
-        let file: MapFile = toml::from_str(text)
-            .map_err(|e| SimError::Parse { file: origin.to_string(), message: e.to_string() })?;
+        let file: MapFile = toml::from_str(text).map_err(|e| SimError::Parse {
+            file: origin.to_string(),
+            message: e.to_string(),
+        })?;
         Self::from_file(origin, &file)
     }
 
@@ -152,15 +154,29 @@ impl Map {
                 }
             }
         }
-        Ok(Self { geometry, graph: Graph { nodes, edges: file.graph.edges.clone() }, resolution_m_px: file.resolution_m_px })
+        Ok(Self {
+            geometry,
+            graph: Graph {
+                nodes,
+                edges: file.graph.edges.clone(),
+            },
+            resolution_m_px: file.resolution_m_px,
+        })
     }
 
     /// One of the maps that ship with fonav, by name.
     pub fn builtin(name: &str) -> Result<Self, SimError> {
-        let (_, text) = BUILTIN_MAPS.iter().find(|(n, _)| *n == name).ok_or_else(|| SimError::UnknownMap {
-            name: name.to_string(),
-            known: BUILTIN_MAPS.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", "),
-        })?;
+        let (_, text) = BUILTIN_MAPS
+            .iter()
+            .find(|(n, _)| *n == name)
+            .ok_or_else(|| SimError::UnknownMap {
+                name: name.to_string(),
+                known: BUILTIN_MAPS
+                    .iter()
+                    .map(|(n, _)| *n)
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })?;
         Self::from_toml(&format!("sim/maps/{name}.toml"), text)
     }
 }

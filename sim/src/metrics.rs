@@ -48,11 +48,19 @@ pub fn robot_metrics(
     let v: Vec<f64> = trace.commands.iter().map(|c| c.v).collect();
     let w: Vec<f64> = trace.commands.iter().map(|c| c.omega).collect();
     let positions: Vec<DVec2> = trace.poses.iter().map(|p| p.position()).collect();
-    let clearance_static_m = positions.iter().map(|p| clearance_map.obstacle_distance(*p)).fold(f64::INFINITY, f64::min);
+    let clearance_static_m = positions
+        .iter()
+        .map(|p| clearance_map.obstacle_distance(*p))
+        .fold(f64::INFINITY, f64::min);
     // The authors measure deviation to the sample points, not to the polyline between them.
     let deviations: Vec<f64> = positions
         .iter()
-        .map(|p| task.reference.iter().map(|r| r.position.distance(*p)).fold(f64::INFINITY, f64::min))
+        .map(|p| {
+            task.reference
+                .iter()
+                .map(|r| r.position.distance(*p))
+                .fold(f64::INFINITY, f64::min)
+        })
         .collect();
     let deviation_mean_m = deviations.iter().sum::<f64>() / deviations.len().max(1) as f64;
     let deviation_max_m = deviations.iter().copied().fold(0.0, f64::max);
@@ -62,7 +70,12 @@ pub fn robot_metrics(
         .enumerate()
         .skip(1)
         .filter_map(|(t, p)| {
-            record.people.get(t)?.iter().map(|h| DVec2::from(*h).distance(*p)).reduce(f64::min)
+            record
+                .people
+                .get(t)?
+                .iter()
+                .map(|h| DVec2::from(*h).distance(*p))
+                .reduce(f64::min)
         })
         .reduce(f64::min);
     let stopped_s = v.iter().filter(|v| v.abs() < stop_speed).count() as f64 * ts;
@@ -147,7 +160,9 @@ pub fn summarise(
     warmup_ticks: usize,
 ) -> Summary {
     let runs = records.len();
-    let pct = |end: EndReason| 100.0 * records.iter().filter(|r| r.end == end).count() as f64 / runs.max(1) as f64;
+    let pct = |end: EndReason| {
+        100.0 * records.iter().filter(|r| r.end == end).count() as f64 / runs.max(1) as f64
+    };
     let successful: Vec<&RobotMetrics> = records
         .iter()
         .zip(metrics)
@@ -155,12 +170,25 @@ pub fn summarise(
         .flat_map(|(_, m)| m.iter())
         .collect();
     let all: Vec<&RobotMetrics> = metrics.iter().flatten().collect();
-    let of = |set: &[&RobotMetrics], f: fn(&RobotMetrics) -> f64| set.iter().map(|m| f(m)).collect::<Vec<f64>>();
-    let pooled: Vec<f64> = successful.iter().flat_map(|m| [m.deviation_mean_m, m.deviation_max_m]).collect();
+    let of = |set: &[&RobotMetrics], f: fn(&RobotMetrics) -> f64| {
+        set.iter().map(|m| f(m)).collect::<Vec<f64>>()
+    };
+    let pooled: Vec<f64> = successful
+        .iter()
+        .flat_map(|m| [m.deviation_mean_m, m.deviation_max_m])
+        .collect();
     let run_means = of(&successful, |m| m.deviation_mean_m);
     let dynamic: Vec<f64> = all.iter().filter_map(|m| m.clearance_dynamic_m).collect();
     // Drop each run's first warm-up ticks (all robots of a tick share it).
-    let solve: Vec<f64> = timings.iter().flat_map(|t| t.solve_s.iter().skip(warmup_ticks * robots_per_run).copied()).collect();
+    let solve: Vec<f64> = timings
+        .iter()
+        .flat_map(|t| {
+            t.solve_s
+                .iter()
+                .skip(warmup_ticks * robots_per_run)
+                .copied()
+        })
+        .collect();
     Summary {
         runs,
         success_pct: pct(EndReason::Success),
@@ -208,25 +236,48 @@ mod tests {
     fn straight_run() -> (EpisodeRecord, RobotTask, StaticMap) {
         // Robot along y = 0.1 from x = 0 to 2 past a reference on y = 0 sampled at x = 0, 1, 2;
         // a person stands at (1, 1); a box [0, 2]×[−2, −1] lies below the path.
-        let poses: Vec<Pose> = (0..=4).map(|i| Pose::new(0.5 * f64::from(i), 0.1, 0.0)).collect();
-        let commands = vec![Command::new(0.0, 0.0), Command::new(1.0, 0.1), Command::new(1.0, 0.0), Command::new(0.0, 0.0)];
+        let poses: Vec<Pose> = (0..=4)
+            .map(|i| Pose::new(0.5 * f64::from(i), 0.1, 0.0))
+            .collect();
+        let commands = vec![
+            Command::new(0.0, 0.0),
+            Command::new(1.0, 0.1),
+            Command::new(1.0, 0.0),
+            Command::new(0.0, 0.0),
+        ];
         let record = EpisodeRecord {
             run: 0,
             seed: 0,
             end: EndReason::Success,
             collision: None,
             ticks: 4,
-            robots: vec![RobotTrace { poses, commands, completed_at: Some(4), outcomes: BTreeMap::new() }],
+            robots: vec![RobotTrace {
+                poses,
+                commands,
+                completed_at: Some(4),
+                outcomes: BTreeMap::new(),
+            }],
             people: vec![vec![[1.0, 1.0]]; 5],
         };
         let reference = (0..3)
-            .map(|i| ReferenceSample { position: DVec2::new(f64::from(i), 0.0), heading: 0.0, target_node: 1 })
+            .map(|i| ReferenceSample {
+                position: DVec2::new(f64::from(i), 0.0),
+                heading: 0.0,
+                target_node: 1,
+            })
             .collect();
-        let task = RobotTask { robot_id: 0, route: vec![DVec2::ZERO, DVec2::new(2.0, 0.0)], reference, goal: Pose::new(2.0, 0.0, 0.0) };
+        let task = RobotTask {
+            robot_id: 0,
+            route: vec![DVec2::ZERO, DVec2::new(2.0, 0.0)],
+            reference,
+            goal: Pose::new(2.0, 0.0, 0.0),
+        };
         let map = StaticMap {
             name: "t".into(),
             boundary: Polygon::rectangle(DVec2::splat(-5.0), DVec2::splat(5.0)).unwrap(),
-            obstacles: vec![Polygon::rectangle(DVec2::new(0.0, -2.0), DVec2::new(2.0, -1.0)).unwrap()],
+            obstacles: vec![
+                Polygon::rectangle(DVec2::new(0.0, -2.0), DVec2::new(2.0, -1.0)).unwrap(),
+            ],
         };
         (record, task, map)
     }
@@ -256,9 +307,21 @@ mod tests {
         let m = robot_metrics(&record, 0, &task, &map, 0.2, 0.1);
         let mut failed = record.clone();
         failed.end = EndReason::Collision;
-        let timing = EpisodeTiming { solve_s: vec![1.0; 10], predict_s: vec![] };
-        let s = summarise(&[record, failed], &[vec![m.clone()], vec![m.clone()]], &[timing.clone(), timing], 1, 5);
-        assert_eq!((s.success_pct, s.collision_pct, s.timeout_pct), (50.0, 50.0, 0.0));
+        let timing = EpisodeTiming {
+            solve_s: vec![1.0; 10],
+            predict_s: vec![],
+        };
+        let s = summarise(
+            &[record, failed],
+            &[vec![m.clone()], vec![m.clone()]],
+            &[timing.clone(), timing],
+            1,
+            5,
+        );
+        assert_eq!(
+            (s.success_pct, s.collision_pct, s.timeout_pct),
+            (50.0, 50.0, 0.0)
+        );
         // Pooled [mean, max] of the one successful run.
         let pair = [m.deviation_mean_m, m.deviation_max_m];
         assert!((s.deviation_mean_m.unwrap() - (pair[0] + pair[1]) / 2.0).abs() < 1e-12);

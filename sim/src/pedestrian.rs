@@ -103,7 +103,11 @@ impl Pedestrian {
         let sign = if rng.random_bool(0.5) { 1.0 } else { -1.0 };
         let s = sign * f64::from(rng.random_range(0..=10u32)) / 10.0 * self.gait.stagger;
         let to_goal = goal - self.position;
-        let dir = if to_goal.length() > 0.0 { to_goal / to_goal.length() } else { DVec2::ZERO };
+        let dir = if to_goal.length() > 0.0 {
+            to_goal / to_goal.length()
+        } else {
+            DVec2::ZERO
+        };
         let mut u = dir * self.gait.speed + DVec2::splat(s);
         if force != DVec2::ZERO {
             u += self.clamp_force(force, dir);
@@ -120,7 +124,9 @@ impl Pedestrian {
             (Some(path), true) => {
                 // Distance along the path's nearest point, so a pedestrian pushed sideways by
                 // noise still recognises that it has passed a waypoint.
-                let dock = path.project_point(&IsoPose::IDENTITY, self.position, false).point;
+                let dock = path
+                    .project_point(&IsoPose::IDENTITY, self.position, false)
+                    .point;
                 (head - dock).length()
             }
             _ => (head - self.position).length(),
@@ -154,12 +160,20 @@ impl Pedestrian {
             let mag = (1.5 * fmax * (1.0 - d / dmax) * (-d / dmax).exp()).min(fmax);
             f += mag * rp / d;
         }
-        if f.length() > fmax { f * (fmax / f.length()) } else { f }
+        if f.length() > fmax {
+            f * (fmax / f.length())
+        } else {
+            f
+        }
     }
 
     /// Keeps the force within ±max_angle of the walking heading (§3.2 direction clamp).
     fn clamp_force(&self, f: DVec2, goal_dir: DVec2) -> DVec2 {
-        let phi = self.gait.social_force.as_ref().map_or(PI, |sf| sf.max_angle_rad);
+        let phi = self
+            .gait
+            .social_force
+            .as_ref()
+            .map_or(PI, |sf| sf.max_angle_rad);
         let mut h = self.heading;
         if self.gait.blend_desired_heading {
             h = (h + 4.0 * goal_dir.y.atan2(goal_dir.x)) / 5.0;
@@ -184,12 +198,21 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     fn quiet_gait() -> Gait {
-        Gait { speed: 1.5, stagger: 0.0, social_force: None, blend_desired_heading: false }
+        Gait {
+            speed: 1.5,
+            stagger: 0.0,
+            social_force: None,
+            blend_desired_heading: false,
+        }
     }
 
     #[test]
     fn noiseless_walker_moves_speed_times_tick_towards_the_waypoint() {
-        let route = [DVec2::new(0.0, 0.0), DVec2::new(3.0, 0.0), DVec2::new(3.0, 3.0)];
+        let route = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(3.0, 0.0),
+            DVec2::new(3.0, 3.0),
+        ];
         let mut p = Pedestrian::new(0, DVec2::ZERO, &route, quiet_gait());
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         p.step(0.2, &[], &mut rng);
@@ -208,7 +231,10 @@ mod tests {
 
     #[test]
     fn stagger_is_on_the_diagonal_and_bounded() {
-        let gait = Gait { stagger: 0.5, ..quiet_gait() };
+        let gait = Gait {
+            stagger: 0.5,
+            ..quiet_gait()
+        };
         let route = [DVec2::ZERO, DVec2::new(100.0, 0.0)];
         let mut p = Pedestrian::new(0, DVec2::ZERO, &route, gait);
         let mut rng = ChaCha8Rng::seed_from_u64(7);
@@ -218,9 +244,15 @@ mod tests {
             let dir = (DVec2::new(100.0, 0.0) - before).normalize();
             let noise = (p.position - before) / 0.2 - 1.5 * dir;
             let s = noise.x;
-            assert!((noise.y - s).abs() < 1e-9, "same draw on both axes: {noise}");
+            assert!(
+                (noise.y - s).abs() < 1e-9,
+                "same draw on both axes: {noise}"
+            );
             assert!(s.abs() <= 0.5 + 1e-12);
-            assert!(((s / 0.05).round() * 0.05 - s).abs() < 1e-9, "levels of 0.05 m/s: {s}");
+            assert!(
+                ((s / 0.05).round() * 0.05 - s).abs() < 1e-9,
+                "levels of 0.05 m/s: {s}"
+            );
         }
     }
 
@@ -231,12 +263,21 @@ mod tests {
         let route = [DVec2::ZERO, DVec2::new(100.0, 0.0)];
         let p = Pedestrian::new(0, DVec2::ZERO, &route, gait);
         // Robot 2 m ahead driving at the person: repulsion points back (−x).
-        let robot = Opponent { position: DVec2::new(2.0, 0.0), velocity: DVec2::new(-1.0, 0.0) };
+        let robot = Opponent {
+            position: DVec2::new(2.0, 0.0),
+            velocity: DVec2::new(-1.0, 0.0),
+        };
         let f = p.social_force(0.2, &[robot]);
         // mag = min(1.5·1·(1 − 0.4)·e^−0.4, 1) = 0.603
-        assert!((f.x + 1.5 * 0.6 * (-0.4f64).exp()).abs() < 1e-12 && f.y == 0.0, "{f}");
+        assert!(
+            (f.x + 1.5 * 0.6 * (-0.4f64).exp()).abs() < 1e-12 && f.y == 0.0,
+            "{f}"
+        );
         // A robot driving away does not push.
-        let leaving = Opponent { velocity: DVec2::new(1.0, 0.0), ..robot };
+        let leaving = Opponent {
+            velocity: DVec2::new(1.0, 0.0),
+            ..robot
+        };
         assert_eq!(p.social_force(0.2, &[leaving]), DVec2::ZERO);
     }
 }

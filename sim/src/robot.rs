@@ -35,9 +35,17 @@ impl Limits {
 
     /// The nearest command to `cmd` that the base can reach from `last` within one tick `ts`.
     pub fn clamp(&self, cmd: Command, last: Command, ts: f64) -> Command {
-        let v = cmd.v.clamp(last.v + self.acc_min * ts, last.v + self.acc_max * ts);
-        let w = cmd.omega.clamp(last.omega - self.alpha_max * ts, last.omega + self.alpha_max * ts);
-        Command::new(v.clamp(self.v_min, self.v_max), w.clamp(-self.omega_max, self.omega_max))
+        let v = cmd
+            .v
+            .clamp(last.v + self.acc_min * ts, last.v + self.acc_max * ts);
+        let w = cmd.omega.clamp(
+            last.omega - self.alpha_max * ts,
+            last.omega + self.alpha_max * ts,
+        );
+        Command::new(
+            v.clamp(self.v_min, self.v_max),
+            w.clamp(-self.omega_max, self.omega_max),
+        )
     }
 
     /// The hardest braking command allowed from `last`: towards zero speed and zero turn rate.
@@ -59,7 +67,8 @@ pub fn wrap_angle(a: f64) -> f64 {
 pub fn rk4_unicycle(s: Pose, u: Command, ts: f64) -> Pose {
     let f = |p: [f64; 3]| [u.v * p[2].cos(), u.v * p[2].sin(), u.omega];
     let s0 = [s.x, s.y, s.theta];
-    let add = |a: [f64; 3], b: [f64; 3], h: f64| [a[0] + h * b[0], a[1] + h * b[1], a[2] + h * b[2]];
+    let add =
+        |a: [f64; 3], b: [f64; 3], h: f64| [a[0] + h * b[0], a[1] + h * b[1], a[2] + h * b[2]];
     let k1 = f(s0);
     let k2 = f(add(s0, k1, ts / 2.0));
     let k3 = f(add(s0, k2, ts / 2.0));
@@ -82,7 +91,11 @@ pub struct Robot {
 impl Robot {
     /// A robot at rest at `pose`.
     pub fn new(pose: Pose, limits: Limits) -> Self {
-        Self { pose, last_command: Command::default(), limits }
+        Self {
+            pose,
+            last_command: Command::default(),
+            limits,
+        }
     }
 
     /// Applies `cmd` (clamped to what the base can do) for one tick; returns the applied command.
@@ -99,8 +112,14 @@ impl Robot {
 mod tests {
     use super::*;
 
-    const LIMITS: Limits =
-        Limits { v_min: -0.5, v_max: 1.5, omega_max: 0.5, acc_min: -1.0, acc_max: 1.0, alpha_max: 3.0 };
+    const LIMITS: Limits = Limits {
+        v_min: -0.5,
+        v_max: 1.5,
+        omega_max: 0.5,
+        acc_min: -1.0,
+        acc_max: 1.0,
+        alpha_max: 3.0,
+    };
 
     #[test]
     fn rk4_straight_line_is_exact() {

@@ -90,7 +90,10 @@ pub const BUILTIN_SCENARIOS: &[(&str, &str)] = &[
     ("s2", include_str!("../scenarios/s2.toml")),
     ("s3", include_str!("../scenarios/s3.toml")),
     ("s4", include_str!("../scenarios/s4.toml")),
-    ("group-vs-individual", include_str!("../scenarios/group-vs-individual.toml")),
+    (
+        "group-vs-individual",
+        include_str!("../scenarios/group-vs-individual.toml"),
+    ),
     ("long-term", include_str!("../scenarios/long-term.toml")),
 ];
 
@@ -102,50 +105,84 @@ impl Scenario {
         }
         let path = std::path::Path::new(name_or_path);
         if path.extension().is_some_and(|e| e == "toml") || path.exists() {
-            let text = std::fs::read_to_string(path)
-                .map_err(|source| SimError::Io { file: name_or_path.to_string(), source })?;
+            let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
+                file: name_or_path.to_string(),
+                source,
+            })?;
             return Self::from_toml(name_or_path, &text);
         }
         Err(SimError::UnknownScenario {
             name: name_or_path.to_string(),
-            known: BUILTIN_SCENARIOS.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", "),
+            known: BUILTIN_SCENARIOS
+                .iter()
+                .map(|(n, _)| *n)
+                .collect::<Vec<_>>()
+                .join(", "),
         })
     }
 
     /// Parses and validates scenario text; `origin` names it in errors.
     pub fn from_toml(origin: &str, text: &str) -> Result<Self, SimError> {
-        let file: ScenarioFile = toml::from_str(text)
-            .map_err(|e| SimError::Parse { file: origin.to_string(), message: e.to_string() })?;
+        let file: ScenarioFile = toml::from_str(text).map_err(|e| SimError::Parse {
+            file: origin.to_string(),
+            message: e.to_string(),
+        })?;
         let map = Map::builtin(&file.map).map_err(|e| SimError::Invalid {
             file: origin.to_string(),
             key: "map".into(),
             message: e.to_string(),
         })?;
-        let invalid = |key: String, message: String| SimError::Invalid { file: origin.to_string(), key, message };
+        let invalid = |key: String, message: String| SimError::Invalid {
+            file: origin.to_string(),
+            key,
+            message,
+        };
         if file.robots.is_empty() {
-            return Err(invalid("robots".into(), "a scenario needs at least one robot".into()));
+            return Err(invalid(
+                "robots".into(),
+                "a scenario needs at least one robot".into(),
+            ));
         }
         if let Some(t) = file.time_limit_s
             && !(t.is_finite() && t > 0.0)
         {
-            return Err(invalid("time_limit_s".into(), format!("{t} is not a positive duration")));
+            return Err(invalid(
+                "time_limit_s".into(),
+                format!("{t} is not a positive duration"),
+            ));
         }
-        let resolve = |kind: &str, i: usize, start: [f64; 2], route: &[u32]| -> Result<Vec<DVec2>, SimError> {
+        let resolve = |kind: &str,
+                       i: usize,
+                       start: [f64; 2],
+                       route: &[u32]|
+         -> Result<Vec<DVec2>, SimError> {
             if !(start[0].is_finite() && start[1].is_finite()) {
-                return Err(invalid(format!("{kind}[{i}].start"), "start must be finite".into()));
+                return Err(invalid(
+                    format!("{kind}[{i}].start"),
+                    "start must be finite".into(),
+                ));
             }
             if !map.geometry.boundary.contains(DVec2::from(start)) {
                 return Err(invalid(
                     format!("{kind}[{i}].start"),
-                    format!("({}, {}) is outside the {} map", start[0], start[1], map.geometry.name),
+                    format!(
+                        "({}, {}) is outside the {} map",
+                        start[0], start[1], map.geometry.name
+                    ),
                 ));
             }
             if route.is_empty() {
-                return Err(invalid(format!("{kind}[{i}].route"), "route is empty".into()));
+                return Err(invalid(
+                    format!("{kind}[{i}].route"),
+                    "route is empty".into(),
+                ));
             }
-            map.graph
-                .route(route)
-                .map_err(|id| invalid(format!("{kind}[{i}].route"), format!("node {id} is not in the map's graph")))
+            map.graph.route(route).map_err(|id| {
+                invalid(
+                    format!("{kind}[{i}].route"),
+                    format!("node {id} is not in the map's graph"),
+                )
+            })
         };
         let robot_routes = file
             .robots
@@ -153,10 +190,16 @@ impl Scenario {
             .enumerate()
             .map(|(i, r)| {
                 if !r.heading_deg.is_finite() {
-                    return Err(invalid(format!("robots[{i}].heading_deg"), "heading must be finite".into()));
+                    return Err(invalid(
+                        format!("robots[{i}].heading_deg"),
+                        "heading must be finite".into(),
+                    ));
                 }
                 if r.route.len() < 2 {
-                    return Err(invalid(format!("robots[{i}].route"), "a robot route needs at least 2 nodes".into()));
+                    return Err(invalid(
+                        format!("robots[{i}].route"),
+                        "a robot route needs at least 2 nodes".into(),
+                    ));
                 }
                 resolve("robots", i, r.start, &r.route)
             })
@@ -167,7 +210,12 @@ impl Scenario {
             .enumerate()
             .map(|(i, p)| resolve("people", i, p.start, &p.route))
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(Self { file, map, robot_routes, person_routes })
+        Ok(Self {
+            file,
+            map,
+            robot_routes,
+            person_routes,
+        })
     }
 
     /// Names of the built-in scenarios.

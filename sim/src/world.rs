@@ -7,7 +7,7 @@ use crate::pedestrian::{Gait, Opponent, Pedestrian};
 use crate::robot::{Limits, Robot};
 use crate::scenario::Scenario;
 use fonav_rt_config::Config;
-use fonav_shared_types::reference::{route_goal, sample_route, Progress};
+use fonav_shared_types::reference::{Progress, route_goal, sample_route};
 use fonav_shared_types::{Command, Pose, RobotTask, StaticMap, Track};
 use glam::DVec2;
 use rand::SeedableRng;
@@ -89,14 +89,24 @@ impl World {
             .zip(&scenario.robot_routes)
             .enumerate()
             .map(|(i, (entry, route))| {
-                let start = Pose::new(entry.start[0], entry.start[1], entry.heading_deg.to_radians());
+                let start = Pose::new(
+                    entry.start[0],
+                    entry.start[1],
+                    entry.heading_deg.to_radians(),
+                );
                 let task = RobotTask {
                     robot_id: i as u32,
                     route: route.clone(),
                     reference: sample_route(route, spacing),
                     goal: route_goal(route),
                 };
-                Agent { robot: Robot::new(start, limits), task, progress: Progress::new(), done: false, previous: start }
+                Agent {
+                    robot: Robot::new(start, limits),
+                    task,
+                    progress: Progress::new(),
+                    done: false,
+                    previous: start,
+                }
             })
             .collect();
         let people = scenario
@@ -106,11 +116,17 @@ impl World {
             .zip(&scenario.person_routes)
             .enumerate()
             .map(|(i, (entry, route))| {
-                let gait = Gait::from_spec(&config.pedestrian, entry.model.unwrap_or(config.pedestrian.model));
+                let gait = Gait::from_spec(
+                    &config.pedestrian,
+                    entry.model.unwrap_or(config.pedestrian.model),
+                );
                 Pedestrian::new(i as u32, DVec2::from(entry.start), route, gait)
             })
             .collect();
-        let time_limit = scenario.file.time_limit_s.unwrap_or(config.eval.time_limit_s.get());
+        let time_limit = scenario
+            .file
+            .time_limit_s
+            .unwrap_or(config.eval.time_limit_s.get());
         let robot_radius = config.robot.radius_m.get();
         Self {
             ts,
@@ -207,17 +223,24 @@ impl World {
             p.step(self.ts, &opponents, &mut self.rng);
         }
         let mut applied = Vec::with_capacity(self.agents.len());
-        for (a, cmd) in self.agents.iter_mut().zip(commands.iter().copied().chain(std::iter::repeat(Command::default()))) {
+        for (a, cmd) in self.agents.iter_mut().zip(
+            commands
+                .iter()
+                .copied()
+                .chain(std::iter::repeat(Command::default())),
+        ) {
             a.previous = a.robot.pose;
             if a.done {
                 applied.push(Command::default());
                 continue;
             }
             applied.push(a.robot.step(cmd, self.ts));
-            a.progress.update(&a.task.reference, a.robot.pose.position());
+            a.progress
+                .update(&a.task.reference, a.robot.pose.position());
             let at_goal = (a.robot.pose.x - a.task.goal.x).abs() < self.goal_tolerance
                 && (a.robot.pose.y - a.task.goal.y).abs() < self.goal_tolerance;
-            if a.progress.is_final_leg(&a.task.reference, a.task.route.len())
+            if a.progress
+                .is_final_leg(&a.task.reference, a.task.route.len())
                 && at_goal
                 && a.robot.last_command.v.abs() < self.stop_speed
             {
@@ -246,7 +269,10 @@ impl World {
             let p = a.robot.pose.position();
             for (j, b) in self.agents.iter().enumerate() {
                 if j != i && p.distance(b.robot.pose.position()) <= 2.0 * self.robot_radius {
-                    return Some(Collision::RobotRobot { a: i.min(j) as u32, b: i.max(j) as u32 });
+                    return Some(Collision::RobotRobot {
+                        a: i.min(j) as u32,
+                        b: i.max(j) as u32,
+                    });
                 }
             }
             if self.collision_map.in_obstacle(p) {
@@ -254,7 +280,10 @@ impl World {
             }
             for h in &self.people {
                 if p.distance(h.position) <= self.robot_radius + self.person_radius {
-                    return Some(Collision::RobotPerson { robot: i as u32, person: h.id });
+                    return Some(Collision::RobotPerson {
+                        robot: i as u32,
+                        person: h.id,
+                    });
                 }
             }
         }

@@ -31,7 +31,8 @@ fn run(world: &mut World, cmd: Command, max: usize) -> (u64, EndReason, Option<C
     panic!("episode did not end within {max} ticks");
 }
 
-const HEADER: &str = "name = \"t\"\ndescription = \"t\"\nmap = \"crossroad\"\ntime_limit_s = 40.0\n";
+const HEADER: &str =
+    "name = \"t\"\ndescription = \"t\"\nmap = \"crossroad\"\ntime_limit_s = 40.0\n";
 
 #[test]
 fn person_walking_into_a_standing_robot_collides_at_0_45_m() {
@@ -41,7 +42,17 @@ fn person_walking_into_a_standing_robot_collides_at_0_45_m() {
         "{HEADER}[[robots]]\nstart = [5.0, 1.0]\nheading_deg = 90.0\nroute = [1, 2]\n\
          [[people]]\nstart = [5.0, 3.0]\nroute = [1]\n"
     ));
-    assert_eq!(run(&mut w, Command::new(0.0, 0.0), 50), (6, EndReason::Collision, Some(Collision::RobotPerson { robot: 0, person: 0 })));
+    assert_eq!(
+        run(&mut w, Command::new(0.0, 0.0), 50),
+        (
+            6,
+            EndReason::Collision,
+            Some(Collision::RobotPerson {
+                robot: 0,
+                person: 0
+            })
+        )
+    );
 }
 
 #[test]
@@ -51,21 +62,42 @@ fn robots_driving_head_on_collide_at_0_5_m() {
         "{HEADER}[[robots]]\nstart = [5.0, 3.0]\nheading_deg = 90.0\nroute = [1, 2]\n\
          [[robots]]\nstart = [5.0, 5.0]\nheading_deg = -90.0\nroute = [2, 1]\n"
     ));
-    assert_eq!(run(&mut w, Command::new(1.5, 0.0), 50), (6, EndReason::Collision, Some(Collision::RobotRobot { a: 0, b: 1 })));
+    assert_eq!(
+        run(&mut w, Command::new(1.5, 0.0), 50),
+        (
+            6,
+            EndReason::Collision,
+            Some(Collision::RobotRobot { a: 0, b: 1 })
+        )
+    );
 }
 
 #[test]
 fn driving_into_an_inflated_obstacle_collides() {
     // West from x = 5.0: x = 4.4 after tick 5 (outside 4.25), 4.16 after tick 6 (inside).
-    let mut w = world(&format!("{HEADER}[[robots]]\nstart = [5.0, 2.0]\nheading_deg = 180.0\nroute = [1, 2]\n"));
-    assert_eq!(run(&mut w, Command::new(1.5, 0.0), 50), (6, EndReason::Collision, Some(Collision::RobotStatic { robot: 0 })));
+    let mut w = world(&format!(
+        "{HEADER}[[robots]]\nstart = [5.0, 2.0]\nheading_deg = 180.0\nroute = [1, 2]\n"
+    ));
+    assert_eq!(
+        run(&mut w, Command::new(1.5, 0.0), 50),
+        (
+            6,
+            EndReason::Collision,
+            Some(Collision::RobotStatic { robot: 0 })
+        )
+    );
 }
 
 #[test]
 fn a_robot_at_rest_within_tolerance_of_its_goal_completes() {
     // Goal (5, 5); |dy| = 0.05 < 0.1 and v = 0 < 0.1 on the last leg.
-    let mut w = world(&format!("{HEADER}[[robots]]\nstart = [5.0, 4.95]\nheading_deg = 90.0\nroute = [1, 2]\n"));
-    assert_eq!(run(&mut w, Command::new(0.0, 0.0), 5), (1, EndReason::Success, None));
+    let mut w = world(&format!(
+        "{HEADER}[[robots]]\nstart = [5.0, 4.95]\nheading_deg = 90.0\nroute = [1, 2]\n"
+    ));
+    assert_eq!(
+        run(&mut w, Command::new(0.0, 0.0), 5),
+        (1, EndReason::Success, None)
+    );
 }
 
 #[test]
@@ -75,5 +107,8 @@ fn a_robot_outside_the_tolerance_times_out_after_limit_over_tick_plus_one() {
         "name = \"t\"\ndescription = \"t\"\nmap = \"crossroad\"\ntime_limit_s = 2.0\n\
          [[robots]]\nstart = [5.0, 4.8]\nheading_deg = 90.0\nroute = [1, 2]\n",
     );
-    assert_eq!(run(&mut w, Command::new(0.0, 0.0), 50), (11, EndReason::Timeout, None));
+    assert_eq!(
+        run(&mut w, Command::new(0.0, 0.0), 50),
+        (11, EndReason::Timeout, None)
+    );
 }

@@ -6,7 +6,11 @@ use fonav_sim::{Scenario, SimError};
 fn every_builtin_scenario_loads_with_the_papers_cast() {
     let cast = |name: &str| {
         let s = Scenario::load(name).expect(name);
-        (s.file.robots.len(), s.file.people.len(), s.map.geometry.name.clone())
+        (
+            s.file.robots.len(),
+            s.file.people.len(),
+            s.map.geometry.name.clone(),
+        )
     };
     assert_eq!(cast("s1"), (1, 1, "warehouse".into()));
     assert_eq!(cast("s2"), (1, 1, "warehouse".into()));
@@ -35,13 +39,33 @@ const HEAD: &str = "name = \"x\"\ndescription = \"x\"\nmap = \"warehouse\"\n";
 
 #[test]
 fn mistakes_name_the_key() {
-    assert_eq!(invalid_key(&format!("{HEAD}[[robots]]\nstart = [1.0, 0.0]\nheading_deg = 0.0\nroute = [12, 99]\n")), "robots[0].route");
-    assert_eq!(invalid_key(&format!("{HEAD}[[robots]]\nstart = [100.0, 0.0]\nheading_deg = 0.0\nroute = [12, 11]\n")), "robots[0].start");
-    assert_eq!(invalid_key(&format!("{HEAD}[[robots]]\nstart = [1.0, 0.0]\nheading_deg = 0.0\nroute = [12]\n")), "robots[0].route");
-    assert_eq!(invalid_key(&format!("{HEAD}robots = []\n")), "robots");
-    assert_eq!(invalid_key("name = \"x\"\ndescription = \"x\"\nmap = \"moon\"\nrobots = []\n"), "map");
     assert_eq!(
-        invalid_key(&format!("{HEAD}[[robots]]\nstart = [1.0, 0.0]\nheading_deg = 0.0\nroute = [12, 11]\n[[people]]\nstart = [1.0, 0.0]\nroute = []\n")),
+        invalid_key(&format!(
+            "{HEAD}[[robots]]\nstart = [1.0, 0.0]\nheading_deg = 0.0\nroute = [12, 99]\n"
+        )),
+        "robots[0].route"
+    );
+    assert_eq!(
+        invalid_key(&format!(
+            "{HEAD}[[robots]]\nstart = [100.0, 0.0]\nheading_deg = 0.0\nroute = [12, 11]\n"
+        )),
+        "robots[0].start"
+    );
+    assert_eq!(
+        invalid_key(&format!(
+            "{HEAD}[[robots]]\nstart = [1.0, 0.0]\nheading_deg = 0.0\nroute = [12]\n"
+        )),
+        "robots[0].route"
+    );
+    assert_eq!(invalid_key(&format!("{HEAD}robots = []\n")), "robots");
+    assert_eq!(
+        invalid_key("name = \"x\"\ndescription = \"x\"\nmap = \"moon\"\nrobots = []\n"),
+        "map"
+    );
+    assert_eq!(
+        invalid_key(&format!(
+            "{HEAD}[[robots]]\nstart = [1.0, 0.0]\nheading_deg = 0.0\nroute = [12, 11]\n[[people]]\nstart = [1.0, 0.0]\nroute = []\n"
+        )),
         "people[0].route"
     );
 }

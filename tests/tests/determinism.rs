@@ -1,6 +1,6 @@
 //! Same (config, scenario, seed) → byte-identical run record; another seed → another record.
 
-use fonav_sim::{run_episode, run_seed, Scenario};
+use fonav_sim::{Scenario, run_episode, run_seed};
 use fonav_tests::{rpp_agents, scenario_config};
 
 fn record_bytes(name: &str, seed: u64) -> String {

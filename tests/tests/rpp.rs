@@ -1,6 +1,6 @@
 //! The RPP baseline behaves as the paper's stop-and-wait controller.
 
-use fonav_sim::{run_episode, EndReason, Scenario};
+use fonav_sim::{EndReason, Scenario, run_episode};
 use fonav_tests::{rpp_agents, scenario_config};
 
 #[test]
@@ -14,7 +14,10 @@ fn rpp_follows_an_empty_aisle_to_its_goal() {
     let ep = run_episode(&scenario, &config, 0, 1, &mut agents, None);
     assert_eq!(ep.record.end, EndReason::Success);
     let last = ep.record.robots[0].poses.last().unwrap();
-    assert!((last.x - 1.0).abs() < 0.1 && (last.y - 12.3).abs() < 0.1, "{last:?}");
+    assert!(
+        (last.x - 1.0).abs() < 0.1 && (last.y - 12.3).abs() < 0.1,
+        "{last:?}"
+    );
     // 14.5 m at ≤ 1.2 m/s takes at least 12 s = 60 ticks.
     assert!(ep.record.ticks >= 60, "{}", ep.record.ticks);
 }
@@ -40,7 +43,12 @@ fn rpp_waits_behind_a_person_standing_in_the_aisle() {
         .position(|p| p.position().distance(glam::DVec2::new(1.0, 4.0)) - 0.35 <= 1.5)
         .expect("the robot reaches the person");
     for w in trace.commands[first_near..].windows(2) {
-        assert!(w[1].v <= w[0].v + 1e-12, "speeds up near the person: {} → {}", w[0].v, w[1].v);
+        assert!(
+            w[1].v <= w[0].v + 1e-12,
+            "speeds up near the person: {} → {}",
+            w[0].v,
+            w[1].v
+        );
     }
     assert!(trace.commands.last().unwrap().v < 0.1);
     assert_ne!(ep.record.end, EndReason::Success);

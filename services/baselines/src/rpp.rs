@@ -6,7 +6,8 @@
 use fonav_rt_config::Config;
 use fonav_shared_types::reference::Progress;
 use fonav_shared_types::{
-    Command, ControlOutput, Controller, Observation, Outcome, Pose, ReferenceSample, RobotTask, StaticMap,
+    Command, ControlOutput, Controller, Observation, Outcome, Pose, ReferenceSample, RobotTask,
+    StaticMap,
 };
 
 /// Tuning of [`Rpp`] (the authors' `rpp.yaml`).
@@ -28,7 +29,14 @@ pub struct RppParams {
 
 impl Default for RppParams {
     fn default() -> Self {
-        Self { lookahead_s: 1.5, min_lookahead_m: 0.3, r_min_m: 2.0, d_prox_m: 1.5, goal_slowdown_m: 1.0, window: 20 }
+        Self {
+            lookahead_s: 1.5,
+            min_lookahead_m: 0.3,
+            r_min_m: 2.0,
+            d_prox_m: 1.5,
+            goal_slowdown_m: 1.0,
+            window: 20,
+        }
     }
 }
 
@@ -98,7 +106,8 @@ impl Controller for Rpp {
         let pos = obs.pose.position();
         let last = obs.last_command;
         self.progress.update(&self.reference, pos);
-        self.progress.window(&self.reference, p.window, &mut self.window);
+        self.progress
+            .window(&self.reference, p.window, &mut self.window);
         let lookahead = (last.v.abs() * p.lookahead_s).max(p.min_lookahead_m);
         let carrot = self
             .window
@@ -126,11 +135,20 @@ impl Controller for Rpp {
         if d_goal <= p.goal_slowdown_m {
             v = v.min((self.v_target * d_goal).max(0.05));
         }
-        let v = v.clamp(last.v - self.acc * self.ts, last.v + self.acc * self.ts).clamp(0.0, self.v_max);
+        let v = v
+            .clamp(last.v - self.acc * self.ts, last.v + self.acc * self.ts)
+            .clamp(0.0, self.v_max);
         let omega = (v * kappa)
-            .clamp(last.omega - self.alpha_max * self.ts, last.omega + self.alpha_max * self.ts)
+            .clamp(
+                last.omega - self.alpha_max * self.ts,
+                last.omega + self.alpha_max * self.ts,
+            )
             .clamp(-self.omega_max, self.omega_max);
-        ControlOutput { command: Command::new(v, omega), plan: None, outcome: Outcome::Solved }
+        ControlOutput {
+            command: Command::new(v, omega),
+            plan: None,
+            outcome: Outcome::Solved,
+        }
     }
 }
 
@@ -144,7 +162,10 @@ mod tests {
         let k = Rpp::curvature(Pose::new(0.0, 0.0, 0.0), glam::DVec2::new(1.0, 1.0));
         assert!((k - 1.0).abs() < 1e-12);
         // Facing +y, a carrot at +x is to the right.
-        let k = Rpp::curvature(Pose::new(0.0, 0.0, std::f64::consts::FRAC_PI_2), glam::DVec2::new(1.0, 1.0));
+        let k = Rpp::curvature(
+            Pose::new(0.0, 0.0, std::f64::consts::FRAC_PI_2),
+            glam::DVec2::new(1.0, 1.0),
+        );
         assert!((k + 1.0).abs() < 1e-12);
     }
 }

@@ -33,7 +33,10 @@ fn scene(rng: &mut Rng, spread: impl Fn(usize) -> f64, spacing: f64) -> (Vec<Tra
     for p in 0..people {
         let start = DVec2::new((p % 5) as f64 * spacing, (p / 5) as f64 * spacing);
         let velocity = DVec2::new(0.3, 0.05 * (p as f64 - 7.0));
-        tracks.push(Track { id: p as u32, history: vec![start - velocity, start] });
+        tracks.push(Track {
+            id: p as u32,
+            history: vec![start - velocity, start],
+        });
         prediction.ids.push(p as u32);
         prediction.samples.push(
             (1..=steps)

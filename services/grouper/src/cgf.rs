@@ -151,11 +151,17 @@ impl Cgf {
 
         let total: usize = self.candidates.iter().map(|c| c.count).sum();
         // Counts are exact integers, so ties are real ties and go to the earlier candidate.
-        self.candidates.sort_unstable_by(|a, b| b.count.cmp(&a.count).then(a.order.cmp(&b.order)));
-        slot.extend(self.candidates.iter().take(self.max_ellipses).map(|c| Ellipse {
-            weight: c.count as f64 / total as f64,
-            ..c.ellipse
-        }));
+        self.candidates
+            .sort_unstable_by(|a, b| b.count.cmp(&a.count).then(a.order.cmp(&b.order)));
+        slot.extend(
+            self.candidates
+                .iter()
+                .take(self.max_ellipses)
+                .map(|c| Ellipse {
+                    weight: c.count as f64 / total as f64,
+                    ..c.ellipse
+                }),
+        );
     }
 
     /// Clusters `self.points` and turns every cluster into a candidate.
@@ -164,12 +170,21 @@ impl Cgf {
             return;
         }
         self.dbscan.run(&self.points);
-        self.moments.resize(self.dbscan.clusters(), Moments::default());
-        accumulate(&self.points, self.dbscan.labels().iter().copied(), &mut self.moments);
+        self.moments
+            .resize(self.dbscan.clusters(), Moments::default());
+        accumulate(
+            &self.points,
+            self.dbscan.labels().iter().copied(),
+            &mut self.moments,
+        );
         for m in &self.moments {
             let order = self.candidates.len();
             let ellipse = m.ellipse(self.covariance, self.k_sigma, self.person_radius, 0.0);
-            self.candidates.push(Candidate { ellipse, count: m.count, order });
+            self.candidates.push(Candidate {
+                ellipse,
+                count: m.count,
+                order,
+            });
         }
     }
 
@@ -178,7 +193,11 @@ impl Cgf {
         let sum: DVec2 = samples.iter().filter(|p| p.is_finite()).sum();
         let order = self.candidates.len();
         let ellipse = circle(sum / finite as f64, self.person_radius, 0.0);
-        self.candidates.push(Candidate { ellipse, count: finite, order });
+        self.candidates.push(Candidate {
+            ellipse,
+            count: finite,
+            order,
+        });
     }
 }
 
@@ -191,7 +210,10 @@ impl Grouper for Cgf {
         out.slots.iter_mut().for_each(Vec::clear);
 
         let radius = self.person_radius;
-        let now = tracks.iter().filter_map(Track::current).filter(|p| p.is_finite());
+        let now = tracks
+            .iter()
+            .filter_map(Track::current)
+            .filter(|p| p.is_finite());
         out.slots[0].extend(now.map(|p| circle(p, radius, 1.0)));
 
         for (step, slot) in out.slots[1..].iter_mut().enumerate() {
@@ -201,5 +223,10 @@ impl Grouper for Cgf {
 }
 
 fn circle(centre: DVec2, radius: f64, weight: f64) -> Ellipse {
-    Ellipse { centre, semi_axes: DVec2::splat(radius), angle: 0.0, weight }
+    Ellipse {
+        centre,
+        semi_axes: DVec2::splat(radius),
+        angle: 0.0,
+        weight,
+    }
 }

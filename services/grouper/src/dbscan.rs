@@ -7,11 +7,11 @@
 //! their lowest-index core point, as scikit-learn numbers its labels. A border point within reach
 //! of several clusters joins the lowest-numbered one (scikit-learn: whichever expands first).
 //!
-//! The grid has cells of side `eps/√2`, so any two points of one cell are within `eps` (up to
-//! rounding exactly at `eps`). That makes a cell holding `min_samples` points all-core with no
-//! distance test, and lets clusters be joined cell by cell rather than point by point: predicted
-//! samples are dense (100 per person within a few tens of centimetres), where a point-wise
-//! expansion would cost the square of the cluster size.
+//! The grid has cells a hair under `eps/√2` on a side, so any two points of one cell are within
+//! `eps`. That makes a cell holding `min_samples` points all-core with no distance test, and lets
+//! clusters be joined cell by cell rather than point by point: predicted samples are dense (100
+//! per person within a few tens of centimetres), where a point-wise expansion would cost the
+//! square of the cluster size.
 
 use glam::DVec2;
 use std::f64::consts::SQRT_2;
@@ -21,12 +21,16 @@ pub const NOISE: u32 = u32::MAX;
 
 const UNSET: u32 = u32::MAX;
 
-type Key = (i64, i64);
+/// Relative safety margin of the geometric shortcuts: they only decide where rounding cannot
+/// matter and leave everything within this margin of `eps` to an exact distance test.
+const MARGIN: f64 = 1e-9;
 
 /// One occupied grid cell: its points are `sorted[start..end]`.
 #[derive(Debug, Clone, Copy)]
 struct Cell {
-    key: Key,
+    key: u64,
+    /// Lower corner of the cell's box.
+    lo: DVec2,
     start: u32,
     end: u32,
 }
@@ -43,17 +47,18 @@ impl Cell {
 pub struct Dbscan {
     eps: f64,
     min_samples: usize,
-    /// `(cell, input index)` of the finite points, sorted, so each cell is one contiguous run.
-    keys: Vec<(Key, u32)>,
+    side: f64,
+    /// `(cell key, input index)` of the clusterable points, sorted: each cell is one run.
+    keys: Vec<(u64, u32)>,
     /// The points in `keys` order: scanning a cell walks memory linearly.
     sorted: Vec<DVec2>,
     /// Cell of each sorted point.
     cell_of: Vec<u32>,
-    /// Input index → sorted position (`UNSET` for non-finite points).
+    /// Input index → sorted position (`UNSET` for points left out of the grid).
     slot_of: Vec<u32>,
     cells: Vec<Cell>,
-    /// Cells that may hold neighbours of cell `c` (itself included):
-    /// `adj[adj_start[c]..adj_start[c + 1]]`.
+    /// Cells that may hold neighbours of cell `c`, itself first, then nearest rings first so
+    /// counts reach `min_samples` early: `adj[adj_start[c]..adj_start[c + 1]]`.
     adj: Vec<u32>,
     adj_start: Vec<u32>,
     /// Per sorted point.
@@ -73,10 +78,14 @@ impl Dbscan {
     /// # Panics
     /// If `eps` is not a positive finite number: the grid cell size would be meaningless.
     pub fn new(eps: f64, min_samples: usize) -> Self {
-        assert!(eps.is_finite() && eps > 0.0, "DBSCAN eps must be positive and finite, got {eps}");
+        assert!(
+            eps.is_finite() && eps > 0.0,
+            "DBSCAN eps must be positive and finite, got {eps}"
+        );
         Self {
             eps,
             min_samples: min_samples.max(1),
+            side: eps / SQRT_2 * (1.0 - MARGIN),
             keys: Vec::new(),
             sorted: Vec::new(),
             cell_of: Vec::new(),
@@ -104,9 +113,13 @@ impl Dbscan {
     }
 
     /// Clusters `points`; afterwards [`labels`](Self::labels) holds one label per point (a
-    /// cluster index in `0..clusters()`, or [`NOISE`]). Non-finite points are always noise.
+    /// cluster index in `0..clusters()`, or [`NOISE`]). Non-finite points, and points more than
+    /// ~2³¹ cells from the origin (10⁸ m at eps = 0.1 m), are always noise.
     pub fn run(&mut self, points: &[DVec2]) {
-        assert!(points.len() < UNSET as usize, "too many points for u32 labels");
+        assert!(
+            points.len() < UNSET as usize,
+            "too many points for u32 labels"
+        );
         self.build_grid(points);
         self.find_cores();
         self.link_cells();
@@ -124,10 +137,13 @@ impl Dbscan {
     }
 
     fn build_grid(&mut self, points: &[DVec2]) {
-        let inv = SQRT_2 / self.eps;
+        let inv = 1.0 / self.side;
         self.keys.clear();
-        let finite = points.iter().enumerate().filter(|(_, p)| p.is_finite());
-        self.keys.extend(finite.map(|(i, p)| (cell(*p, inv), i as u32)));
+        let keyed = points
+            .iter()
+            .enumerate()
+            .filter_map(|(i, p)| Some((cell_key(*p, inv)?, i as u32)));
+        self.keys.extend(keyed);
         self.keys.sort_unstable();
 
         self.sorted.clear();
@@ -140,25 +156,51 @@ impl Dbscan {
             self.slot_of[i as usize] = slot as u32;
             match self.cells.last_mut() {
                 Some(c) if c.key == key => c.end += 1,
-                _ => self.cells.push(Cell { key, start: slot as u32, end: slot as u32 + 1 }),
+                _ => {
+                    let (cx, cy) = unpack(key);
+                    let lo = DVec2::new(cx as f64, cy as f64) * self.side;
+                    self.cells.push(Cell {
+                        key,
+                        lo,
+                        start: slot as u32,
+                        end: slot as u32 + 1,
+                    });
+                }
             }
             self.cell_of.push(self.cells.len() as u32 - 1);
         }
 
-        // |Δ| ≤ eps = √2 cells, so neighbours are at most 2 cells away per axis. Each grid column
-        // of the 5×5 block is one contiguous run of the sorted cells. Saturating bounds: a range
-        // clipped at the edge of i64 is shorter, never repeated.
+        // |Δ| ≤ eps < √2 cells, so neighbours are at most 2 cells away per axis; each column of
+        // the 5×5 block is one contiguous run of the sorted cells. Both ends of that run only
+        // move forward as `c` walks the sorted cells, so five pairs of cursors find all runs in
+        // linear time (a binary search per cell and column cost more than the clustering).
         self.adj.clear();
         self.adj_start.clear();
-        for c in &self.cells {
+        let mut cursors = [(0usize, 0usize); 5];
+        for (c, cell) in self.cells.iter().enumerate() {
             self.adj_start.push(self.adj.len() as u32);
-            let (cx, cy) = c.key;
-            for col in cx.saturating_sub(2)..=cx.saturating_add(2) {
-                let lo = (col, cy.saturating_sub(2));
-                let hi = (col, cy.saturating_add(2));
-                let start = self.cells.partition_point(|d| d.key < lo);
-                let end = start + self.cells[start..].partition_point(|d| d.key <= hi);
-                self.adj.extend(start as u32..end as u32);
+            let (cx, cy) = unpack(cell.key);
+            for (dx, (start, end)) in (-2..=2).zip(cursors.iter_mut()) {
+                let (lo, hi) = (pack(cx + dx, cy - 2), pack(cx + dx, cy + 2));
+                while *start < self.cells.len() && self.cells[*start].key < lo {
+                    *start += 1;
+                }
+                *end = (*end).max(*start);
+                while *end < self.cells.len() && self.cells[*end].key <= hi {
+                    *end += 1;
+                }
+            }
+            // Own cell first, then the inner ring, then the outer one.
+            self.adj.push(c as u32);
+            for inner in [true, false] {
+                for (dx, &(start, end)) in (-2..=2_i32).zip(&cursors) {
+                    for d in start..end {
+                        let dy = unpack(self.cells[d].key).1 - cy;
+                        if d != c && (dx.abs() <= 1 && dy.abs() <= 1) == inner {
+                            self.adj.push(d as u32);
+                        }
+                    }
+                }
             }
         }
         self.adj_start.push(self.adj.len() as u32);
@@ -170,6 +212,8 @@ impl Dbscan {
 
     fn find_cores(&mut self) {
         let eps2 = self.eps * self.eps;
+        let inside2 = (self.eps * (1.0 - MARGIN)).powi(2);
+        let outside2 = (self.eps * (1.0 + MARGIN)).powi(2);
         let min = self.min_samples;
         self.core.clear();
         self.core.resize(self.sorted.len(), false);
@@ -182,19 +226,28 @@ impl Dbscan {
                 self.cell_core[c] = true;
                 continue;
             }
-            // A sparse cell: count exactly, stopping as soon as the point is known to be core.
-            for s in own {
+            // A sparse cell: count, stopping as soon as the point is known to be core. Whole
+            // cells are counted or skipped by their box when that is unambiguous.
+            for s in own.clone() {
                 let p = self.sorted[s];
-                let mut count = 0;
-                'cells: for &d in self.adjacent(c) {
-                    for t in self.cells[d as usize].range() {
-                        if (self.sorted[t] - p).length_squared() <= eps2 {
-                            count += 1;
-                            if count >= min {
-                                break 'cells;
-                            }
-                        }
+                let mut count = own.len();
+                for &d in &self.adjacent(c)[1..] {
+                    if count >= min {
+                        break;
                     }
+                    let cell = self.cells[d as usize];
+                    let (near2, far2) = box_distances2(p, cell.lo, self.side);
+                    if near2 > outside2 {
+                        continue;
+                    }
+                    let pts = &self.sorted[cell.range()];
+                    count += if far2 <= inside2 {
+                        pts.len()
+                    } else {
+                        pts.iter()
+                            .filter(|q| (**q - p).length_squared() <= eps2)
+                            .count()
+                    };
                 }
                 self.core[s] = count >= min;
                 self.cell_core[c] |= self.core[s];
@@ -230,7 +283,8 @@ impl Dbscan {
 
     fn cores_touch(&self, c: usize, d: usize, eps2: f64) -> bool {
         let cores = |cell: usize| self.cells[cell].range().filter(|&s| self.core[s]);
-        cores(c).any(|s| cores(d).any(|t| (self.sorted[s] - self.sorted[t]).length_squared() <= eps2))
+        cores(c)
+            .any(|s| cores(d).any(|t| (self.sorted[s] - self.sorted[t]).length_squared() <= eps2))
     }
 
     fn label(&mut self, n: usize) {
@@ -278,10 +332,37 @@ impl Dbscan {
     }
 }
 
-/// Grid cell of a point. The float→int cast saturates, and the neighbour search uses saturating
-/// arithmetic, so extreme (finite) coordinates cannot overflow into a panic.
-fn cell(p: DVec2, inv_side: f64) -> Key {
-    ((p.x * inv_side).floor() as i64, (p.y * inv_side).floor() as i64)
+/// Grid key of a point, or `None` for a point the grid cannot hold (non-finite, or so far out
+/// that the ±2-cell neighbourhood would leave i32).
+fn cell_key(p: DVec2, inv_side: f64) -> Option<u64> {
+    const LIMIT: f64 = (i32::MAX - 2) as f64;
+    let (x, y) = ((p.x * inv_side).floor(), (p.y * inv_side).floor());
+    // Written so that NaN fails the test.
+    if !(x.abs() <= LIMIT && y.abs() <= LIMIT) {
+        return None;
+    }
+    Some(pack(x as i32, y as i32))
+}
+
+/// Packs cell coordinates so that `u64` order is lexicographic `(x, y)` order: one grid column is
+/// one contiguous key range, and keys compare in one instruction.
+fn pack(x: i32, y: i32) -> u64 {
+    let bias = |v: i32| (v as u32 ^ 0x8000_0000) as u64;
+    (bias(x) << 32) | bias(y)
+}
+
+fn unpack(key: u64) -> (i32, i32) {
+    let unbias = |v: u64| (v as u32 ^ 0x8000_0000) as i32;
+    (unbias(key >> 32), unbias(key & 0xffff_ffff))
+}
+
+/// Squared distances from `p` to the nearest and the farthest point of the box
+/// `[lo, lo + side]²`.
+fn box_distances2(p: DVec2, lo: DVec2, side: f64) -> (f64, f64) {
+    let hi = lo + DVec2::splat(side);
+    let near = (lo - p).max(p - hi).max(DVec2::ZERO);
+    let far = (p - lo).abs().max((hi - p).abs());
+    (near.length_squared(), far.length_squared())
 }
 
 /// Union-find root with path halving.
@@ -293,126 +374,6 @@ fn find(root: &mut [u32], mut x: usize) -> usize {
     }
     x
 }
+
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Textbook O(n²) DBSCAN with this module's documented tie rule, as the oracle.
-    fn reference(points: &[DVec2], eps: f64, min_samples: usize) -> Vec<u32> {
-        let n = points.len();
-        let near = |i: usize, j: usize| (points[i] - points[j]).length() <= eps;
-        let core: Vec<bool> = (0..n).map(|i| (0..n).filter(|&j| near(i, j)).count() >= min_samples).collect();
-        let mut labels = vec![NOISE; n];
-        let mut next = 0;
-        for seed in 0..n {
-            if !core[seed] || labels[seed] != NOISE {
-                continue;
-            }
-            let mut stack = vec![seed];
-            labels[seed] = next;
-            while let Some(i) = stack.pop() {
-                for j in 0..n {
-                    if core[j] && labels[j] == NOISE && near(i, j) {
-                        labels[j] = next;
-                        stack.push(j);
-                    }
-                }
-            }
-            next += 1;
-        }
-        for i in (0..n).filter(|&i| !core[i]) {
-            labels[i] = (0..n).filter(|&j| core[j] && near(i, j)).map(|j| labels[j]).min().unwrap_or(NOISE);
-        }
-        labels
-    }
-
-    /// A deterministic scatter straddling cell boundaries and negative coordinates, with a
-    /// dense knot (many points per cell) and exact duplicates.
-    fn scatter() -> Vec<DVec2> {
-        let mut pts: Vec<DVec2> = (0..400)
-            .map(|i| {
-                let t = i as f64;
-                DVec2::new((t * 0.618_034).fract() * 6.0 - 3.0, (t * 0.414_214).fract() * 6.0 - 3.0)
-            })
-            .collect();
-        pts.extend((0..60).map(|i| DVec2::new(1.0 + 0.003 * (i % 7) as f64, -1.0 + 0.004 * (i % 5) as f64)));
-        pts.extend_from_slice(&[DVec2::new(-2.5, 2.5); 4]);
-        pts
-    }
-
-    #[test]
-    fn matches_the_brute_force_reference() {
-        let pts = scatter();
-        for (eps, min_samples) in [(0.4, 6), (0.25, 3), (0.7, 15), (0.1, 1), (0.3, 4)] {
-            let mut db = Dbscan::new(eps, min_samples);
-            db.run(&pts);
-            let want = reference(&pts, eps, min_samples);
-            assert_eq!(db.labels(), &want[..], "eps {eps}, min_samples {min_samples}");
-            assert_eq!(db.clusters(), want.iter().filter(|&&l| l != NOISE).max().map_or(0, |m| *m as usize + 1));
-        }
-    }
-
-    #[test]
-    fn two_blobs_and_an_isolated_point() {
-        let mut pts = Vec::new();
-        for i in 0..5 {
-            pts.push(DVec2::new(0.1 * i as f64, 0.0));
-        }
-        pts.push(DVec2::new(50.0, 50.0));
-        for i in 0..5 {
-            pts.push(DVec2::new(10.0, 0.1 * i as f64));
-        }
-        let mut db = Dbscan::new(0.25, 3);
-        db.run(&pts);
-        assert_eq!(db.clusters(), 2);
-        assert!(db.labels()[..5].iter().all(|&l| l == 0));
-        assert_eq!(db.labels()[5], NOISE);
-        assert!(db.labels()[6..].iter().all(|&l| l == 1));
-    }
-
-    #[test]
-    fn eps_is_inclusive_and_border_points_join() {
-        // 0 — 1 — 2 at spacing exactly eps: with min_samples 3 only the middle is core, and it
-        // carries both ends into its cluster.
-        let pts = [DVec2::new(0.0, 0.0), DVec2::new(0.5, 0.0), DVec2::new(1.0, 0.0)];
-        let mut db = Dbscan::new(0.5, 3);
-        db.run(&pts);
-        assert_eq!(db.clusters(), 1);
-        assert_eq!(db.labels(), &[0, 0, 0]);
-    }
-
-    #[test]
-    fn non_finite_and_extreme_points_do_not_break_the_grid() {
-        let pts = [
-            DVec2::new(f64::NAN, 0.0),
-            DVec2::ZERO,
-            DVec2::new(f64::INFINITY, 1.0),
-            DVec2::splat(f64::MAX),
-            DVec2::splat(-f64::MAX),
-        ];
-        let mut db = Dbscan::new(0.5, 1);
-        db.run(&pts);
-        assert_eq!(db.labels(), &[NOISE, 0, NOISE, 1, 2]);
-    }
-
-    #[test]
-    fn empty_input_has_no_clusters() {
-        let mut db = Dbscan::new(0.5, 1);
-        db.run(&[]);
-        assert_eq!((db.clusters(), db.labels().len()), (0, 0));
-    }
-
-    proptest::proptest! {
-        #[test]
-        fn grid_agrees_with_the_reference_on_random_points(
-            raw in proptest::collection::vec((-2.0..2.0f64, -2.0..2.0f64), 0..120),
-            eps in 0.05..1.0f64,
-            min_samples in 1usize..8,
-        ) {
-            let pts: Vec<DVec2> = raw.into_iter().map(|(x, y)| DVec2::new(x, y)).collect();
-            let mut db = Dbscan::new(eps, min_samples);
-            db.run(&pts);
-            proptest::prop_assert_eq!(db.labels(), &reference(&pts, eps, min_samples)[..]);
-        }
-    }
-}
+mod tests;

@@ -37,9 +37,18 @@ impl Moments {
     /// `Full` uses the principal axes of the covariance: semi-axes `(k·√λ₁ + r, k·√λ₂ + r)` with
     /// λ₁ ≥ λ₂ and `angle` the direction of the first, in (−π/2, π/2]. `AxisAligned` is the
     /// authors' fit: per-axis standard deviations, angle 0.
-    pub fn ellipse(&self, model: CovarianceModel, k_sigma: f64, radius: f64, weight: f64) -> Ellipse {
+    pub fn ellipse(
+        &self,
+        model: CovarianceModel,
+        k_sigma: f64,
+        radius: f64,
+        weight: f64,
+    ) -> Ellipse {
         let (sigma, angle) = match model {
-            CovarianceModel::AxisAligned => (DVec2::new(self.var_x, self.var_y).max(DVec2::ZERO).sqrt(), 0.0),
+            CovarianceModel::AxisAligned => (
+                DVec2::new(self.var_x, self.var_y).max(DVec2::ZERO).sqrt(),
+                0.0,
+            ),
             CovarianceModel::Full => {
                 let half_diff = 0.5 * (self.var_x - self.var_y);
                 let mid = 0.5 * (self.var_x + self.var_y);
@@ -53,7 +62,12 @@ impl Moments {
                 (DVec2::new(l1.sqrt(), l2.sqrt()), angle)
             }
         };
-        Ellipse { centre: self.mean, semi_axes: k_sigma * sigma + DVec2::splat(radius), angle, weight }
+        Ellipse {
+            centre: self.mean,
+            semi_axes: k_sigma * sigma + DVec2::splat(radius),
+            angle,
+            weight,
+        }
     }
 }
 
@@ -62,7 +76,11 @@ impl Moments {
 ///
 /// Two passes (mean first, then centred products) because the naive `E[x²] − E[x]²` loses all
 /// precision for samples a few centimetres apart at world coordinates of tens of metres.
-pub fn accumulate(points: &[DVec2], labels: impl Iterator<Item = u32> + Clone, out: &mut [Moments]) {
+pub fn accumulate(
+    points: &[DVec2],
+    labels: impl Iterator<Item = u32> + Clone,
+    out: &mut [Moments],
+) {
     out.fill(Moments::default());
     for (p, l) in points.iter().zip(labels.clone()) {
         if let Some(m) = slot(out, l) {
@@ -90,7 +108,11 @@ pub fn accumulate(points: &[DVec2], labels: impl Iterator<Item = u32> + Clone, o
 }
 
 fn slot(out: &mut [Moments], label: u32) -> Option<&mut Moments> {
-    if label == NOISE { None } else { out.get_mut(label as usize) }
+    if label == NOISE {
+        None
+    } else {
+        out.get_mut(label as usize)
+    }
 }
 
 #[cfg(test)]
@@ -103,7 +125,12 @@ mod tests {
         // Corners c ± (a, ±a): every |x − x̄| = a, so σx = σy = a and the covariance is 0.
         let c = DVec2::new(3.0, -2.0);
         let a = 0.125;
-        let pts = [c + DVec2::new(a, a), c + DVec2::new(-a, a), c + DVec2::new(a, -a), c + DVec2::new(-a, -a)];
+        let pts = [
+            c + DVec2::new(a, a),
+            c + DVec2::new(-a, a),
+            c + DVec2::new(a, -a),
+            c + DVec2::new(-a, -a),
+        ];
         let m = Moments::of(&pts).unwrap();
         assert_eq!(m.count, 4);
         assert!((m.mean - c).length() < 1e-15);
@@ -112,7 +139,10 @@ mod tests {
         for model in [CovarianceModel::Full, CovarianceModel::AxisAligned] {
             let e = m.ellipse(model, 3.0, 0.2, 1.0);
             // 3 · 0.125 + 0.2 = 0.575
-            assert!((e.semi_axes - DVec2::splat(0.575)).abs().max_element() < 1e-12, "{model:?}: {e:?}");
+            assert!(
+                (e.semi_axes - DVec2::splat(0.575)).abs().max_element() < 1e-12,
+                "{model:?}: {e:?}"
+            );
             assert_eq!(e.angle, 0.0);
         }
     }

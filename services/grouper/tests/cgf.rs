@@ -12,7 +12,14 @@ const R: f64 = 0.2;
 
 /// The authors' parameters (reference §7) with the given covariance model.
 fn config(covariance: CovarianceModel, grouping: CgfGrouping) -> CgfConfig {
-    CgfConfig { eps_m: Metres(0.5), min_samples: 10, k_sigma: 3.0, max_ellipses: 15, covariance, grouping }
+    CgfConfig {
+        eps_m: Metres(0.5),
+        min_samples: 10,
+        k_sigma: 3.0,
+        max_ellipses: 15,
+        covariance,
+        grouping,
+    }
 }
 
 fn cgf() -> Cgf {
@@ -36,7 +43,10 @@ fn mean(points: &[DVec2]) -> DVec2 {
 
 /// A one-step prediction: `people[p]` = person p's samples at step 1.
 fn one_step(people: Vec<Vec<DVec2>>) -> Prediction {
-    Prediction { ids: (0..people.len() as u32).collect(), samples: people.into_iter().map(|s| vec![s]).collect() }
+    Prediction {
+        ids: (0..people.len() as u32).collect(),
+        samples: people.into_iter().map(|s| vec![s]).collect(),
+    }
 }
 
 fn run(cgf: &mut Cgf, tracks: &[Track], prediction: &Prediction) -> ObstacleForecast {
@@ -53,11 +63,18 @@ fn close(a: DVec2, b: DVec2) -> bool {
 fn two_separated_blobs_give_two_half_weight_ellipses_at_their_means() {
     let a = blob(DVec2::new(1.0, 1.0), 20, 0.3);
     let b = blob(DVec2::new(5.0, 1.0), 20, 0.3);
-    let out = run(&mut cgf(), &[], &one_step(vec![[a.clone(), b.clone()].concat()]));
+    let out = run(
+        &mut cgf(),
+        &[],
+        &one_step(vec![[a.clone(), b.clone()].concat()]),
+    );
     let s = &out.slots[1];
     assert_eq!(s.len(), 2);
     assert_eq!((s[0].weight, s[1].weight), (0.5, 0.5));
-    assert!(close(s[0].centre, mean(&a)) && close(s[1].centre, mean(&b)), "{s:?}");
+    assert!(
+        close(s[0].centre, mean(&a)) && close(s[1].centre, mean(&b)),
+        "{s:?}"
+    );
 }
 
 #[test]
@@ -67,21 +84,33 @@ fn diagonal_line_is_rotated_by_full_and_round_for_axis_aligned() {
     let full = run(&mut cgf(), &[], &p).slots[1][0];
     assert!((full.angle - FRAC_PI_4).abs() < 1e-9, "{full:?}");
     assert!(full.semi_axes.x > full.semi_axes.y + 0.1);
-    let axis = run(&mut cgf().with_covariance(CovarianceModel::AxisAligned), &[], &p).slots[1][0];
+    let axis = run(
+        &mut cgf().with_covariance(CovarianceModel::AxisAligned),
+        &[],
+        &p,
+    )
+    .slots[1][0];
     assert_eq!(axis.angle, 0.0);
-    assert!((axis.semi_axes.x - axis.semi_axes.y).abs() < 1e-12, "{axis:?}");
+    assert!(
+        (axis.semi_axes.x - axis.semi_axes.y).abs() < 1e-12,
+        "{axis:?}"
+    );
 }
 
 #[test]
 fn symmetric_four_point_cluster_has_semi_axes_k_sigma_plus_radius() {
     // Square corners c ± (0.1, ±0.1): σx = σy = 0.1, no covariance → 3 · 0.1 + 0.2 = 0.5.
     let c = DVec2::new(2.0, 3.0);
-    let pts = [(1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)].map(|(x, y)| c + 0.1 * DVec2::new(x, y));
+    let pts = [(1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)]
+        .map(|(x, y)| c + 0.1 * DVec2::new(x, y));
     for model in [CovarianceModel::Full, CovarianceModel::AxisAligned] {
         let mut g = cgf().with_min_samples(4).with_covariance(model);
         let e = run(&mut g, &[], &one_step(vec![pts.to_vec()])).slots[1][0];
         assert!(close(e.centre, c));
-        assert!((e.semi_axes - DVec2::splat(0.5)).abs().max_element() < 1e-12, "{model:?}: {e:?}");
+        assert!(
+            (e.semi_axes - DVec2::splat(0.5)).abs().max_element() < 1e-12,
+            "{model:?}: {e:?}"
+        );
         assert_eq!((e.angle, e.weight), (0.0, 1.0));
     }
 }
@@ -89,8 +118,16 @@ fn symmetric_four_point_cluster_has_semi_axes_k_sigma_plus_radius() {
 #[test]
 fn isolated_points_are_noise_and_do_not_dilute_the_weight() {
     let core = blob(DVec2::new(0.0, 0.0), 20, 0.3);
-    let noise = vec![DVec2::new(4.0, 0.0), DVec2::new(0.0, 4.0), DVec2::new(-4.0, -4.0)];
-    let out = run(&mut cgf(), &[], &one_step(vec![[core.clone(), noise].concat()]));
+    let noise = vec![
+        DVec2::new(4.0, 0.0),
+        DVec2::new(0.0, 4.0),
+        DVec2::new(-4.0, -4.0),
+    ];
+    let out = run(
+        &mut cgf(),
+        &[],
+        &one_step(vec![[core.clone(), noise].concat()]),
+    );
     let s = &out.slots[1];
     assert_eq!(s.len(), 1);
     assert_eq!(s[0].weight, 1.0);
@@ -102,7 +139,11 @@ fn the_cap_keeps_the_heaviest_clusters_without_renormalising() {
     let small = blob(DVec2::new(0.0, 0.0), 10, 0.3);
     let big = blob(DVec2::new(5.0, 0.0), 30, 0.3);
     let mid = blob(DVec2::new(10.0, 0.0), 20, 0.3);
-    let out = run(&mut cgf().with_max_ellipses(2), &[], &one_step(vec![[small, big.clone(), mid.clone()].concat()]));
+    let out = run(
+        &mut cgf().with_max_ellipses(2),
+        &[],
+        &one_step(vec![[small, big.clone(), mid.clone()].concat()]),
+    );
     let s = &out.slots[1];
     assert_eq!(s.len(), 2);
     assert!(close(s[0].centre, mean(&big)) && close(s[1].centre, mean(&mid)));
@@ -112,13 +153,23 @@ fn the_cap_keeps_the_heaviest_clusters_without_renormalising() {
 #[test]
 fn slot_zero_is_one_unit_weight_circle_per_tracked_person() {
     let tracks = [
-        Track { id: 1, history: vec![DVec2::new(0.0, 0.0), DVec2::new(0.1, 0.0)] },
-        Track { id: 2, history: vec![DVec2::new(3.0, 4.0)] },
+        Track {
+            id: 1,
+            history: vec![DVec2::new(0.0, 0.0), DVec2::new(0.1, 0.0)],
+        },
+        Track {
+            id: 2,
+            history: vec![DVec2::new(3.0, 4.0)],
+        },
     ];
     let out = run(&mut cgf(), &tracks, &Prediction::default());
     assert_eq!(out.slots.len(), 1);
-    let want = [DVec2::new(0.1, 0.0), DVec2::new(3.0, 4.0)]
-        .map(|centre| Ellipse { centre, semi_axes: DVec2::splat(R), angle: 0.0, weight: 1.0 });
+    let want = [DVec2::new(0.1, 0.0), DVec2::new(3.0, 4.0)].map(|centre| Ellipse {
+        centre,
+        semi_axes: DVec2::splat(R),
+        angle: 0.0,
+        weight: 1.0,
+    });
     assert_eq!(out.slots[0], want);
 }
 
@@ -141,12 +192,23 @@ fn per_person_keeps_two_close_people_apart_while_pooled_merges_them() {
 fn single_sample_predictions_still_yield_person_sized_circles() {
     // CVM-style: one sample per person per step, far below min_samples.
     let steps = 4;
-    let people = [DVec2::new(0.0, 0.0), DVec2::new(0.1, 0.0), DVec2::new(6.0, 2.0)];
+    let people = [
+        DVec2::new(0.0, 0.0),
+        DVec2::new(0.1, 0.0),
+        DVec2::new(6.0, 2.0),
+    ];
     let samples = people
         .iter()
-        .map(|p| (1..=steps).map(|k| vec![*p + k as f64 * DVec2::new(0.3, 0.0)]).collect())
+        .map(|p| {
+            (1..=steps)
+                .map(|k| vec![*p + k as f64 * DVec2::new(0.3, 0.0)])
+                .collect()
+        })
         .collect();
-    let p = Prediction { ids: vec![0, 1, 2], samples };
+    let p = Prediction {
+        ids: vec![0, 1, 2],
+        samples,
+    };
     for grouping in [CgfGrouping::Pooled, CgfGrouping::PerPerson] {
         let out = run(&mut cgf().with_grouping(grouping), &[], &p);
         assert_eq!(out.slots.len(), steps + 1);
@@ -154,7 +216,10 @@ fn single_sample_predictions_still_yield_person_sized_circles() {
             assert_eq!(slot.len(), 3, "{grouping:?} step {k}");
             for (e, person) in slot.iter().zip(people) {
                 assert!(close(e.centre, person + k as f64 * DVec2::new(0.3, 0.0)));
-                assert_eq!((e.semi_axes, e.angle, e.weight), (DVec2::splat(R), 0.0, 1.0 / 3.0));
+                assert_eq!(
+                    (e.semi_axes, e.angle, e.weight),
+                    (DVec2::splat(R), 0.0, 1.0 / 3.0)
+                );
             }
         }
     }
@@ -163,7 +228,10 @@ fn single_sample_predictions_still_yield_person_sized_circles() {
 #[test]
 fn reusing_the_grouper_and_the_output_gives_the_same_answer() {
     let mut g = cgf();
-    let big = one_step(vec![blob(DVec2::ZERO, 40, 0.4), blob(DVec2::new(3.0, 0.0), 15, 0.2)]);
+    let big = one_step(vec![
+        blob(DVec2::ZERO, 40, 0.4),
+        blob(DVec2::new(3.0, 0.0), 15, 0.2),
+    ]);
     let small = one_step(vec![blob(DVec2::new(1.0, 1.0), 12, 0.2)]);
     let fresh = run(&mut cgf(), &[], &small);
     let mut out = ObstacleForecast::default();
@@ -178,7 +246,11 @@ fn non_finite_samples_are_ignored() {
     let clean = mean(&s);
     s.push(DVec2::new(f64::NAN, 0.0));
     s.push(DVec2::splat(f64::INFINITY));
-    let out = run(&mut cgf(), &[], &one_step(vec![s, vec![DVec2::new(f64::NAN, 1.0)]]));
+    let out = run(
+        &mut cgf(),
+        &[],
+        &one_step(vec![s, vec![DVec2::new(f64::NAN, 1.0)]]),
+    );
     assert_eq!(out.slots[1].len(), 1);
     assert!(close(out.slots[1][0].centre, clean));
 }
@@ -191,14 +263,22 @@ fn arb_prediction() -> impl Strategy<Value = Prediction> {
     (0usize..6, 1usize..4)
         .prop_flat_map(|(people, steps)| {
             // Some people near a shared centre so that pooled clusters mix several people.
-            let person = (arb_point(), prop::collection::vec(prop::collection::vec(arb_point(), 0..30), steps));
+            let person = (
+                arb_point(),
+                prop::collection::vec(prop::collection::vec(arb_point(), 0..30), steps),
+            );
             prop::collection::vec(person, people)
         })
         .prop_map(|people| Prediction {
             ids: (0..people.len() as u32).collect(),
             samples: people
                 .into_iter()
-                .map(|(c, steps)| steps.into_iter().map(|s| s.into_iter().map(|d| c + 0.2 * d).collect()).collect())
+                .map(|(c, steps)| {
+                    steps
+                        .into_iter()
+                        .map(|s| s.into_iter().map(|d| c + 0.2 * d).collect())
+                        .collect()
+                })
                 .collect(),
         })
 }

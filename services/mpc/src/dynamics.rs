@@ -83,7 +83,11 @@ mod tests {
             let (p, m) = (step(sp, u, ts), step(sm, u, ts));
             for i in 0..3 {
                 let fd = (p[i] - m[i]) / (2.0 * h);
-                assert!((a[i][j] - fd).abs() < 1e-8, "A[{i}][{j}] {} vs {fd}", a[i][j]);
+                assert!(
+                    (a[i][j] - fd).abs() < 1e-8,
+                    "A[{i}][{j}] {} vs {fd}",
+                    a[i][j]
+                );
             }
         }
         for j in 0..2 {
@@ -99,7 +103,11 @@ mod tests {
             let (p, m) = (d(1.0), d(-1.0));
             for i in 0..3 {
                 let fd = (p[i] - m[i]) / (2.0 * h);
-                assert!((b[i][j] - fd).abs() < 1e-8, "B[{i}][{j}] {} vs {fd}", b[i][j]);
+                assert!(
+                    (b[i][j] - fd).abs() < 1e-8,
+                    "B[{i}][{j}] {} vs {fd}",
+                    b[i][j]
+                );
             }
         }
     }

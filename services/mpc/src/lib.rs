@@ -5,11 +5,14 @@
 
 pub mod controller;
 pub mod dynamics;
+pub mod instance;
 pub mod obstacles;
 pub mod params;
 pub mod problem;
 pub mod qp;
 pub mod reference;
+pub mod scp;
 
-pub use controller::Mpc;
+pub use controller::{InstanceSolution, Mpc};
+pub use instance::{Instance, Recorder};
 pub use params::MpcParams;

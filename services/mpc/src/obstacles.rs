@@ -18,7 +18,11 @@ pub struct HalfPlane {
 impl HalfPlane {
     fn new(n: DVec2, on_boundary: DVec2, p_bar: DVec2) -> Self {
         let d = n.dot(on_boundary);
-        Self { n, d, gap: n.dot(p_bar) - d }
+        Self {
+            n,
+            d,
+            gap: n.dot(p_bar) - d,
+        }
     }
 }
 
@@ -32,8 +36,15 @@ pub fn ellipse(e: &Ellipse, extra: f64, p_bar: DVec2, fallback_dir: DVec2) -> Ha
     let local = DVec2::new(c * rel.x + s * rel.y, -s * rel.x + c * rel.y);
     let mut dir = DVec2::new(local.x / a, local.y / b);
     if dir.length_squared() < 1e-18 {
-        let f = DVec2::new(c * fallback_dir.x + s * fallback_dir.y, -s * fallback_dir.x + c * fallback_dir.y);
-        dir = if f.length_squared() > 0.0 { f } else { DVec2::X };
+        let f = DVec2::new(
+            c * fallback_dir.x + s * fallback_dir.y,
+            -s * fallback_dir.x + c * fallback_dir.y,
+        );
+        dir = if f.length_squared() > 0.0 {
+            f
+        } else {
+            DVec2::X
+        };
     }
     let dir = dir.normalize();
     let q_local = DVec2::new(a * dir.x, b * dir.y);
@@ -45,7 +56,11 @@ pub fn ellipse(e: &Ellipse, extra: f64, p_bar: DVec2, fallback_dir: DVec2) -> Ha
 /// Separating half-plane of a disc (another robot): nᵀp ≥ nᵀc + radius.
 pub fn disc(centre: DVec2, radius: f64, p_bar: DVec2, fallback_dir: DVec2) -> HalfPlane {
     let rel = p_bar - centre;
-    let n = if rel.length_squared() > 1e-18 { rel.normalize() } else { fallback_dir.normalize_or(DVec2::X) };
+    let n = if rel.length_squared() > 1e-18 {
+        rel.normalize()
+    } else {
+        fallback_dir.normalize_or(DVec2::X)
+    };
     HalfPlane::new(n, centre + radius * n, p_bar)
 }
 
@@ -79,10 +94,19 @@ mod tests {
 
     #[test]
     fn circle_tangent_by_hand() {
-        let e = Ellipse { centre: DVec2::new(1.0, 0.0), semi_axes: DVec2::splat(0.5), angle: 0.0, weight: 1.0 };
+        let e = Ellipse {
+            centre: DVec2::new(1.0, 0.0),
+            semi_axes: DVec2::splat(0.5),
+            angle: 0.0,
+            weight: 1.0,
+        };
         // p̄ at (3, 0): tangent at (1 + 0.5 + 0.5, 0) with normal +x; gap 1.
         let h = ellipse(&e, 0.5, DVec2::new(3.0, 0.0), DVec2::X);
-        assert!((h.n - DVec2::X).length() < 1e-12 && (h.d - 2.0).abs() < 1e-12 && (h.gap - 1.0).abs() < 1e-12);
+        assert!(
+            (h.n - DVec2::X).length() < 1e-12
+                && (h.d - 2.0).abs() < 1e-12
+                && (h.gap - 1.0).abs() < 1e-12
+        );
         // Inside: same plane, negative gap.
         let h = ellipse(&e, 0.5, DVec2::new(1.5, 0.0), DVec2::X);
         assert!((h.gap + 0.5).abs() < 1e-12);
@@ -91,7 +115,12 @@ mod tests {
     #[test]
     fn rotated_ellipse_normal_is_rotated() {
         // Long axis (2) along 90°: a point straight above meets it at (0, 2 + 0) with normal +y.
-        let e = Ellipse { centre: DVec2::ZERO, semi_axes: DVec2::new(2.0, 1.0), angle: std::f64::consts::FRAC_PI_2, weight: 1.0 };
+        let e = Ellipse {
+            centre: DVec2::ZERO,
+            semi_axes: DVec2::new(2.0, 1.0),
+            angle: std::f64::consts::FRAC_PI_2,
+            weight: 1.0,
+        };
         let h = ellipse(&e, 0.0, DVec2::new(0.0, 5.0), DVec2::X);
         assert!((h.n - DVec2::Y).length() < 1e-9, "{}", h.n);
         assert!((h.d - 2.0).abs() < 1e-9 && (h.gap - 3.0).abs() < 1e-9);
@@ -101,7 +130,11 @@ mod tests {
     fn polygon_face_inside_and_out() {
         let sq = Polygon::rectangle(DVec2::ZERO, DVec2::ONE).unwrap();
         let h = polygon(&sq, DVec2::new(1.5, 0.5));
-        assert!((h.n - DVec2::X).length() < 1e-12 && (h.d - 1.0).abs() < 1e-12 && (h.gap - 0.5).abs() < 1e-12);
+        assert!(
+            (h.n - DVec2::X).length() < 1e-12
+                && (h.d - 1.0).abs() < 1e-12
+                && (h.gap - 0.5).abs() < 1e-12
+        );
         let h = polygon(&sq, DVec2::new(0.9, 0.5));
         assert!((h.n - DVec2::X).length() < 1e-12 && (h.gap + 0.1).abs() < 1e-12);
         let h = disc(DVec2::ZERO, 1.0, DVec2::new(0.0, 3.0), DVec2::X);

@@ -5,7 +5,7 @@
 //! exact penalties (a slack with a large linear price), so the QP is always feasible and the
 //! robot still gets a command when a person steps into its critical zone.
 
-use crate::dynamics::{jacobians, State};
+use crate::dynamics::{State, jacobians};
 use crate::obstacles::{self, HalfPlane};
 use crate::params::MpcParams;
 use crate::qp::Qp;
@@ -87,13 +87,20 @@ fn segment_closest(q: DVec2, a: DVec2, b: DVec2) -> DVec2 {
 
 /// Fleet position of `plan` at our step k (their plan is one tick older than ours).
 fn fleet_at(plan: &Plan, k: usize) -> Option<DVec2> {
-    let s = plan.states.get((k + 1).min(plan.states.len().saturating_sub(1)))?;
+    let s = plan
+        .states
+        .get((k + 1).min(plan.states.len().saturating_sub(1)))?;
     Some(s.position())
 }
 
 /// Calls `f(k, half-plane, weight_quadratic, weight_linear)` for every obstacle constraint that
 /// the iterate x̄ makes relevant: soft ellipses, hard ellipses, static polygons, the fleet.
-fn for_each_constraint(p: &MpcParams, tp: &TickProblem<'_>, xbar: &[State], mut f: impl FnMut(usize, HalfPlane, f64, f64)) {
+fn for_each_constraint(
+    p: &MpcParams,
+    tp: &TickProblem<'_>,
+    xbar: &[State],
+    mut f: impl FnMut(usize, HalfPlane, f64, f64),
+) {
     let near = p.trust_region + PRUNE_BEYOND_M;
     for k in 1..=p.n {
         let pb = DVec2::new(xbar[k][0], xbar[k][1]);
@@ -148,7 +155,13 @@ fn for_each_constraint(p: &MpcParams, tp: &TickProblem<'_>, xbar: &[State], mut 
 }
 
 /// Builds the convex model of the problem around the iterate (ū, x̄), x̄ = rollout(ū).
-pub fn build_qp(p: &MpcParams, tp: &TickProblem<'_>, ubar: &[Command], xbar: &[State], qp: &mut Qp) {
+pub fn build_qp(
+    p: &MpcParams,
+    tp: &TickProblem<'_>,
+    ubar: &[Command],
+    xbar: &[State],
+    qp: &mut Qp,
+) {
     let l = Layout::new(p.n);
     let ts = p.ts;
     qp.reset(l.base());
@@ -185,10 +198,17 @@ pub fn build_qp(p: &MpcParams, tp: &TickProblem<'_>, ubar: &[Command], xbar: &[S
         let pb = DVec2::new(xbar[k + 1][0], xbar[k + 1][1]);
         // Eq. (3), the authors' form: distance of p_{k+1} to the segment [r_k, r_{k+1}], convexified
         // at the iterate as the distance to its closest point's supporting line (or endpoint).
-        let (ra, rb) = (tp.local.points[k], tp.local.points[(k + 1).min(tp.local.points.len() - 1)]);
+        let (ra, rb) = (
+            tp.local.points[k],
+            tp.local.points[(k + 1).min(tp.local.points.len() - 1)],
+        );
         let c = segment_closest(pb, ra, rb);
         let ab = rb - ra;
-        let t = if ab.length_squared() > 1e-16 { (pb - ra).dot(ab) / ab.length_squared() } else { 0.0 };
+        let t = if ab.length_squared() > 1e-16 {
+            (pb - ra).dot(ab) / ab.length_squared()
+        } else {
+            0.0
+        };
         if t > 0.0 && t < 1.0 {
             let nrm = DVec2::new(-ab.y, ab.x).normalize();
             qp.square(p.q_rpd, &[(xi, nrm.x), (yi, nrm.y)], nrm.dot(ra));
@@ -254,21 +274,30 @@ pub fn merit(p: &MpcParams, tp: &TickProblem<'_>, u: &[Command], x: &[State]) ->
     let mut j = 0.0;
     for k in 0..p.n {
         let q = DVec2::new(x[k + 1][0], x[k + 1][1]);
-        let (ra, rb) = (tp.local.points[k], tp.local.points[(k + 1).min(tp.local.points.len() - 1)]);
+        let (ra, rb) = (
+            tp.local.points[k],
+            tp.local.points[(k + 1).min(tp.local.points.len() - 1)],
+        );
         j += p.q_rpd * q.distance_squared(segment_closest(q, ra, rb));
         j += p.q_vel * (u[k].v - tp.local.v_ref).powi(2);
         let prev = if k == 0 { tp.last } else { u[k - 1] };
-        j += p.q_acc_lin * ((u[k].v - prev.v) / ts).powi(2) + p.q_acc_ang * ((u[k].omega - prev.omega) / ts).powi(2);
+        j += p.q_acc_lin * ((u[k].v - prev.v) / ts).powi(2)
+            + p.q_acc_ang * ((u[k].omega - prev.omega) / ts).powi(2);
         let kk = k + 1;
         let beta = p.beta.get(k).copied().unwrap_or(0.0);
         if let Some(slot) = tp.forecast.slots.get(kk) {
-            j += slot.iter().map(|e| beta * alpha(p, e) * inside_measure(e, p.extra_soft, q).max(0.0).powi(2)).sum::<f64>();
+            j += slot
+                .iter()
+                .map(|e| beta * alpha(p, e) * inside_measure(e, p.extra_soft, q).max(0.0).powi(2))
+                .sum::<f64>();
         }
         if kk <= p.n_crit
             && let Some(now) = tp.forecast.slots.first()
         {
             for e in now {
-                j += p.q_crit_dyn * alpha(p, e) * inside_measure(e, p.extra_soft, q).max(0.0).powi(2);
+                j += p.q_crit_dyn
+                    * alpha(p, e)
+                    * inside_measure(e, p.extra_soft, q).max(0.0).powi(2);
                 let h = obstacles::ellipse(e, p.extra_hard, q, DVec2::X);
                 j += hard_price(h.gap);
             }
@@ -277,7 +306,9 @@ pub fn merit(p: &MpcParams, tp: &TickProblem<'_>, u: &[Command], x: &[State]) ->
             j += hard_price(obstacles::polygon(poly, q).gap);
         }
         for plan in tp.fleet {
-            let Some(c) = fleet_at(plan, kk) else { continue };
+            let Some(c) = fleet_at(plan, kk) else {
+                continue;
+            };
             let d = q.distance(c);
             j += p.q_fleet * (p.fleet_safe - d).max(0.0).powi(2);
             if kk <= p.n_crit {

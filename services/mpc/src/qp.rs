@@ -109,7 +109,10 @@ impl Qp {
         let a = CscMatrix::new_from_triplets(m_eq + m_in, n, ai, aj, av);
         let mut b = self.eq_b.clone();
         b.extend_from_slice(&self.ineq_b);
-        let cones = [SupportedConeT::ZeroConeT(m_eq), SupportedConeT::NonnegativeConeT(m_in)];
+        let cones = [
+            SupportedConeT::ZeroConeT(m_eq),
+            SupportedConeT::NonnegativeConeT(m_in),
+        ];
         let settings = DefaultSettings {
             verbose: false,
             time_limit: time_limit.max(1e-4),
@@ -121,7 +124,10 @@ impl Qp {
         };
         let mut solver = DefaultSolver::new(&p, &self.q, &a, &b, &cones, settings).ok()?;
         solver.solve();
-        Some(QpResult { z: solver.solution.x.clone(), status: solver.solution.status })
+        Some(QpResult {
+            z: solver.solution.x.clone(),
+            status: solver.solution.status,
+        })
     }
 }
 
@@ -151,7 +157,11 @@ mod tests {
         qp.at_most(&[(0, 1.0)], 2.0);
         let r = qp.solve(1.0, 1e-8).unwrap();
         assert_eq!(r.status, SolverStatus::Solved);
-        assert!((r.z[0] - 2.0).abs() < 1e-6 && (r.z[1] + 1.0).abs() < 1e-6, "{:?}", r.z);
+        assert!(
+            (r.z[0] - 2.0).abs() < 1e-6 && (r.z[1] + 1.0).abs() < 1e-6,
+            "{:?}",
+            r.z
+        );
     }
 
     #[test]

@@ -6,7 +6,7 @@ use fonav_shared_types::reference::Progress;
 use glam::DVec2;
 
 /// Points r_0 … r_N along the base reference and the speed reference for this tick.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LocalReference {
     /// N + 1 points; p_{k+1} is held near the segment [r_k, r_{k+1}].
     pub points: Vec<DVec2>,
@@ -35,7 +35,9 @@ impl LocalReference {
     ) {
         self.points.clear();
         let d_goal = goal.distance(position);
-        self.v_ref = if progress.is_final_leg(reference, route_len) && d_goal < base_speed * horizon as f64 * ts {
+        self.v_ref = if progress.is_final_leg(reference, route_len)
+            && d_goal < base_speed * horizon as f64 * ts
+        {
             (2.0 * d_goal / (horizon as f64 * ts)).min(base_speed)
         } else {
             base_speed
@@ -54,7 +56,11 @@ impl LocalReference {
         for i in d.saturating_sub(1)..(d + 1).min(reference.len().saturating_sub(1)) {
             let (a, b) = (reference[i].position, reference[i + 1].position);
             let ab = b - a;
-            let t = if ab.length_squared() > 0.0 { ((position - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+            let t = if ab.length_squared() > 0.0 {
+                ((position - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
             let q = a + t * ab;
             if q.distance_squared(position) < best {
                 best = q.distance_squared(position);
@@ -96,14 +102,40 @@ mod tests {
         let mut p = Progress::new();
         p.update(&r, DVec2::new(0.3, 0.05));
         let mut l = LocalReference::default();
-        l.update(&r, &p, 2, DVec2::new(0.3, 0.05), DVec2::new(20.0, 0.0), 1.2, 20, 0.2);
+        l.update(
+            &r,
+            &p,
+            2,
+            DVec2::new(0.3, 0.05),
+            DVec2::new(20.0, 0.0),
+            1.2,
+            20,
+            0.2,
+        );
         assert_eq!(l.points.len(), 21);
         assert_eq!(l.v_ref, 1.2);
         // From the robot's projection (0.3, 0), 0.24 m apart: the 20th is 4.8 m further on.
         assert!((l.points[0] - DVec2::new(0.3, 0.0)).length() < 1e-9);
-        assert!((l.points[20] - DVec2::new(5.1, 0.0)).length() < 1e-6, "{}", l.points[20]);
-        l.update(&r, &p, 2, DVec2::new(0.4, 0.05), DVec2::new(20.0, 0.0), 1.2, 20, 0.2);
-        assert!((l.points[0] - DVec2::new(0.4, 0.0)).length() < 1e-9, "{}", l.points[0]);
+        assert!(
+            (l.points[20] - DVec2::new(5.1, 0.0)).length() < 1e-6,
+            "{}",
+            l.points[20]
+        );
+        l.update(
+            &r,
+            &p,
+            2,
+            DVec2::new(0.4, 0.05),
+            DVec2::new(20.0, 0.0),
+            1.2,
+            20,
+            0.2,
+        );
+        assert!(
+            (l.points[0] - DVec2::new(0.4, 0.0)).length() < 1e-9,
+            "{}",
+            l.points[0]
+        );
     }
 
     #[test]
@@ -113,7 +145,16 @@ mod tests {
         let mut p = Progress::new();
         p.update(&r, DVec2::new(1.0, 0.0));
         let mut l = LocalReference::default();
-        l.update(&r, &p, 2, DVec2::new(1.0, 0.0), DVec2::new(2.0, 0.0), 1.2, 20, 0.2);
+        l.update(
+            &r,
+            &p,
+            2,
+            DVec2::new(1.0, 0.0),
+            DVec2::new(2.0, 0.0),
+            1.2,
+            20,
+            0.2,
+        );
         // 1 m from the goal: 2·1/4 = 0.5 m/s; the points stop at the goal.
         assert!((l.v_ref - 0.5).abs() < 1e-12);
         assert!((l.points[20] - DVec2::new(2.0, 0.0)).length() < 1e-9);

@@ -40,8 +40,18 @@ mod tests {
     #[test]
     fn extrapolates_the_last_displacement() {
         let tracks = [
-            Track { id: 7, history: vec![DVec2::new(0.0, 0.0), DVec2::new(0.2, 0.1), DVec2::new(0.5, 0.1)] },
-            Track { id: 9, history: vec![DVec2::new(2.0, 2.0)] },
+            Track {
+                id: 7,
+                history: vec![
+                    DVec2::new(0.0, 0.0),
+                    DVec2::new(0.2, 0.1),
+                    DVec2::new(0.5, 0.1),
+                ],
+            },
+            Track {
+                id: 9,
+                history: vec![DVec2::new(2.0, 2.0)],
+            },
         ];
         let mut out = Prediction::default();
         ConstantVelocity.predict(&tracks, 20, &mut out);

@@ -26,11 +26,16 @@ pub struct DatasetArgs {
 
 /// Generates and writes the dataset.
 pub fn run(args: &DatasetArgs) -> Result<(), CliError> {
-    let spec = DatasetSpec { trajectories: args.trajectories, keep_probability: args.keep, ..DatasetSpec::paper(args.scene, args.seed) };
+    let spec = DatasetSpec {
+        trajectories: args.trajectories,
+        keep_probability: args.keep,
+        ..DatasetSpec::paper(args.scene, args.seed)
+    };
     let trajs = dataset::generate(&spec)?;
     let samples = dataset::samples(&trajs, spec.keep_probability, spec.seed);
-    let summary = dataset::write_dataset(&args.out, &spec, &trajs, &samples)
-        .map_err(CliError::io(format!("writing the dataset to {}", args.out.display())))?;
+    let summary = dataset::write_dataset(&args.out, &spec, &trajs, &samples).map_err(
+        CliError::io(format!("writing the dataset to {}", args.out.display())),
+    )?;
     println!(
         "{}: {} trajectories, {} position rows, {} samples in {}",
         args.scene,

@@ -5,7 +5,7 @@ use crate::error::CliError;
 use crate::harness::{self, ConfigArgs, ControllerKind, PredictorKind};
 use crate::paper;
 use fonav_sim::metrics::{self, RobotMetrics, Summary};
-use fonav_sim::{run_episode, run_seed, Episode, Scenario};
+use fonav_sim::{Episode, Scenario, run_episode, run_seed};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -73,13 +73,19 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> "),
     );
-    bar.set_prefix(format!("eval {} {}/{}", scenario.file.name, args.controller.name(), args.predictor.name()));
+    bar.set_prefix(format!(
+        "eval {} {}/{}",
+        scenario.file.name,
+        args.controller.name(),
+        args.predictor.name()
+    ));
     let episodes: Vec<Episode> = pool.install(|| {
         (0..args.runs)
             .into_par_iter()
             .map(|r| {
                 let seed = run_seed(args.seed, r);
-                let mut agents = harness::agents(&scenario, &config, args.controller, args.predictor, seed);
+                let mut agents =
+                    harness::agents(&scenario, &config, args.controller, args.predictor, seed);
                 let ep = run_episode(&scenario, &config, r, seed, &mut agents, None);
                 bar.inc(1);
                 ep
@@ -95,13 +101,21 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         .iter()
         .map(|e| {
             (0..e.tasks.len())
-                .map(|i| metrics::robot_metrics(&e.record, i, &e.tasks[i], &clearance_map, ts, stop))
+                .map(|i| {
+                    metrics::robot_metrics(&e.record, i, &e.tasks[i], &clearance_map, ts, stop)
+                })
                 .collect()
         })
         .collect();
     let records: Vec<_> = episodes.iter().map(|e| e.record.clone()).collect();
     let timings: Vec<_> = episodes.iter().map(|e| e.timing.clone()).collect();
-    let summary = metrics::summarise(&records, &per_run, &timings, scenario.file.robots.len(), config.eval.warmup_ticks);
+    let summary = metrics::summarise(
+        &records,
+        &per_run,
+        &timings,
+        scenario.file.robots.len(),
+        config.eval.warmup_ticks,
+    );
 
     let id = format!(
         "{}-{}-{}-seed{}-n{}",
@@ -124,7 +138,8 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
             summary: rounded_for_json(&summary),
             run_dir: dir.display().to_string(),
         };
-        let text = serde_json::to_string_pretty(&report).map_err(|e| CliError::Run(e.to_string()))?;
+        let text =
+            serde_json::to_string_pretty(&report).map_err(|e| CliError::Run(e.to_string()))?;
         println!("{text}");
     } else {
         print_table(&scenario.file.name, args, &summary, &dir);
@@ -136,7 +151,12 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
 /// repeated runs print identical output; `timing.json` in the run directory has them in full.
 fn rounded_for_json(s: &Summary) -> Summary {
     let ms = |v: Option<f64>| v.map(|x| (x * 1e3).round() / 1e3);
-    Summary { solve_mean_s: ms(s.solve_mean_s), solve_p99_s: ms(s.solve_p99_s), solve_max_s: ms(s.solve_max_s), ..s.clone() }
+    Summary {
+        solve_mean_s: ms(s.solve_mean_s),
+        solve_p99_s: ms(s.solve_p99_s),
+        solve_max_s: ms(s.solve_max_s),
+        ..s.clone()
+    }
 }
 
 fn write_run_dir(
@@ -161,9 +181,17 @@ fn write_run_dir(
             record: &'a fonav_sim::EpisodeRecord,
             metrics: &'a [RobotMetrics],
         }
-        serde_json::to_writer(&mut records, &Line { record: &e.record, metrics: m })
-            .map_err(|e| CliError::Run(e.to_string()))?;
-        records.write_all(b"\n").map_err(CliError::io("buffering records"))?;
+        serde_json::to_writer(
+            &mut records,
+            &Line {
+                record: &e.record,
+                metrics: m,
+            },
+        )
+        .map_err(|e| CliError::Run(e.to_string()))?;
+        records
+            .write_all(b"\n")
+            .map_err(CliError::io("buffering records"))?;
     }
     write("records.jsonl", &records)?;
     write("summary.json", json(summary).as_bytes())?;
@@ -196,7 +224,17 @@ fn print_table(scenario: &str, args: &EvalArgs, s: &Summary, dir: &Path) {
     );
     println!(
         "{:<16} {:>6} {:>6} {:>7} {:>6} {:>8} {:>7} {:>7} {:>10} {:>10} {:>8}",
-        "method", "lin", "ang", "static", "dyn", "dev mean", "dev std", "dev max", "solve mean", "solve max", "success"
+        "method",
+        "lin",
+        "ang",
+        "static",
+        "dyn",
+        "dev mean",
+        "dev std",
+        "dev max",
+        "solve mean",
+        "solve max",
+        "success"
     );
     let ours = [
         s.smoothness_lin,

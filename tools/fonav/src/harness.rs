@@ -73,9 +73,9 @@ impl ConfigArgs {
             b = b.file(f);
         }
         for s in &self.sets {
-            let (k, v) = s
-                .split_once('=')
-                .ok_or_else(|| CliError::Usage(format!("--set `{s}`: expected KEY=VALUE, e.g. mpc.q_rpd=3")))?;
+            let (k, v) = s.split_once('=').ok_or_else(|| {
+                CliError::Usage(format!("--set `{s}`: expected KEY=VALUE, e.g. mpc.q_rpd=3"))
+            })?;
             b = b.set(k.trim(), v.trim());
         }
         Ok(b.build()?)
@@ -93,7 +93,8 @@ pub fn agents(
     let _ = seed;
     let controllers = (0..scenario.file.robots.len())
         .map(|_| match controller {
-            ControllerKind::Rpp => Box::new(Rpp::new(config, RppParams::default())) as Box<dyn fonav_shared_types::Controller>,
+            ControllerKind::Rpp => Box::new(Rpp::new(config, RppParams::default()))
+                as Box<dyn fonav_shared_types::Controller>,
             ControllerKind::Mpc => Box::new(Mpc::new(MpcParams::from_config(config))),
         })
         .collect();
@@ -104,7 +105,13 @@ pub fn agents(
     };
     // Without predictions the forecast holds the people now (the episode's default); with them,
     // CGF turns the samples into ellipses.
-    let grouper: Option<Box<dyn fonav_shared_types::Grouper>> =
-        grouped.then(|| Box::new(Cgf::new(&config.cgf, config.pedestrian.radius_m.get())) as Box<dyn fonav_shared_types::Grouper>);
-    Agents { controllers, predictor, grouper }
+    let grouper: Option<Box<dyn fonav_shared_types::Grouper>> = grouped.then(|| {
+        Box::new(Cgf::new(&config.cgf, config.pedestrian.radius_m.get()))
+            as Box<dyn fonav_shared_types::Grouper>
+    });
+    Agents {
+        controllers,
+        predictor,
+        grouper,
+    }
 }

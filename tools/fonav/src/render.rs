@@ -4,7 +4,7 @@
 use crate::error::CliError;
 use crate::harness::{self, ConfigArgs, ControllerKind, PredictorKind};
 use fonav_shared_types::{Ellipse, Plan, Pose};
-use fonav_sim::{run_episode, run_seed, Frame, Scenario};
+use fonav_sim::{Frame, Scenario, run_episode, run_seed};
 use glam::DVec2;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
@@ -50,14 +50,22 @@ struct Snapshot {
     ellipses: Vec<(usize, Ellipse)>,
 }
 
-const ROBOT_COLOURS: [RGBColor; 4] = [RGBColor(31, 119, 180), RGBColor(44, 160, 44), RGBColor(148, 103, 189), RGBColor(255, 127, 14)];
+const ROBOT_COLOURS: [RGBColor; 4] = [
+    RGBColor(31, 119, 180),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+];
 const PERSON: RGBColor = RGBColor(214, 39, 40);
 const WALL: RGBColor = RGBColor(60, 60, 60);
 
 /// Runs one episode and writes it as a GIF.
 pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     if !(args.scale.is_finite() && args.scale > 0.0 && args.scale <= 100.0) {
-        return Err(CliError::Usage(format!("--scale {} must be in (0, 100] px/m", args.scale)));
+        return Err(CliError::Usage(format!(
+            "--scale {} must be in (0, 100] px/m",
+            args.scale
+        )));
     }
     let scenario = Scenario::load(&args.scenario)?;
     let config = args.config.build(&scenario)?;
@@ -67,11 +75,29 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     let mut frames: Vec<Snapshot> = Vec::new();
     let mut record = |f: &Frame<'_>| {
         if f.tick % every == 0 {
-            let ellipses = f.forecast.slots.iter().enumerate().flat_map(|(k, s)| s.iter().map(move |e| (k, *e))).collect();
-            frames.push(Snapshot { robots: f.robots.clone(), people: f.people.clone(), plans: f.plans.to_vec(), ellipses });
+            let ellipses = f
+                .forecast
+                .slots
+                .iter()
+                .enumerate()
+                .flat_map(|(k, s)| s.iter().map(move |e| (k, *e)))
+                .collect();
+            frames.push(Snapshot {
+                robots: f.robots.clone(),
+                people: f.people.clone(),
+                plans: f.plans.to_vec(),
+                ellipses,
+            });
         }
     };
-    let ep = run_episode(&scenario, &config, args.run, seed, &mut agents, Some(&mut record));
+    let ep = run_episode(
+        &scenario,
+        &config,
+        args.run,
+        seed,
+        &mut agents,
+        Some(&mut record),
+    );
     let start: Vec<Pose> = ep.record.robots.iter().map(|r| r.poses[0]).collect();
     let (min, max) = scenario.map.geometry.boundary.bounds();
     let size = ((max - min) * args.scale).ceil();
@@ -80,7 +106,9 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     let root = BitMapBackend::gif(&args.out, (w, h), delay_ms)
         .map_err(|e| CliError::Run(format!("{}: {e}", args.out.display())))?
         .into_drawing_area();
-    let draw_err = |e: DrawingAreaErrorKind<_>| CliError::Run(format!("drawing {}: {e:?}", args.out.display()));
+    let draw_err = |e: DrawingAreaErrorKind<_>| {
+        CliError::Run(format!("drawing {}: {e:?}", args.out.display()))
+    };
     let mut trails: Vec<Vec<(f64, f64)>> = start.iter().map(|p| vec![(p.x, p.y)]).collect();
     let mut people_trails: Vec<Vec<(f64, f64)>> = Vec::new();
     for snap in &frames {
@@ -93,36 +121,75 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
         // The y range is given top-down because pixel rows grow downwards.
         for o in &scenario.map.geometry.obstacles {
             let pts: Vec<(f64, f64)> = o.vertices().iter().map(|v| (v.x, v.y)).collect();
-            chart.draw(&Polygon::new(pts, WALL.filled())).map_err(draw_err)?;
+            chart
+                .draw(&Polygon::new(pts, WALL.filled()))
+                .map_err(draw_err)?;
         }
         for (i, task) in ep.tasks.iter().enumerate() {
             let c = ROBOT_COLOURS[i % ROBOT_COLOURS.len()].mix(0.35);
-            let pts: Vec<(f64, f64)> = task.reference.iter().map(|r| (r.position.x, r.position.y)).collect();
-            chart.draw(&PathElement::new(pts, c.stroke_width(1))).map_err(draw_err)?;
+            let pts: Vec<(f64, f64)> = task
+                .reference
+                .iter()
+                .map(|r| (r.position.x, r.position.y))
+                .collect();
+            chart
+                .draw(&PathElement::new(pts, c.stroke_width(1)))
+                .map_err(draw_err)?;
         }
         for &(k, e) in &snap.ellipses {
-            let alpha = if k == 0 { 0.6 } else { 0.25 * (1.0 - k as f64 / 21.0).max(0.1) };
-            chart.draw(&Polygon::new(ellipse_outline(&e), PERSON.mix(alpha * e.weight.clamp(0.2, 1.0)).filled())).map_err(draw_err)?;
+            let alpha = if k == 0 {
+                0.6
+            } else {
+                0.25 * (1.0 - k as f64 / 21.0).max(0.1)
+            };
+            chart
+                .draw(&Polygon::new(
+                    ellipse_outline(&e),
+                    PERSON.mix(alpha * e.weight.clamp(0.2, 1.0)).filled(),
+                ))
+                .map_err(draw_err)?;
         }
         people_trails.resize_with(snap.people.len(), Vec::new);
         for (t, p) in people_trails.iter_mut().zip(&snap.people) {
             t.push((p.x, p.y));
-            chart.draw(&PathElement::new(t.clone(), PERSON.mix(0.5).stroke_width(1))).map_err(draw_err)?;
-            chart.draw(&Circle::new((p.x, p.y), metres(config.pedestrian.radius_m.get(), args.scale), PERSON.filled())).map_err(draw_err)?;
+            chart
+                .draw(&PathElement::new(
+                    t.clone(),
+                    PERSON.mix(0.5).stroke_width(1),
+                ))
+                .map_err(draw_err)?;
+            chart
+                .draw(&Circle::new(
+                    (p.x, p.y),
+                    metres(config.pedestrian.radius_m.get(), args.scale),
+                    PERSON.filled(),
+                ))
+                .map_err(draw_err)?;
         }
         for plan in &snap.plans {
             let c = ROBOT_COLOURS[plan.robot_id as usize % ROBOT_COLOURS.len()];
             let pts: Vec<(f64, f64)> = plan.states.iter().map(|s| (s.x, s.y)).collect();
-            chart.draw(&PathElement::new(pts, c.stroke_width(2))).map_err(draw_err)?;
+            chart
+                .draw(&PathElement::new(pts, c.stroke_width(2)))
+                .map_err(draw_err)?;
         }
         for (i, (p, trail)) in snap.robots.iter().zip(trails.iter_mut()).enumerate() {
             let c = ROBOT_COLOURS[i % ROBOT_COLOURS.len()];
             trail.push((p.x, p.y));
-            chart.draw(&PathElement::new(trail.clone(), c.stroke_width(2))).map_err(draw_err)?;
+            chart
+                .draw(&PathElement::new(trail.clone(), c.stroke_width(2)))
+                .map_err(draw_err)?;
             let r = config.robot.radius_m.get();
-            chart.draw(&Circle::new((p.x, p.y), metres(r, args.scale), c.filled())).map_err(draw_err)?;
+            chart
+                .draw(&Circle::new((p.x, p.y), metres(r, args.scale), c.filled()))
+                .map_err(draw_err)?;
             let nose = (p.x + 2.0 * r * p.theta.cos(), p.y + 2.0 * r * p.theta.sin());
-            chart.draw(&PathElement::new(vec![(p.x, p.y), nose], BLACK.stroke_width(2))).map_err(draw_err)?;
+            chart
+                .draw(&PathElement::new(
+                    vec![(p.x, p.y), nose],
+                    BLACK.stroke_width(2),
+                ))
+                .map_err(draw_err)?;
         }
         root.present().map_err(draw_err)?;
     }

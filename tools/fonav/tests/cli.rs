@@ -3,7 +3,10 @@
 use std::process::Command;
 
 fn fonav(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_fonav")).args(args).output().expect("fonav runs")
+    Command::new(env!("CARGO_BIN_EXE_fonav"))
+        .args(args)
+        .output()
+        .expect("fonav runs")
 }
 
 fn tmp(name: &str) -> std::path::PathBuf {
@@ -17,19 +20,41 @@ fn unknown_config_key_exits_2_naming_the_key_and_file() {
     let dir = tmp("unknown");
     let file = dir.join("bad.toml");
     std::fs::write(&file, "[mpc]\nq_foo = 1.0\n").unwrap();
-    let out = fonav(&["eval", "--runs", "1", "--out", dir.to_str().unwrap(), "--config", file.to_str().unwrap()]);
+    let out = fonav(&[
+        "eval",
+        "--runs",
+        "1",
+        "--out",
+        dir.to_str().unwrap(),
+        "--config",
+        file.to_str().unwrap(),
+    ]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("mpc.q_foo") && err.contains("bad.toml"), "{err}");
+    assert!(
+        err.contains("mpc.q_foo") && err.contains("bad.toml"),
+        "{err}"
+    );
 }
 
 #[test]
 fn out_of_range_value_exits_2_naming_key_value_and_range() {
     let dir = tmp("range");
-    let out = fonav(&["eval", "--runs", "1", "--out", dir.to_str().unwrap(), "--set", "robot.v_max_m_s=-1"]);
+    let out = fonav(&[
+        "eval",
+        "--runs",
+        "1",
+        "--out",
+        dir.to_str().unwrap(),
+        "--set",
+        "robot.v_max_m_s=-1",
+    ]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("robot.v_max_m_s") && err.contains("-1") && err.contains("allowed"), "{err}");
+    assert!(
+        err.contains("robot.v_max_m_s") && err.contains("-1") && err.contains("allowed"),
+        "{err}"
+    );
     assert_eq!(err.lines().count(), 1, "one line: {err}");
 }
 
@@ -44,25 +69,61 @@ fn unknown_scenario_exits_2_listing_the_known_ones() {
 #[test]
 fn identical_json_evals_print_identical_output_with_every_key() {
     let dir = tmp("json");
-    let args = ["eval", "--scenario", "s2", "--controller", "rpp", "--runs", "12", "--seed", "1", "--json", "--out", dir.to_str().unwrap()];
+    let args = [
+        "eval",
+        "--scenario",
+        "s2",
+        "--controller",
+        "rpp",
+        "--runs",
+        "12",
+        "--seed",
+        "1",
+        "--json",
+        "--out",
+        dir.to_str().unwrap(),
+    ];
     let a = fonav(&args);
     let b = fonav(&args);
-    assert_eq!(a.status.code(), Some(0), "{}", String::from_utf8_lossy(&a.stderr));
+    assert_eq!(
+        a.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&a.stderr)
+    );
     assert_eq!(a.stdout, b.stdout);
     let v: serde_json::Value = serde_json::from_slice(&a.stdout).unwrap();
     for key in [
-        "scenario", "controller", "predictor", "runs", "seed", "success_pct", "collision_pct", "timeout_pct",
-        "smoothness_lin", "smoothness_ang", "clearance_static_m", "clearance_dynamic_m", "deviation_mean_m",
-        "deviation_std_m", "deviation_max_m", "solve_mean_s", "solve_p99_s", "solve_max_s",
+        "scenario",
+        "controller",
+        "predictor",
+        "runs",
+        "seed",
+        "success_pct",
+        "collision_pct",
+        "timeout_pct",
+        "smoothness_lin",
+        "smoothness_ang",
+        "clearance_static_m",
+        "clearance_dynamic_m",
+        "deviation_mean_m",
+        "deviation_std_m",
+        "deviation_max_m",
+        "solve_mean_s",
+        "solve_p99_s",
+        "solve_max_s",
     ] {
         assert!(v.get(key).is_some(), "missing {key}");
     }
     assert_eq!(v["runs"], 12);
-    let pct = v["success_pct"].as_f64().unwrap() + v["collision_pct"].as_f64().unwrap() + v["timeout_pct"].as_f64().unwrap();
+    let pct = v["success_pct"].as_f64().unwrap()
+        + v["collision_pct"].as_f64().unwrap()
+        + v["timeout_pct"].as_f64().unwrap();
     assert!((pct - 100.0).abs() < 1e-9);
     // The run directory holds one record line per run.
     let run_dir = v["run_dir"].as_str().unwrap();
-    let records = std::fs::read_to_string(std::path::Path::new(run_dir).join("records.jsonl")).unwrap();
+    let records =
+        std::fs::read_to_string(std::path::Path::new(run_dir).join("records.jsonl")).unwrap();
     assert_eq!(records.lines().count(), 12);
 }
 
@@ -70,8 +131,23 @@ fn identical_json_evals_print_identical_output_with_every_key() {
 fn render_writes_a_gif() {
     let dir = tmp("gif");
     let gif = dir.join("s3.gif");
-    let out = fonav(&["render", "--scenario", "s3", "--seed", "1", "--every", "5", "--out", gif.to_str().unwrap()]);
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = fonav(&[
+        "render",
+        "--scenario",
+        "s3",
+        "--seed",
+        "1",
+        "--every",
+        "5",
+        "--out",
+        gif.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let bytes = std::fs::read(&gif).unwrap();
     assert_eq!(&bytes[..6], b"GIF89a");
 }

@@ -1,0 +1,118 @@
+//! The SCP loop: QPs from the warm start until convergence, the iteration limit or the deadline,
+//! keeping the best iterate by its true merit.
+
+use crate::dynamics::{rollout, State};
+use crate::params::MpcParams;
+use crate::problem::{build_qp, merit, Layout, TickProblem};
+use crate::qp::Qp;
+use clarabel::solver::SolverStatus;
+use fonav_shared_types::{Command, Outcome};
+use std::time::{Duration, Instant};
+
+/// Time kept back from the deadline for rolling out and publishing the plan.
+const FINISH_RESERVE: Duration = Duration::from_micros(500);
+/// Clarabel checks its time limit once per interior-point iteration; leave room for one.
+const QP_OVERSHOOT: Duration = Duration::from_micros(300);
+/// Converged when no input moves more than this between iterates (m/s or rad/s).
+const STEP_TOLERANCE: f64 = 1e-3;
+
+/// Buffers the SCP loop reuses between ticks, and its results.
+#[derive(Debug, Default)]
+pub struct Workspace {
+    qp: Qp,
+    xbar: Vec<State>,
+    trial_x: Vec<State>,
+    /// The best inputs found.
+    pub best_u: Vec<Command>,
+    /// Their roll-out, x_0 … x_N.
+    pub best_x: Vec<State>,
+    /// Merit of the best iterate.
+    pub best_merit: f64,
+    /// QPs solved in the last call.
+    pub qps: usize,
+}
+
+/// Feasible inputs nearest to `u`: each step within the rate limits of the one before.
+pub fn clamp_inputs(p: &MpcParams, last: Command, u: &mut [Command]) {
+    let ts = p.ts;
+    let mut prev = last;
+    for c in u.iter_mut() {
+        c.v = c.v.clamp(prev.v + p.acc_min * ts, prev.v + p.acc_max * ts).clamp(p.v_min, p.v_max);
+        c.omega = c
+            .omega
+            .clamp(prev.omega - p.alpha_max * ts, prev.omega + p.alpha_max * ts)
+            .clamp(-p.omega_max, p.omega_max);
+        prev = *c;
+    }
+}
+
+/// Runs SCP from the warm start `ubar` (overwritten with the last iterate); the best iterate
+/// ends in `w.best_u` / `w.best_x`. `had_previous` says whether the warm start is a real
+/// (shifted) plan, which decides the fallback when no QP helps.
+pub fn scp(
+    p: &MpcParams,
+    tp: &TickProblem<'_>,
+    deadline: Instant,
+    had_previous: bool,
+    ubar: &mut [Command],
+    w: &mut Workspace,
+) -> Outcome {
+    w.qps = 0;
+    clamp_inputs(p, tp.last, ubar);
+    rollout(tp.s0, ubar, p.ts, &mut w.xbar);
+    w.best_merit = merit(p, tp, ubar, &w.xbar);
+    w.best_u.clear();
+    w.best_u.extend_from_slice(ubar);
+    w.best_x.clone_from(&w.xbar);
+    let (mut from_qp, mut converged, mut out_of_time) = (false, false, false);
+    let layout = Layout::new(p.n);
+    for _ in 0..p.max_iterations {
+        let Some(left) = deadline.checked_duration_since(Instant::now() + FINISH_RESERVE + QP_OVERSHOOT) else {
+            out_of_time = true;
+            break;
+        };
+        build_qp(p, tp, ubar, &w.xbar, &mut w.qp);
+        let Some(res) = w.qp.solve(left.as_secs_f64(), p.tolerance) else {
+            break;
+        };
+        w.qps += 1;
+        out_of_time |= res.status == SolverStatus::MaxTime;
+        if !matches!(
+            res.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved | SolverStatus::MaxTime | SolverStatus::MaxIterations
+        ) {
+            break;
+        }
+        let mut step = 0.0f64;
+        for (k, u) in ubar.iter_mut().enumerate() {
+            let (v, om) = (res.z[layout.v(k)], res.z[layout.w(k)]);
+            step = step.max((v - u.v).abs()).max((om - u.omega).abs());
+            *u = Command::new(v, om);
+        }
+        clamp_inputs(p, tp.last, ubar);
+        rollout(tp.s0, ubar, p.ts, &mut w.trial_x);
+        let m = merit(p, tp, ubar, &w.trial_x);
+        std::mem::swap(&mut w.xbar, &mut w.trial_x);
+        if m <= w.best_merit {
+            w.best_merit = m;
+            w.best_u.clear();
+            w.best_u.extend_from_slice(ubar);
+            w.best_x.clone_from(&w.xbar);
+            from_qp = true;
+        }
+        if out_of_time {
+            break;
+        }
+        if step < STEP_TOLERANCE {
+            converged = true;
+            break;
+        }
+    }
+    match (from_qp, converged, out_of_time) {
+        (true, true, _) => Outcome::Solved,
+        (true, false, true) => Outcome::DeadlineBestIterate,
+        (true, false, false) => Outcome::IterationLimit,
+        (false, _, _) if had_previous => Outcome::ShiftedPlan,
+        (false, _, _) => Outcome::Brake,
+    }
+}
