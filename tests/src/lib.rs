@@ -25,3 +25,24 @@ pub fn scenario_config(scenario: &Scenario) -> Config {
     }
     b.build().expect("built-in presets are valid")
 }
+
+/// The MPC on every robot, CVM predictions grouped by CGF (or none when `predict` is false).
+pub fn mpc_agents(scenario: &Scenario, config: &Config, predict: bool) -> Agents<'static> {
+    use fonav_mpc::{Mpc, MpcParams};
+    Agents {
+        controllers: (0..scenario.file.robots.len())
+            .map(|_| Box::new(Mpc::new(MpcParams::from_config(config))) as Box<dyn Controller>)
+            .collect(),
+        predictor: if predict {
+            Box::new(fonav_predictor::ConstantVelocity)
+        } else {
+            Box::new(NoPrediction)
+        },
+        grouper: predict.then(|| {
+            Box::new(fonav_grouper::Cgf::new(
+                &config.cgf,
+                config.pedestrian.radius_m.get(),
+            )) as Box<dyn fonav_shared_types::Grouper>
+        }),
+    }
+}

@@ -50,6 +50,9 @@ pub struct Dbscan {
     side: f64,
     /// `(cell key, input index)` of the clusterable points, sorted: each cell is one run.
     keys: Vec<(u64, u32)>,
+    /// Unsorted `keys` and a histogram, for the counting sort.
+    raw: Vec<(u64, u32)>,
+    histogram: Vec<u32>,
     /// The points in `keys` order: scanning a cell walks memory linearly.
     sorted: Vec<DVec2>,
     /// Cell of each sorted point.
@@ -57,8 +60,8 @@ pub struct Dbscan {
     /// Input index → sorted position (`UNSET` for points left out of the grid).
     slot_of: Vec<u32>,
     cells: Vec<Cell>,
-    /// Cells that may hold neighbours of cell `c`, itself first, then nearest rings first so
-    /// counts reach `min_samples` early: `adj[adj_start[c]..adj_start[c + 1]]`.
+    /// Cells that may hold neighbours of cell `c` (itself included):
+    /// `adj[adj_start[c]..adj_start[c + 1]]`.
     adj: Vec<u32>,
     adj_start: Vec<u32>,
     /// Per sorted point.
@@ -87,6 +90,8 @@ impl Dbscan {
             min_samples: min_samples.max(1),
             side: eps / SQRT_2 * (1.0 - MARGIN),
             keys: Vec::new(),
+            raw: Vec::new(),
+            histogram: Vec::new(),
             sorted: Vec::new(),
             cell_of: Vec::new(),
             slot_of: Vec::new(),
@@ -137,15 +142,7 @@ impl Dbscan {
     }
 
     fn build_grid(&mut self, points: &[DVec2]) {
-        let inv = 1.0 / self.side;
-        self.keys.clear();
-        let keyed = points
-            .iter()
-            .enumerate()
-            .filter_map(|(i, p)| Some((cell_key(*p, inv)?, i as u32)));
-        self.keys.extend(keyed);
-        self.keys.sort_unstable();
-
+        self.sort_into_cells(points);
         self.sorted.clear();
         self.cell_of.clear();
         self.cells.clear();
@@ -177,7 +174,7 @@ impl Dbscan {
         self.adj.clear();
         self.adj_start.clear();
         let mut cursors = [(0usize, 0usize); 5];
-        for (c, cell) in self.cells.iter().enumerate() {
+        for cell in &self.cells {
             self.adj_start.push(self.adj.len() as u32);
             let (cx, cy) = unpack(cell.key);
             for (dx, (start, end)) in (-2..=2).zip(cursors.iter_mut()) {
@@ -190,20 +187,57 @@ impl Dbscan {
                     *end += 1;
                 }
             }
-            // Own cell first, then the inner ring, then the outer one.
-            self.adj.push(c as u32);
-            for inner in [true, false] {
-                for (dx, &(start, end)) in (-2..=2_i32).zip(&cursors) {
-                    for d in start..end {
-                        let dy = unpack(self.cells[d].key).1 - cy;
-                        if d != c && (dx.abs() <= 1 && dy.abs() <= 1) == inner {
-                            self.adj.push(d as u32);
-                        }
-                    }
-                }
+            for &(start, end) in &cursors {
+                self.adj.extend(start as u32..end as u32);
             }
         }
         self.adj_start.push(self.adj.len() as u32);
+    }
+
+    /// Fills `keys` with the grid points sorted by cell, and by input index within a cell.
+    ///
+    /// Predicted samples occupy a compact patch of the grid, so a counting sort over the
+    /// bounding box of occupied cells is linear; a stray far-away sample could make that box
+    /// huge, and then a comparison sort (same order) takes over.
+    fn sort_into_cells(&mut self, points: &[DVec2]) {
+        let inv = 1.0 / self.side;
+        self.raw.clear();
+        let (mut min, mut max) = ((i32::MAX, i32::MAX), (i32::MIN, i32::MIN));
+        for (i, p) in points.iter().enumerate() {
+            if let Some((x, y)) = cell_of_point(*p, inv) {
+                (min, max) = ((min.0.min(x), min.1.min(y)), (max.0.max(x), max.1.max(y)));
+                self.raw.push((pack(x, y), i as u32));
+            }
+        }
+        self.keys.clear();
+        if self.raw.is_empty() {
+            return;
+        }
+        let (w, h) = ((max.0 - min.0) as u64 + 1, (max.1 - min.1) as u64 + 1);
+        if w * h > 4 * self.raw.len() as u64 + 1024 {
+            self.keys.extend_from_slice(&self.raw);
+            self.keys.sort_unstable();
+            return;
+        }
+        // Column-major dense ids follow the same (x, y) order as the packed keys.
+        let dense = |key: u64| {
+            let (x, y) = unpack(key);
+            (x - min.0) as usize * h as usize + (y - min.1) as usize
+        };
+        self.histogram.clear();
+        self.histogram.resize((w * h) as usize + 1, 0);
+        for &(key, _) in &self.raw {
+            self.histogram[dense(key) + 1] += 1;
+        }
+        for b in 1..self.histogram.len() {
+            self.histogram[b] += self.histogram[b - 1];
+        }
+        self.keys.resize(self.raw.len(), (0, 0));
+        for &(key, i) in &self.raw {
+            let at = &mut self.histogram[dense(key)];
+            self.keys[*at as usize] = (key, i);
+            *at += 1;
+        }
     }
 
     fn adjacent(&self, c: usize) -> &[u32] {
@@ -231,9 +265,12 @@ impl Dbscan {
             for s in own.clone() {
                 let p = self.sorted[s];
                 let mut count = own.len();
-                for &d in &self.adjacent(c)[1..] {
+                for &d in self.adjacent(c) {
                     if count >= min {
                         break;
+                    }
+                    if d as usize == c {
+                        continue;
                     }
                     let cell = self.cells[d as usize];
                     let (near2, far2) = box_distances2(p, cell.lo, self.side);
@@ -332,16 +369,21 @@ impl Dbscan {
     }
 }
 
-/// Grid key of a point, or `None` for a point the grid cannot hold (non-finite, or so far out
+/// Grid cell of a point, or `None` for a point the grid cannot hold (non-finite, or so far out
 /// that the ±2-cell neighbourhood would leave i32).
-fn cell_key(p: DVec2, inv_side: f64) -> Option<u64> {
-    const LIMIT: f64 = (i32::MAX - 2) as f64;
-    let (x, y) = ((p.x * inv_side).floor(), (p.y * inv_side).floor());
+fn cell_of_point(p: DVec2, inv_side: f64) -> Option<(i32, i32)> {
+    const LIMIT: f64 = (i32::MAX - 3) as f64;
+    let (x, y) = (p.x * inv_side, p.y * inv_side);
     // Written so that NaN fails the test.
     if !(x.abs() <= LIMIT && y.abs() <= LIMIT) {
         return None;
     }
-    Some(pack(x as i32, y as i32))
+    // `f64::floor` is a library call on baseline x86-64 (no SSE4.1); truncate and correct.
+    let floor = |v: f64| {
+        let t = v as i32;
+        if (t as f64) > v { t - 1 } else { t }
+    };
+    Some((floor(x), floor(y)))
 }
 
 /// Packs cell coordinates so that `u64` order is lexicographic `(x, y)` order: one grid column is

@@ -7,11 +7,11 @@ use crate::instance::{Instance, Recorder};
 use crate::params::MpcParams;
 use crate::problem::TickProblem;
 use crate::reference::LocalReference;
-use crate::scp::{clamp_inputs, scp, Workspace};
+use crate::scp::{Workspace, clamp_inputs, scp};
 use fonav_shared_types::reference::Progress;
 use fonav_shared_types::{
-    Command, ControlOutput, Controller, Observation, Outcome, Plan, Polygon, Pose, ReferenceSample, RobotTask,
-    StaticMap,
+    Command, ControlOutput, Controller, Observation, Outcome, Plan, Polygon, Pose, ReferenceSample,
+    RobotTask, StaticMap,
 };
 use std::time::{Duration, Instant};
 
@@ -85,7 +85,9 @@ impl Mpc {
         let statics: Vec<Polygon> = inst
             .statics
             .iter()
-            .filter_map(|v| Polygon::new(&v.iter().map(|p| glam::DVec2::from(*p)).collect::<Vec<_>>()).ok())
+            .filter_map(|v| {
+                Polygon::new(&v.iter().map(|p| glam::DVec2::from(*p)).collect::<Vec<_>>()).ok()
+            })
             .collect();
         let fleet: Vec<&Plan> = inst.fleet.iter().collect();
         let tp = TickProblem {
@@ -98,14 +100,30 @@ impl Mpc {
         };
         let deadline = Instant::now() + Duration::from_secs_f64(self.p.deadline);
         self.warm.clone_from(&inst.warm);
-        let outcome = scp(&self.p, &tp, deadline, inst.had_previous, &mut self.warm, &mut self.work);
-        InstanceSolution { outcome, u: self.work.best_u.clone(), merit: self.work.best_merit, qps: self.work.qps }
+        let outcome = scp(
+            &self.p,
+            &tp,
+            deadline,
+            inst.had_previous,
+            &mut self.warm,
+            &mut self.work,
+        );
+        InstanceSolution {
+            outcome,
+            u: self.work.best_u.clone(),
+            merit: self.work.best_merit,
+            qps: self.work.qps,
+        }
     }
 
     fn brake(&self, last: Command) -> ControlOutput {
         let mut u = [Command::default()];
         clamp_inputs(&self.p, last, &mut u);
-        ControlOutput { command: u[0], plan: None, outcome: Outcome::Brake }
+        ControlOutput {
+            command: u[0],
+            plan: None,
+            outcome: Outcome::Brake,
+        }
     }
 
     fn select_statics(&mut self, pos: glam::DVec2) {
@@ -114,11 +132,20 @@ impl Mpc {
         if !self.p.static_constraints {
             return;
         }
-        let mut by_distance: Vec<(f64, usize)> =
-            self.statics_all.iter().enumerate().map(|(i, o)| (o.distance(pos), i)).collect();
+        let mut by_distance: Vec<(f64, usize)> = self
+            .statics_all
+            .iter()
+            .enumerate()
+            .map(|(i, o)| (o.distance(pos), i))
+            .collect();
         by_distance.sort_by(|a, b| a.0.total_cmp(&b.0));
         let all = &self.statics_all;
-        self.statics.extend(by_distance.iter().take(self.p.max_static).map(|&(_, i)| all[i].clone()));
+        self.statics.extend(
+            by_distance
+                .iter()
+                .take(self.p.max_static)
+                .map(|&(_, i)| all[i].clone()),
+        );
     }
 }
 
@@ -133,7 +160,11 @@ impl Controller for Mpc {
         self.route_len = task.route.len();
         self.goal = task.goal;
         self.progress = Progress::new();
-        self.statics_all = map.obstacles.iter().map(|o| o.inflated(self.p.static_margin)).collect();
+        self.statics_all = map
+            .obstacles
+            .iter()
+            .map(|o| o.inflated(self.p.static_margin))
+            .collect();
         self.collision = Some(map.inflated(self.p.radius));
         self.previous = None;
         self.warned_inside = false;
@@ -145,16 +176,34 @@ impl Controller for Mpc {
         let pos = obs.pose.position();
         if self.collision.as_ref().is_some_and(|m| m.in_obstacle(pos)) {
             if !self.warned_inside {
-                tracing::warn!(robot = self.robot_id, x = pos.x, y = pos.y, "robot is inside a static obstacle; braking");
+                tracing::warn!(
+                    robot = self.robot_id,
+                    x = pos.x,
+                    y = pos.y,
+                    "robot is inside a static obstacle; braking"
+                );
                 self.warned_inside = true;
             }
             self.previous = None;
             return self.brake(obs.last_command);
         }
         self.progress.update(&self.reference, pos);
-        self.local.update(&self.reference, &self.progress, self.route_len, pos, self.goal.position(), self.p.base_speed, n, self.p.ts);
+        self.local.update(
+            &self.reference,
+            &self.progress,
+            self.route_len,
+            pos,
+            self.goal.position(),
+            self.p.base_speed,
+            n,
+            self.p.ts,
+        );
         self.select_statics(pos);
-        let fleet: Vec<&Plan> = obs.fleet.iter().filter(|p| p.robot_id != self.robot_id).collect();
+        let fleet: Vec<&Plan> = obs
+            .fleet
+            .iter()
+            .filter(|p| p.robot_id != self.robot_id)
+            .collect();
         let tp = TickProblem {
             s0: state_of(obs.pose),
             last: obs.last_command,
@@ -181,7 +230,11 @@ impl Controller for Mpc {
                 last: tp.last,
                 local: self.local.clone(),
                 forecast: obs.obstacles.clone(),
-                statics: self.statics.iter().map(|p| p.vertices().iter().map(|v| v.to_array()).collect()).collect(),
+                statics: self
+                    .statics
+                    .iter()
+                    .map(|p| p.vertices().iter().map(|v| v.to_array()).collect())
+                    .collect(),
                 fleet: fleet.iter().map(|p| (*p).clone()).collect(),
                 warm: self.warm.clone(),
                 had_previous,
@@ -190,13 +243,32 @@ impl Controller for Mpc {
                 r.push(inst);
             }
         }
-        let outcome = scp(&self.p, &tp, deadline, had_previous, &mut self.warm, &mut self.work);
+        let outcome = scp(
+            &self.p,
+            &tp,
+            deadline,
+            had_previous,
+            &mut self.warm,
+            &mut self.work,
+        );
         if outcome == Outcome::Brake {
             self.previous = None;
             return self.brake(obs.last_command);
         }
-        let plan = Plan { robot_id: self.robot_id, states: self.work.best_x.iter().map(|s| Pose::new(s[0], s[1], s[2])).collect() };
+        let plan = Plan {
+            robot_id: self.robot_id,
+            states: self
+                .work
+                .best_x
+                .iter()
+                .map(|s| Pose::new(s[0], s[1], s[2]))
+                .collect(),
+        };
         self.previous = Some(self.work.best_u.clone());
-        ControlOutput { command: self.work.best_u[0], plan: Some(plan), outcome }
+        ControlOutput {
+            command: self.work.best_u[0],
+            plan: Some(plan),
+            outcome,
+        }
     }
 }

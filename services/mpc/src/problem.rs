@@ -17,6 +17,8 @@ use glam::DVec2;
 const HARD_PRICE: f64 = 1e3;
 /// Half-planes farther than this from the iterate (beyond the trust region) are left out.
 const PRUNE_BEYOND_M: f64 = 1.0;
+/// How far the fleet half-plane's normal leans to the right of a robot meeting another.
+const KEEP_RIGHT: f64 = 0.5;
 
 /// Everything fixed during one tick's solve.
 pub struct TickProblem<'a> {
@@ -140,12 +142,31 @@ fn for_each_constraint(
         }
         for plan in tp.fleet {
             let Some(c) = fleet_at(plan, k) else { continue };
-            let h = obstacles::disc(c, p.fleet_safe, pb, -heading);
+            // Keep right: tilt the separating normal towards this robot's right when the other
+            // is ahead, so two robots meeting head-on both yield to their right instead of
+            // pushing each other straight back into a deadlock.
+            let right = DVec2::new(heading.y, -heading.x);
+            let ahead = (c - pb).dot(heading) > 0.0;
+            let away = (pb - c).normalize_or(-heading);
+            let dir = if ahead {
+                (away + KEEP_RIGHT * right).normalize()
+            } else {
+                away
+            };
+            let h = obstacles::disc(c, p.fleet_safe, c + dir, dir);
+            let h = HalfPlane {
+                gap: h.n.dot(pb) - h.d,
+                ..h
+            };
             if h.gap < near {
                 f(k, h, p.q_fleet, 0.0);
             }
             if k <= p.n_crit {
-                let h = obstacles::disc(c, p.fleet_crit, pb, -heading);
+                let h = obstacles::disc(c, p.fleet_crit, c + dir, dir);
+                let h = HalfPlane {
+                    gap: h.n.dot(pb) - h.d,
+                    ..h
+                };
                 if h.gap < near {
                     f(k, h, HARD_PRICE, HARD_PRICE);
                 }

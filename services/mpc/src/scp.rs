@@ -1,9 +1,9 @@
 //! The SCP loop: QPs from the warm start until convergence, the iteration limit or the deadline,
 //! keeping the best iterate by its true merit.
 
-use crate::dynamics::{rollout, State};
+use crate::dynamics::{State, rollout};
 use crate::params::MpcParams;
-use crate::problem::{build_qp, merit, Layout, TickProblem};
+use crate::problem::{Layout, TickProblem, build_qp, merit};
 use crate::qp::Qp;
 use clarabel::solver::SolverStatus;
 use fonav_shared_types::{Command, Outcome};
@@ -37,7 +37,9 @@ pub fn clamp_inputs(p: &MpcParams, last: Command, u: &mut [Command]) {
     let ts = p.ts;
     let mut prev = last;
     for c in u.iter_mut() {
-        c.v = c.v.clamp(prev.v + p.acc_min * ts, prev.v + p.acc_max * ts).clamp(p.v_min, p.v_max);
+        c.v =
+            c.v.clamp(prev.v + p.acc_min * ts, prev.v + p.acc_max * ts)
+                .clamp(p.v_min, p.v_max);
         c.omega = c
             .omega
             .clamp(prev.omega - p.alpha_max * ts, prev.omega + p.alpha_max * ts)
@@ -67,7 +69,9 @@ pub fn scp(
     let (mut from_qp, mut converged, mut out_of_time) = (false, false, false);
     let layout = Layout::new(p.n);
     for _ in 0..p.max_iterations {
-        let Some(left) = deadline.checked_duration_since(Instant::now() + FINISH_RESERVE + QP_OVERSHOOT) else {
+        let Some(left) =
+            deadline.checked_duration_since(Instant::now() + FINISH_RESERVE + QP_OVERSHOOT)
+        else {
             out_of_time = true;
             break;
         };
@@ -79,7 +83,10 @@ pub fn scp(
         out_of_time |= res.status == SolverStatus::MaxTime;
         if !matches!(
             res.status,
-            SolverStatus::Solved | SolverStatus::AlmostSolved | SolverStatus::MaxTime | SolverStatus::MaxIterations
+            SolverStatus::Solved
+                | SolverStatus::AlmostSolved
+                | SolverStatus::MaxTime
+                | SolverStatus::MaxIterations
         ) {
             break;
         }

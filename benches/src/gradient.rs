@@ -1,0 +1,373 @@
+//! fonav's tick cost in the form OpEn needs: a smooth cost f(u) over u = [v_0, ω_0, …] ∈ R^{2N},
+//! the rate limits as an ALM mapping F1(u) ∈ C and the "hard" obstacle and fleet constraints as a
+//! penalty-method mapping F2(u) = max(0, −gap), all with hand-written adjoint gradients.
+//!
+//! f(u) + HARD_PRICE·Σ_j (F2_j + F2_j²) is exactly `fonav_mpc::problem::merit` (checked in the
+//! tests): merit's hinge has a linear part, which is not smooth, so PANOC sees the squared
+//! violations through OpEn's penalty c/2·‖F2‖² instead, and the result is priced with `merit`.
+
+use fonav_mpc::dynamics::{State, jacobians};
+use fonav_mpc::obstacles;
+use fonav_mpc::{Instance, MpcParams};
+use fonav_shared_types::{Command, Ellipse, Plan, Polygon};
+use glam::DVec2;
+use std::cell::RefCell;
+
+/// `fonav_mpc::problem`'s price of a unit of hard violation (private there; the tests pin it).
+pub const HARD_PRICE: f64 = 1e3;
+
+/// A hard constraint on the position at one step; its gap is ≥ 0 when satisfied.
+#[derive(Debug, Clone)]
+enum Hard {
+    /// A person now (slot 0), grown by `extra_hard`: the tangent-plane gap of `obstacles::ellipse`.
+    Ellipse(Ellipse),
+    /// An inflated static polygon (index into `statics`): its signed distance.
+    Polygon(usize),
+    /// Another robot's planned position: distance minus the critical distance.
+    Fleet(DVec2),
+}
+
+/// One tick's problem, prepared once so that cost and gradient calls only loop.
+#[derive(Debug)]
+pub struct TickCost {
+    p: MpcParams,
+    s0: State,
+    last: Command,
+    points: Vec<DVec2>,
+    final_heading: f64,
+    v_ref: f64,
+    /// Per step k (position p_{k+1}): ellipses of the squared-penetration terms, with weights.
+    soft: Vec<Vec<(Ellipse, f64)>>,
+    /// Per step k: other robots' positions of the soft fleet term.
+    fleet_soft: Vec<Vec<DVec2>>,
+    /// Per step k: hard constraints, in F2 order.
+    hard: Vec<Vec<Hard>>,
+    statics: Vec<Polygon>,
+    n2: usize,
+    scratch: RefCell<Vec<State>>,
+}
+
+/// Our step k (position p_{k+1}) sees `plan` one tick later, as `problem::fleet_at` does.
+fn fleet_at(plan: &Plan, kk: usize) -> Option<DVec2> {
+    let s = plan
+        .states
+        .get((kk + 1).min(plan.states.len().saturating_sub(1)))?;
+    Some(s.position())
+}
+
+impl TickCost {
+    /// The problem of a recorded instance under parameters `p`.
+    pub fn new(p: &MpcParams, inst: &Instance) -> Self {
+        let n = p.n;
+        let statics: Vec<Polygon> = inst
+            .statics
+            .iter()
+            .filter_map(|v| Polygon::new(&v.iter().map(|q| DVec2::from(*q)).collect::<Vec<_>>()).ok())
+            .collect();
+        let alpha = |e: &Ellipse| if p.use_mode_weights { e.weight } else { 1.0 };
+        let now = inst.forecast.slots.first();
+        let (mut soft, mut fleet_soft, mut hard) = (Vec::new(), Vec::new(), Vec::new());
+        for k in 0..n {
+            let kk = k + 1;
+            let beta = p.beta.get(k).copied().unwrap_or(0.0);
+            let mut s: Vec<(Ellipse, f64)> = Vec::new();
+            if let Some(slot) = inst.forecast.slots.get(kk) {
+                s.extend(slot.iter().map(|e| (*e, beta * alpha(e))));
+            }
+            let mut h = Vec::new();
+            if kk <= p.n_crit
+                && let Some(now) = now
+            {
+                s.extend(now.iter().map(|e| (*e, p.q_crit_dyn * alpha(e))));
+                h.extend(now.iter().map(|e| Hard::Ellipse(*e)));
+            }
+            h.extend((0..statics.len()).map(Hard::Polygon));
+            let at: Vec<DVec2> = inst.fleet.iter().filter_map(|pl| fleet_at(pl, kk)).collect();
+            if kk <= p.n_crit {
+                h.extend(at.iter().map(|c| Hard::Fleet(*c)));
+            }
+            soft.push(s);
+            fleet_soft.push(at);
+            hard.push(h);
+        }
+        let n2 = hard.iter().map(Vec::len).sum();
+        Self {
+            p: p.clone(),
+            s0: inst.s0,
+            last: inst.last,
+            points: inst.local.points.clone(),
+            final_heading: inst.local.final_heading,
+            v_ref: inst.local.v_ref,
+            soft,
+            fleet_soft,
+            hard,
+            statics,
+            n2,
+            scratch: RefCell::new(Vec::with_capacity(n + 1)),
+        }
+    }
+
+    /// Number of inputs, 2N.
+    pub fn nu(&self) -> usize {
+        2 * self.p.n
+    }
+
+    /// Length of F1 (the rate limits, one per input).
+    pub fn n1(&self) -> usize {
+        2 * self.p.n
+    }
+
+    /// Length of F2 (the hard constraints).
+    pub fn n2(&self) -> usize {
+        self.n2
+    }
+
+    /// The box C of F1: accelerations (Δv/ts, Δω/ts) within the robot's limits.
+    pub fn rate_box(&self) -> (Vec<f64>, Vec<f64>) {
+        let p = &self.p;
+        let lo = (0..p.n).flat_map(|_| [p.acc_min, -p.alpha_max]).collect();
+        let hi = (0..p.n).flat_map(|_| [p.acc_max, p.alpha_max]).collect();
+        (lo, hi)
+    }
+
+    /// The input box U: v ∈ [v_min, v_max], |ω| ≤ ω_max.
+    pub fn input_box(&self) -> (Vec<f64>, Vec<f64>) {
+        let p = &self.p;
+        let lo = (0..p.n).flat_map(|_| [p.v_min, -p.omega_max]).collect();
+        let hi = (0..p.n).flat_map(|_| [p.v_max, p.omega_max]).collect();
+        (lo, hi)
+    }
+
+    /// F1(u): (u_k − u_{k−1})/ts with u_{−1} the last applied command.
+    pub fn f1(&self, u: &[f64], out: &mut [f64]) {
+        let ts = self.p.ts;
+        let (mut pv, mut pw) = (self.last.v, self.last.omega);
+        for k in 0..self.p.n {
+            out[2 * k] = (u[2 * k] - pv) / ts;
+            out[2 * k + 1] = (u[2 * k + 1] - pw) / ts;
+            (pv, pw) = (u[2 * k], u[2 * k + 1]);
+        }
+    }
+
+    /// F2(u): the violation max(0, −gap) of every hard constraint.
+    pub fn f2(&self, u: &[f64], out: &mut [f64]) {
+        let mut xs = self.scratch.borrow_mut();
+        self.rollout(u, &mut xs);
+        let mut j = 0;
+        for (k, hs) in self.hard.iter().enumerate() {
+            let q = DVec2::new(xs[k + 1][0], xs[k + 1][1]);
+            for h in hs {
+                out[j] = (-self.gap(h, q).0).max(0.0);
+                j += 1;
+            }
+        }
+    }
+
+    /// The smooth cost f(u): `merit` without its hard-constraint prices.
+    pub fn cost(&self, u: &[f64]) -> f64 {
+        self.psi(u, &[], None)
+    }
+
+    /// OpEn's ψ(u; ξ) = f(u) + c/2·dist²(F1(u) + y/c, C) + c/2·‖F2(u)‖², ξ = (c, y); its gradient
+    /// into `grad` when given. With c = 0 (OpEn's cost at the solution) ψ = f.
+    pub fn psi(&self, u: &[f64], xi: &[f64], mut grad: Option<&mut [f64]>) -> f64 {
+        let p = &self.p;
+        let (n, ts) = (p.n, p.ts);
+        let c = xi.first().copied().unwrap_or(0.0);
+        let mut xs = self.scratch.borrow_mut();
+        self.rollout(u, &mut xs);
+        if let Some(g) = grad.as_deref_mut() {
+            g.fill(0.0);
+        }
+        // ∂ψ/∂p_{k+1} (position part of the state) and ∂ψ/∂θ_N; the rest flows back by adjoint.
+        let mut gq = [DVec2::ZERO; 128];
+        let gq = &mut gq[..=n.min(127)];
+        let mut j = 0.0;
+        for k in 0..n {
+            let q = DVec2::new(xs[k + 1][0], xs[k + 1][1]);
+            let mut g = DVec2::ZERO;
+            let (ra, rb) = (self.points[k], self.points[(k + 1).min(self.points.len() - 1)]);
+            let d = q - segment_closest(q, ra, rb);
+            j += p.q_rpd * d.length_squared();
+            g += 2.0 * p.q_rpd * d;
+            for (e, w) in &self.soft[k] {
+                let (i, di) = inside_measure(e, p.extra_soft, q);
+                if i > 0.0 {
+                    j += w * i * i;
+                    g += 2.0 * w * i * di;
+                }
+            }
+            for c in &self.fleet_soft[k] {
+                let r = q - c;
+                let dist = r.length();
+                let v = p.fleet_safe - dist;
+                if v > 0.0 {
+                    j += p.q_fleet * v * v;
+                    if dist > 0.0 {
+                        g -= 2.0 * p.q_fleet * v * r / dist;
+                    }
+                }
+            }
+            if c > 0.0 {
+                for h in &self.hard[k] {
+                    let (gap, dgap) = self.gap(h, q);
+                    if gap < 0.0 {
+                        j += 0.5 * c * gap * gap;
+                        g += c * gap * dgap;
+                    }
+                }
+            }
+            gq[k + 1] = g;
+            // Inputs: speed reference and accelerations (eq. 4).
+            let (pv, pw) = if k == 0 {
+                (self.last.v, self.last.omega)
+            } else {
+                (u[2 * k - 2], u[2 * k - 1])
+            };
+            let (v, w) = (u[2 * k], u[2 * k + 1]);
+            let (av, aw) = ((v - pv) / ts, (w - pw) / ts);
+            j += p.q_vel * (v - self.v_ref).powi(2) + p.q_acc_lin * av * av + p.q_acc_ang * aw * aw;
+            if let Some(g) = grad.as_deref_mut() {
+                g[2 * k] += 2.0 * p.q_vel * (v - self.v_ref) + 2.0 * p.q_acc_lin * av / ts;
+                g[2 * k + 1] += 2.0 * p.q_acc_ang * aw / ts;
+                if k > 0 {
+                    g[2 * k - 2] -= 2.0 * p.q_acc_lin * av / ts;
+                    g[2 * k - 1] -= 2.0 * p.q_acc_ang * aw / ts;
+                }
+            }
+        }
+        if c > 0.0 && xi.len() > 1 {
+            j += self.alm_term(u, c, &xi[1..], grad.as_deref_mut());
+        }
+        let goal = self.points[self.points.len() - 1];
+        let xn = xs[n];
+        let dn = DVec2::new(xn[0], xn[1]) - goal;
+        let eh = wrap(self.final_heading - xn[2]);
+        j += p.q_terminal_pos * dn.length_squared() + p.q_terminal_heading * eh * eh;
+        let Some(g) = grad else { return j };
+        gq[n] += 2.0 * p.q_terminal_pos * dn;
+        // Adjoint: λ_N = ∂ψ/∂x_N, ∂ψ/∂u_k += B_kᵀ λ_{k+1}, λ_k = ∂ψ/∂x_k + A_kᵀ λ_{k+1}.
+        let mut lam = [gq[n].x, gq[n].y, -2.0 * p.q_terminal_heading * eh];
+        for k in (0..n).rev() {
+            let uk = Command::new(u[2 * k], u[2 * k + 1]);
+            let (a, b) = jacobians(xs[k], uk, ts);
+            for (i, gi) in [2 * k, 2 * k + 1].into_iter().enumerate() {
+                g[gi] += (0..3).map(|r| b[r][i] * lam[r]).sum::<f64>();
+            }
+            let at: [f64; 3] = std::array::from_fn(|col| (0..3).map(|r| a[r][col] * lam[r]).sum());
+            lam = [at[0] + gq[k].x, at[1] + gq[k].y, at[2]];
+        }
+        j
+    }
+
+    /// c/2·dist²(F1(u) + y/c, C) and c·JF1ᵀ(t − Π_C t) into `grad`.
+    fn alm_term(&self, u: &[f64], c: f64, y: &[f64], grad: Option<&mut [f64]>) -> f64 {
+        let p = &self.p;
+        let ts = p.ts;
+        // OpEn's psi divides y by max(c, 1) so that c → 0 recovers f; the same here, in both.
+        let scale = c.max(1.0);
+        let mut f1 = [0.0; 256];
+        let f1 = &mut f1[..self.n1().min(256)];
+        self.f1(u, f1);
+        let mut j = 0.0;
+        let mut grad = grad;
+        for (i, f) in f1.iter().enumerate() {
+            let t = f + y[i] / scale;
+            let (lo, hi) = if i % 2 == 0 {
+                (p.acc_min, p.acc_max)
+            } else {
+                (-p.alpha_max, p.alpha_max)
+            };
+            let d = t - t.clamp(lo, hi);
+            j += 0.5 * c * d * d;
+            if let Some(g) = grad.as_deref_mut() {
+                g[i] += c * d / ts;
+                if i >= 2 {
+                    g[i - 2] -= c * d / ts;
+                }
+            }
+        }
+        j
+    }
+
+    /// gap and ∂gap/∂q of a hard constraint at position q.
+    fn gap(&self, h: &Hard, q: DVec2) -> (f64, DVec2) {
+        match h {
+            Hard::Ellipse(e) => ellipse_gap(e, self.p.extra_hard, q),
+            Hard::Polygon(i) => {
+                let hp = obstacles::polygon(&self.statics[*i], q);
+                (hp.gap, hp.n)
+            }
+            Hard::Fleet(c) => {
+                let r = q - *c;
+                let d = r.length();
+                let dir = if d > 0.0 { r / d } else { DVec2::ZERO };
+                (d - self.p.fleet_crit, dir)
+            }
+        }
+    }
+
+    fn rollout(&self, u: &[f64], xs: &mut Vec<State>) {
+        let cmds: Vec<Command> = u.chunks_exact(2).map(|c| Command::new(c[0], c[1])).collect();
+        fonav_mpc::dynamics::rollout(self.s0, &cmds, self.p.ts, xs);
+    }
+}
+
+/// u as commands.
+pub fn to_commands(u: &[f64]) -> Vec<Command> {
+    u.chunks_exact(2).map(|c| Command::new(c[0], c[1])).collect()
+}
+
+/// Commands as u.
+pub fn from_commands(c: &[Command]) -> Vec<f64> {
+    c.iter().flat_map(|c| [c.v, c.omega]).collect()
+}
+
+fn segment_closest(q: DVec2, a: DVec2, b: DVec2) -> DVec2 {
+    let ab = b - a;
+    let l2 = ab.length_squared();
+    if l2 < 1e-16 {
+        return a;
+    }
+    a + ab * ((q - a).dot(ab) / l2).clamp(0.0, 1.0)
+}
+
+/// `problem::inside_measure` (I = 1 − (l_x/a)² − (l_y/b)²) and its gradient in q.
+fn inside_measure(e: &Ellipse, extra: f64, q: DVec2) -> (f64, DVec2) {
+    let (s, c) = e.angle.sin_cos();
+    let d = q - e.centre;
+    let (a, b) = (e.semi_axes.x + extra + 1e-6, e.semi_axes.y + extra + 1e-6);
+    let (lx, ly) = ((c * d.x + s * d.y) / a, (-s * d.x + c * d.y) / b);
+    let i = 1.0 - lx * lx - ly * ly;
+    let (gx, gy) = (-2.0 * lx / a, -2.0 * ly / b);
+    (i, DVec2::new(c * gx - s * gy, s * gx + c * gy))
+}
+
+/// The gap of `obstacles::ellipse` in closed form: with l the point in the ellipse frame,
+/// ρ² = (l_x/a)² + (l_y/b)² and m = (l_x/a², l_y/b²), the tangent plane at l/ρ gives
+/// gap = ρ(ρ − 1)/|m|. Returns it with its gradient in q.
+fn ellipse_gap(e: &Ellipse, extra: f64, q: DVec2) -> (f64, DVec2) {
+    let (a, b) = (e.semi_axes.x + extra, e.semi_axes.y + extra);
+    let (s, c) = e.angle.sin_cos();
+    let r = q - e.centre;
+    let l = DVec2::new(c * r.x + s * r.y, -s * r.x + c * r.y);
+    let rho = ((l.x / a).powi(2) + (l.y / b).powi(2)).sqrt();
+    if rho < 1e-9 {
+        // At the centre the gap depends on the fallback direction; no useful gradient there.
+        return (obstacles::ellipse(e, extra, q, DVec2::X).gap, DVec2::ZERO);
+    }
+    let m = DVec2::new(l.x / (a * a), l.y / (b * b));
+    let mn = m.length();
+    let gap = rho * (rho - 1.0) / mn;
+    let drho = m / rho;
+    let dmn = DVec2::new(l.x / a.powi(4), l.y / b.powi(4)) / mn;
+    let gl = ((2.0 * rho - 1.0) * drho * mn - rho * (rho - 1.0) * dmn) / (mn * mn);
+    (gap, DVec2::new(c * gl.x - s * gl.y, s * gl.x + c * gl.y))
+}
+
+fn wrap(a: f64) -> f64 {
+    (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+}
+
+#[cfg(test)]
+mod tests;
