@@ -44,7 +44,17 @@ pub struct TickCost {
     hard: Vec<Vec<Hard>>,
     statics: Vec<Polygon>,
     n2: usize,
-    scratch: RefCell<Vec<State>>,
+    scratch: RefCell<Scratch>,
+}
+
+/// Buffers reused by every call (OpEn's callbacks are `Fn`, hence the `RefCell`).
+#[derive(Debug, Default)]
+struct Scratch {
+    cmds: Vec<Command>,
+    xs: Vec<State>,
+    /// ∂ψ/∂p_k, k = 0..=N.
+    gq: Vec<DVec2>,
+    f1: Vec<f64>,
 }
 
 /// Our step k (position p_{k+1}) sees `plan` one tick later, as `problem::fleet_at` does.
@@ -62,7 +72,9 @@ impl TickCost {
         let statics: Vec<Polygon> = inst
             .statics
             .iter()
-            .filter_map(|v| Polygon::new(&v.iter().map(|q| DVec2::from(*q)).collect::<Vec<_>>()).ok())
+            .filter_map(|v| {
+                Polygon::new(&v.iter().map(|q| DVec2::from(*q)).collect::<Vec<_>>()).ok()
+            })
             .collect();
         let alpha = |e: &Ellipse| if p.use_mode_weights { e.weight } else { 1.0 };
         let now = inst.forecast.slots.first();
@@ -82,7 +94,11 @@ impl TickCost {
                 h.extend(now.iter().map(|e| Hard::Ellipse(*e)));
             }
             h.extend((0..statics.len()).map(Hard::Polygon));
-            let at: Vec<DVec2> = inst.fleet.iter().filter_map(|pl| fleet_at(pl, kk)).collect();
+            let at: Vec<DVec2> = inst
+                .fleet
+                .iter()
+                .filter_map(|pl| fleet_at(pl, kk))
+                .collect();
             if kk <= p.n_crit {
                 h.extend(at.iter().map(|c| Hard::Fleet(*c)));
             }
@@ -103,7 +119,7 @@ impl TickCost {
             hard,
             statics,
             n2,
-            scratch: RefCell::new(Vec::with_capacity(n + 1)),
+            scratch: RefCell::new(Scratch::default()),
         }
     }
 
@@ -151,8 +167,9 @@ impl TickCost {
 
     /// F2(u): the violation max(0, −gap) of every hard constraint.
     pub fn f2(&self, u: &[f64], out: &mut [f64]) {
-        let mut xs = self.scratch.borrow_mut();
-        self.rollout(u, &mut xs);
+        let mut sc = self.scratch.borrow_mut();
+        self.rollout(u, &mut sc);
+        let xs = &sc.xs;
         let mut j = 0;
         for (k, hs) in self.hard.iter().enumerate() {
             let q = DVec2::new(xs[k + 1][0], xs[k + 1][1]);
@@ -174,19 +191,24 @@ impl TickCost {
         let p = &self.p;
         let (n, ts) = (p.n, p.ts);
         let c = xi.first().copied().unwrap_or(0.0);
-        let mut xs = self.scratch.borrow_mut();
-        self.rollout(u, &mut xs);
+        let mut guard = self.scratch.borrow_mut();
+        let sc = &mut *guard;
+        self.rollout(u, sc);
         if let Some(g) = grad.as_deref_mut() {
             g.fill(0.0);
         }
-        // ∂ψ/∂p_{k+1} (position part of the state) and ∂ψ/∂θ_N; the rest flows back by adjoint.
-        let mut gq = [DVec2::ZERO; 128];
-        let gq = &mut gq[..=n.min(127)];
+        // Only positions (and θ_N) enter the cost directly; the rest flows back by adjoint.
+        let (xs, gq) = (&sc.xs, &mut sc.gq);
+        gq.clear();
+        gq.resize(n + 1, DVec2::ZERO);
         let mut j = 0.0;
         for k in 0..n {
             let q = DVec2::new(xs[k + 1][0], xs[k + 1][1]);
             let mut g = DVec2::ZERO;
-            let (ra, rb) = (self.points[k], self.points[(k + 1).min(self.points.len() - 1)]);
+            let (ra, rb) = (
+                self.points[k],
+                self.points[(k + 1).min(self.points.len() - 1)],
+            );
             let d = q - segment_closest(q, ra, rb);
             j += p.q_rpd * d.length_squared();
             g += 2.0 * p.q_rpd * d;
@@ -237,7 +259,7 @@ impl TickCost {
             }
         }
         if c > 0.0 && xi.len() > 1 {
-            j += self.alm_term(u, c, &xi[1..], grad.as_deref_mut());
+            j += self.alm_term(u, c, &xi[1..], &mut sc.f1, grad.as_deref_mut());
         }
         let goal = self.points[self.points.len() - 1];
         let xn = xs[n];
@@ -261,16 +283,21 @@ impl TickCost {
     }
 
     /// c/2·dist²(F1(u) + y/c, C) and c·JF1ᵀ(t − Π_C t) into `grad`.
-    fn alm_term(&self, u: &[f64], c: f64, y: &[f64], grad: Option<&mut [f64]>) -> f64 {
+    fn alm_term(
+        &self,
+        u: &[f64],
+        c: f64,
+        y: &[f64],
+        f1: &mut Vec<f64>,
+        mut grad: Option<&mut [f64]>,
+    ) -> f64 {
         let p = &self.p;
         let ts = p.ts;
         // OpEn's psi divides y by max(c, 1) so that c → 0 recovers f; the same here, in both.
         let scale = c.max(1.0);
-        let mut f1 = [0.0; 256];
-        let f1 = &mut f1[..self.n1().min(256)];
+        f1.resize(self.n1(), 0.0);
         self.f1(u, f1);
         let mut j = 0.0;
-        let mut grad = grad;
         for (i, f) in f1.iter().enumerate() {
             let t = f + y[i] / scale;
             let (lo, hi) = if i % 2 == 0 {
@@ -307,15 +334,19 @@ impl TickCost {
         }
     }
 
-    fn rollout(&self, u: &[f64], xs: &mut Vec<State>) {
-        let cmds: Vec<Command> = u.chunks_exact(2).map(|c| Command::new(c[0], c[1])).collect();
-        fonav_mpc::dynamics::rollout(self.s0, &cmds, self.p.ts, xs);
+    fn rollout(&self, u: &[f64], sc: &mut Scratch) {
+        sc.cmds.clear();
+        sc.cmds
+            .extend(u.chunks_exact(2).map(|c| Command::new(c[0], c[1])));
+        fonav_mpc::dynamics::rollout(self.s0, &sc.cmds, self.p.ts, &mut sc.xs);
     }
 }
 
 /// u as commands.
 pub fn to_commands(u: &[f64]) -> Vec<Command> {
-    u.chunks_exact(2).map(|c| Command::new(c[0], c[1])).collect()
+    u.chunks_exact(2)
+        .map(|c| Command::new(c[0], c[1]))
+        .collect()
 }
 
 /// Commands as u.

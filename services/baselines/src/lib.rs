@@ -1,5 +1,7 @@
 //! Baseline controllers behind the `Controller` trait, for comparison with the MPC.
 
+pub mod dwa;
 pub mod rpp;
 
+pub use dwa::{Dwa, DwaParams};
 pub use rpp::{Rpp, RppParams};

@@ -29,8 +29,10 @@ const MARGIN: f64 = 1e-9;
 #[derive(Debug, Clone, Copy)]
 struct Cell {
     key: u64,
-    /// Lower corner of the cell's box.
-    lo: DVec2,
+    /// Tight bounding box of the cell's points: prunes whole cells that are clearly in or out
+    /// of reach much better than the cell's own square when samples are clumped.
+    min: DVec2,
+    max: DVec2,
     start: u32,
     end: u32,
 }
@@ -151,17 +153,15 @@ impl Dbscan {
         for (slot, &(key, i)) in self.keys.iter().enumerate() {
             self.sorted.push(points[i as usize]);
             self.slot_of[i as usize] = slot as u32;
+            let p = points[i as usize];
             match self.cells.last_mut() {
-                Some(c) if c.key == key => c.end += 1,
+                Some(c) if c.key == key => {
+                    c.end += 1;
+                    (c.min, c.max) = (c.min.min(p), c.max.max(p));
+                }
                 _ => {
-                    let (cx, cy) = unpack(key);
-                    let lo = DVec2::new(cx as f64, cy as f64) * self.side;
-                    self.cells.push(Cell {
-                        key,
-                        lo,
-                        start: slot as u32,
-                        end: slot as u32 + 1,
-                    });
+                    let (start, end) = (slot as u32, slot as u32 + 1);
+                    self.cells.push(Cell { key, min: p, max: p, start, end });
                 }
             }
             self.cell_of.push(self.cells.len() as u32 - 1);
@@ -273,7 +273,7 @@ impl Dbscan {
                         continue;
                     }
                     let cell = self.cells[d as usize];
-                    let (near2, far2) = box_distances2(p, cell.lo, self.side);
+                    let (near2, far2) = box_distances2(p, cell.min, cell.max);
                     if near2 > outside2 {
                         continue;
                     }
@@ -294,7 +294,6 @@ impl Dbscan {
 
     /// Joins cells whose core points touch; core points of one cell are one cluster already.
     fn link_cells(&mut self) {
-        let eps2 = self.eps * self.eps;
         self.root.clear();
         self.root.extend(0..self.cells.len() as u32);
         for c in 0..self.cells.len() {
@@ -307,7 +306,7 @@ impl Dbscan {
                     continue;
                 }
                 let (rc, rd) = (find(&mut self.root, c), find(&mut self.root, d));
-                if rc != rd && self.cores_touch(c, d, eps2) {
+                if rc != rd && self.cores_touch(c, d) {
                     self.root[rc.max(rd)] = rc.min(rd) as u32;
                 }
             }
@@ -318,10 +317,20 @@ impl Dbscan {
         }
     }
 
-    fn cores_touch(&self, c: usize, d: usize, eps2: f64) -> bool {
-        let cores = |cell: usize| self.cells[cell].range().filter(|&s| self.core[s]);
-        cores(c)
-            .any(|s| cores(d).any(|t| (self.sorted[s] - self.sorted[t]).length_squared() <= eps2))
+    fn cores_touch(&self, c: usize, d: usize) -> bool {
+        let eps2 = self.eps * self.eps;
+        let outside2 = (self.eps * (1.0 + MARGIN)).powi(2);
+        let (cc, cd) = (self.cells[c], self.cells[d]);
+        let pts = &self.sorted;
+        let cores = |cell: Cell| cell.range().filter(|&s| self.core[s]);
+        // Two clumps a couple of cells apart would otherwise cost the product of their sizes.
+        if box_gap2(cc, cd) > outside2 {
+            return false;
+        }
+        cores(cc).any(|s| {
+            box_distances2(pts[s], cd.min, cd.max).0 <= outside2
+                && cores(cd).any(|t| (pts[s] - pts[t]).length_squared() <= eps2)
+        })
     }
 
     fn label(&mut self, n: usize) {
@@ -398,13 +407,16 @@ fn unpack(key: u64) -> (i32, i32) {
     (unbias(key >> 32), unbias(key & 0xffff_ffff))
 }
 
-/// Squared distances from `p` to the nearest and the farthest point of the box
-/// `[lo, lo + side]²`.
-fn box_distances2(p: DVec2, lo: DVec2, side: f64) -> (f64, f64) {
-    let hi = lo + DVec2::splat(side);
+/// Squared distances from `p` to the nearest and the farthest point of the box `[lo, hi]`.
+fn box_distances2(p: DVec2, lo: DVec2, hi: DVec2) -> (f64, f64) {
     let near = (lo - p).max(p - hi).max(DVec2::ZERO);
     let far = (p - lo).abs().max((hi - p).abs());
     (near.length_squared(), far.length_squared())
+}
+
+/// Squared gap between the bounding boxes of two cells.
+fn box_gap2(a: Cell, b: Cell) -> f64 {
+    (a.min - b.max).max(b.min - a.max).max(DVec2::ZERO).length_squared()
 }
 
 /// Union-find root with path halving.

@@ -194,9 +194,7 @@ impl Controller for Mpc {
             self.route_len,
             pos,
             self.goal.position(),
-            self.p.base_speed,
-            n,
-            self.p.ts,
+            &self.p,
         );
         self.select_statics(pos);
         let fleet: Vec<&Plan> = obs

@@ -69,6 +69,7 @@ mod tests {
     use super::*;
 
     #[test]
+    #[allow(clippy::needless_range_loop)] // matrix indices read clearer than iterators here
     fn jacobians_match_finite_differences() {
         let s = [1.0, -2.0, 0.7];
         let u = Command::new(1.1, 0.4);

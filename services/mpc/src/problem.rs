@@ -104,9 +104,9 @@ fn for_each_constraint(
     mut f: impl FnMut(usize, HalfPlane, f64, f64),
 ) {
     let near = p.trust_region + PRUNE_BEYOND_M;
-    for k in 1..=p.n {
-        let pb = DVec2::new(xbar[k][0], xbar[k][1]);
-        let heading = DVec2::new(xbar[k][2].cos(), xbar[k][2].sin());
+    for (k, xk) in xbar.iter().enumerate().take(p.n + 1).skip(1) {
+        let pb = DVec2::new(xk[0], xk[1]);
+        let heading = DVec2::new(xk[2].cos(), xk[2].sin());
         let beta = p.beta.get(k - 1).copied().unwrap_or(0.0);
         // Eq. (5): predicted ellipses at the same time as x_k, weighted β_k·α_m.
         if let Some(slot) = tp.forecast.slots.get(k) {

@@ -1,6 +1,7 @@
 //! The local reference for one tick (§5.6): N + 1 points spaced v_ref·ts along the base
 //! reference from the docking point, and the speed reference v_ref.
 
+use crate::params::MpcParams;
 use fonav_shared_types::ReferenceSample;
 use fonav_shared_types::reference::Progress;
 use glam::DVec2;
@@ -19,7 +20,7 @@ pub struct LocalReference {
 impl LocalReference {
     /// Fills the reference from the docking index of `progress`.
     ///
-    /// `base_speed` is the nominal speed; near the goal on the last leg the speed reference falls
+    /// `p.base_speed` is the nominal speed; near the goal on the last leg the speed reference falls
     /// to 2·dist/(N·ts) so the robot arrives at rest (the authors let it rise to 1.5 m/s first;
     /// fonav never asks for more than the nominal speed).
     pub fn update(
@@ -29,10 +30,9 @@ impl LocalReference {
         route_len: usize,
         position: DVec2,
         goal: DVec2,
-        base_speed: f64,
-        horizon: usize,
-        ts: f64,
+        p: &MpcParams,
     ) {
+        let (base_speed, horizon, ts) = (p.base_speed, p.n, p.ts);
         self.points.clear();
         let d_goal = goal.distance(position);
         self.v_ref = if progress.is_final_leg(reference, route_len)
@@ -95,6 +95,12 @@ mod tests {
     use super::*;
     use fonav_shared_types::reference::sample_route;
 
+    fn params() -> MpcParams {
+        let mut p = MpcParams::from_config(&fonav_rt_config::Config::default_config());
+        (p.base_speed, p.n, p.ts) = (1.2, 20, 0.2);
+        p
+    }
+
     #[test]
     fn points_are_spaced_v_ref_ts_along_the_path() {
         let route = [DVec2::ZERO, DVec2::new(20.0, 0.0)];
@@ -108,9 +114,7 @@ mod tests {
             2,
             DVec2::new(0.3, 0.05),
             DVec2::new(20.0, 0.0),
-            1.2,
-            20,
-            0.2,
+            &params(),
         );
         assert_eq!(l.points.len(), 21);
         assert_eq!(l.v_ref, 1.2);
@@ -127,9 +131,7 @@ mod tests {
             2,
             DVec2::new(0.4, 0.05),
             DVec2::new(20.0, 0.0),
-            1.2,
-            20,
-            0.2,
+            &params(),
         );
         assert!(
             (l.points[0] - DVec2::new(0.4, 0.0)).length() < 1e-9,
@@ -151,9 +153,7 @@ mod tests {
             2,
             DVec2::new(1.0, 0.0),
             DVec2::new(2.0, 0.0),
-            1.2,
-            20,
-            0.2,
+            &params(),
         );
         // 1 m from the goal: 2·1/4 = 0.5 m/s; the points stop at the goal.
         assert!((l.v_ref - 0.5).abs() < 1e-12);

@@ -74,7 +74,7 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     let every = args.every.max(1);
     let mut frames: Vec<Snapshot> = Vec::new();
     let mut record = |f: &Frame<'_>| {
-        if f.tick % every == 0 {
+        if f.tick.is_multiple_of(every) {
             let ellipses = f
                 .forecast
                 .slots
