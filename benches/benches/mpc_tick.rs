@@ -10,7 +10,7 @@ use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let sc = Scenario::load("s2").expect("built-in scenario s2");
-    let cfg = config_for(&sc).expect("s2 preset");
+    let cfg = config_for(Some(&sc), &[]).expect("s2 preset");
     let p = MpcParams::from_config(&cfg);
     // Evenly spaced ticks of one episode: free driving, people close, arrival.
     let inst = subsample(record(&sc, &cfg, 1, 1), 16);

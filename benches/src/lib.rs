@@ -19,26 +19,42 @@ use std::time::Instant;
 /// Errors of the benchmark tools (I/O, configuration, JSON).
 pub type Error = Box<dyn std::error::Error + Send + Sync>;
 
+/// Median of a few timings, ms.
+fn median_ms(mut t: Vec<f64>) -> f64 {
+    t.sort_by(f64::total_cmp);
+    t[t.len() / 2]
+}
+
 /// Solves every instance with SCP (`Mpc::solve_instance`) and then PANOC, one after the other on
-/// this thread, timing each; `progress(i)` is called after instance i.
+/// this thread, `repeat` times each (the median time is kept: on a shared machine a single
+/// solve can be preempted); `progress(i)` is called after instance i.
 pub fn compare(
     p: &MpcParams,
     instances: &[Instance],
     settings: &PanocSettings,
+    repeat: usize,
     mut progress: impl FnMut(usize),
 ) -> Vec<Row> {
     let mut mpc = Mpc::new(p.clone());
     let mut rows = Vec::with_capacity(instances.len());
     for (i, inst) in instances.iter().enumerate() {
-        let t0 = Instant::now();
-        let scp = mpc.solve_instance(inst);
-        let scp_ms = t0.elapsed().as_secs_f64() * 1e3;
-        let pan = panoc::solve(p, inst, settings);
+        let (mut scp_t, mut pan_t) = (Vec::new(), Vec::new());
+        let mut last = None;
+        for _ in 0..repeat.max(1) {
+            let t0 = Instant::now();
+            let scp = mpc.solve_instance(inst);
+            scp_t.push(t0.elapsed().as_secs_f64() * 1e3);
+            let pan = panoc::solve(p, inst, settings);
+            pan_t.push(pan.time.as_secs_f64() * 1e3);
+            last = Some((scp, pan));
+        }
+        let Some((scp, pan)) = last else { continue };
+        let (scp_ms, panoc_ms) = (median_ms(scp_t), median_ms(pan_t));
         let mut warm = inst.warm.clone();
         fonav_mpc::scp::clamp_inputs(p, inst.last, &mut warm);
         rows.push(Row {
             scp_ms,
-            panoc_ms: pan.time.as_secs_f64() * 1e3,
+            panoc_ms,
             scp_merit: panoc::merit_of(p, inst, &scp.u),
             panoc_merit: panoc::merit_of(p, inst, &pan.u),
             warm_merit: panoc::merit_of(p, inst, &warm),

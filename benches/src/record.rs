@@ -12,11 +12,18 @@ use std::io::{BufRead, BufReader, BufWriter, Write};
 use std::path::Path;
 use std::sync::{Arc, Mutex};
 
-/// The configuration a scenario was published with (its preset, else the defaults).
-pub fn config_for(scenario: &Scenario) -> Result<Config, Error> {
+/// The configuration a scenario was published with (its preset, else the defaults), then the
+/// `KEY=VALUE` overrides in `sets` (as `fonav --set`).
+pub fn config_for(scenario: Option<&Scenario>, sets: &[String]) -> Result<Config, Error> {
     let mut b = Config::builder();
-    if let Some(p) = scenario.file.preset.as_deref() {
+    if let Some(p) = scenario.and_then(|s| s.file.preset.as_deref()) {
         b = b.preset(p);
+    }
+    for s in sets {
+        let (k, v) = s
+            .split_once('=')
+            .ok_or_else(|| format!("--set `{s}`: expected KEY=VALUE"))?;
+        b = b.set(k.trim(), v.trim());
     }
     Ok(b.build()?)
 }

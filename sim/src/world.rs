@@ -37,7 +37,7 @@ pub enum Collision {
         /// Second robot.
         b: u32,
     },
-    /// A robot centre inside an obstacle inflated by the robot radius.
+    /// A robot centre inside an obstacle inflated by the robot radius, or outside the map.
     RobotStatic {
         /// The robot.
         robot: u32,
@@ -261,9 +261,8 @@ impl World {
     /// The first collision among robots that moved this tick (parked robots are out of the
     /// authors' loop, but a moving robot can still hit one).
     fn collision(&self, applied: &[Command]) -> Option<Collision> {
-        let moving = |i: usize| !self.agents[i].done || applied[i] != Command::default();
         for (i, a) in self.agents.iter().enumerate() {
-            if !moving(i) && a.done {
+            if a.done && applied[i] == Command::default() {
                 continue;
             }
             let p = a.robot.pose.position();
@@ -275,7 +274,8 @@ impl World {
                     });
                 }
             }
-            if self.collision_map.in_obstacle(p) {
+            // Leaving the map counts as hitting a wall (the authors only tested polygons).
+            if self.collision_map.in_obstacle(p) || !self.collision_map.boundary.contains(p) {
                 return Some(Collision::RobotStatic { robot: i as u32 });
             }
             for h in &self.people {

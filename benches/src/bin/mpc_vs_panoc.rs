@@ -34,6 +34,13 @@ struct Args {
     /// file stem without `instances-`, and its scenario's preset applies when it names one.
     #[arg(long = "instances", value_name = "FILE")]
     instances: Vec<PathBuf>,
+    /// Override a configuration key for recording and solving, e.g. `--set
+    /// mpc.max_sqp_iterations=6` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    /// Solves per instance and solver; the median time is reported.
+    #[arg(long, default_value_t = 1)]
+    repeat: usize,
     /// PANOC outer (penalty) iterations.
     #[arg(long, default_value_t = 10)]
     max_outer: usize,
@@ -48,17 +55,14 @@ fn groups(args: &Args) -> Result<Vec<(String, MpcParams, Vec<Instance>)>, Error>
         for f in &args.instances {
             let stem = f.file_stem().and_then(|s| s.to_str()).unwrap_or("file");
             let name = stem.strip_prefix("instances-").unwrap_or(stem).to_string();
-            let cfg = match Scenario::load(&name) {
-                Ok(sc) => config_for(&sc)?,
-                Err(_) => fonav_rt_config::Config::builder().build()?,
-            };
+            let cfg = config_for(Scenario::load(&name).ok().as_ref(), &args.sets)?;
             out.push((name, MpcParams::from_config(&cfg), read_jsonl(f)?));
         }
         return Ok(out);
     }
     for name in &args.scenarios {
         let sc = Scenario::load(name)?;
-        let cfg = config_for(&sc)?;
+        let cfg = config_for(Some(&sc), &args.sets)?;
         eprint!("recording {name}: {} runs ... ", args.runs);
         let t0 = std::time::Instant::now();
         let inst = record(&sc, &cfg, args.runs, args.seed);
@@ -121,7 +125,7 @@ fn main() -> Result<(), Error> {
         scp_params.get_or_insert_with(|| p.clone());
         let total = inst.len();
         let t0 = std::time::Instant::now();
-        let rows = compare(&p, &inst, &settings, |i| {
+        let rows = compare(&p, &inst, &settings, args.repeat, |i| {
             if (i + 1) % 500 == 0 {
                 eprintln!("  {name}: {}/{total} solved", i + 1);
             }
@@ -143,7 +147,7 @@ fn main() -> Result<(), Error> {
     println!(
         "SCP (Clarabel, Mpc::solve_instance, ≤{} QPs, tol {:e}) vs PANOC (OpEn ALM/PM, \
          ε = δ = {:e}, L-BFGS {}, ≤{} inner × {} outer, c0 {} ×{}), N = {}, deadline {} s; \
-         times in ms, gap = (merit_SCP − merit_PANOC)/max(|merit_PANOC|, 1)",
+         times in ms (median of {} solves each), gap = (merit_SCP − merit_PANOC)/max(|merit_PANOC|, 1)",
         sp.max_iterations,
         sp.tolerance,
         settings.tolerance,
@@ -153,7 +157,8 @@ fn main() -> Result<(), Error> {
         settings.initial_penalty,
         settings.penalty_factor,
         sp.n,
-        sp.deadline
+        sp.deadline,
+        args.repeat.max(1)
     );
     print!("{}", table(&summaries));
     let json = serde_json::json!({
@@ -161,6 +166,7 @@ fn main() -> Result<(), Error> {
         "horizon": sp.n,
         "critical_steps": sp.n_crit,
         "scp": { "max_qps": sp.max_iterations, "tolerance": sp.tolerance },
+        "repeat": args.repeat,
         "panoc": {
             "tolerance": settings.tolerance,
             "delta_tolerance": settings.delta_tolerance,

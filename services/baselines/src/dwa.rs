@@ -138,22 +138,16 @@ impl Dwa {
         let reach_v = (v + self.acc_min * ts, v + self.acc_max * ts);
         let reach_w = (w - self.alpha_max * ts, w + self.alpha_max * ts);
         let vs = axis(reach_v, (0.0, self.v_max), v, p.vel_resolution);
-        let ws = axis(
-            reach_w,
-            (-self.omega_max, self.omega_max),
-            w,
-            p.ang_resolution,
-        );
+        let w_max = self.omega_max;
+        let ws = axis(reach_w, (-w_max, w_max), w, p.ang_resolution);
         (vs, ws)
     }
 
     /// Fills `bodies_at` for steps 0..=N: people (predicted) and the other robots (planned).
     fn fill_bodies(&mut self, obs: &Observation<'_>) {
         let (n, me) = (self.params.horizon, self.robot_id);
-        let (person, robot) = (
-            self.robot_radius + self.person_radius,
-            2.0 * self.robot_radius,
-        );
+        let person = self.robot_radius + self.person_radius;
+        let robot = 2.0 * self.robot_radius;
         let now: Vec<DVec2> = obs.people.iter().filter_map(|t| t.current()).collect();
         self.bodies_at.resize_with(n + 1, Vec::new);
         for (k, slot) in self.bodies_at.iter_mut().enumerate() {
@@ -462,6 +456,8 @@ mod tests {
         }];
         // The gap between bodies (0.25 + 0.2 m) must stay ≥ the dynamic threshold 0.2 m.
         let gap = |p: &Pose| p.position().distance(person) - 0.45;
+        // With the [WTA] weights it stays put (2/gap past the person costs more than the speed
+        // gained) and, stuck, turns in place.
         let out = tick(&mut dwa, Pose::default(), Command::default(), &people);
         assert!(
             out.outcome == Outcome::Brake || out.command.omega.abs() > 1e-9,

@@ -1,5 +1,6 @@
 //! Times one CGF call on a busy scene: 15 people × 100 samples × 20 steps (1500 points per
-//! step), plus a worst case where every sample of every person falls inside one eps disc.
+//! step), once with samples spreading by 5 cm per step (σ = 1 m at step 20, heavy overlap) and
+//! once with tight 2 cm clumps (many points per grid cell).
 //!
 //! `cargo run --release -p fonav-grouper --example cgf_timing`
 
@@ -75,7 +76,7 @@ fn main() {
     let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
     let mut cgf = Cgf::new(&cfg.cgf, cfg.pedestrian.radius_m.get());
     let (tracks, typical) = scene(&mut rng, |k| 0.05 * k as f64, 2.0);
-    time("typical (σ grows 5 cm/step)", &mut cgf, &tracks, &typical);
+    time("spread (σ = 5 cm × step)", &mut cgf, &tracks, &typical);
     let (tracks, dense) = scene(&mut rng, |_| 0.02, 0.0);
-    time("worst case (1500 in one disc)", &mut cgf, &tracks, &dense);
+    time("clumped (σ = 2 cm)", &mut cgf, &tracks, &dense);
 }

@@ -83,6 +83,12 @@ pub fn scp(
         out_of_time |= res.status == SolverStatus::MaxTime;
         if !matches!(
             res.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+        ) {
+            tracing::debug!(status = ?res.status, qps = w.qps, "QP not solved");
+        }
+        if !matches!(
+            res.status,
             SolverStatus::Solved
                 | SolverStatus::AlmostSolved
                 | SolverStatus::MaxTime

@@ -2,7 +2,7 @@
 //! controllers and predictor named on the command line.
 
 use crate::error::CliError;
-use fonav_baselines::{Rpp, RppParams};
+use fonav_baselines::{Dwa, DwaParams, Rpp, RppParams};
 use fonav_grouper::Cgf;
 use fonav_mpc::{Mpc, MpcParams};
 use fonav_predictor::{ConstantVelocity, NoPrediction};
@@ -17,6 +17,8 @@ pub enum ControllerKind {
     Rpp,
     /// fonav's MPC (SCP on Clarabel) with CGF ellipses from the predictor.
     Mpc,
+    /// The dynamic window approach (the paper's DWA-CVM baseline with `--predictor cvm`).
+    Dwa,
 }
 
 impl ControllerKind {
@@ -25,6 +27,7 @@ impl ControllerKind {
         match self {
             Self::Rpp => "rpp",
             Self::Mpc => "mpc",
+            Self::Dwa => "dwa",
         }
     }
 }
@@ -96,6 +99,7 @@ pub fn agents(
             ControllerKind::Rpp => Box::new(Rpp::new(config, RppParams::default()))
                 as Box<dyn fonav_shared_types::Controller>,
             ControllerKind::Mpc => Box::new(Mpc::new(MpcParams::from_config(config))),
+            ControllerKind::Dwa => Box::new(Dwa::new(config, DwaParams::default())),
         })
         .collect();
     let grouped = predictor != PredictorKind::None;

@@ -165,6 +165,7 @@ pub fn method_name(controller: &str, predictor: &str) -> String {
     match (controller, predictor) {
         ("rpp", _) => "RPP".into(),
         ("mpc", "ncvm") => "MPC-nCVM".into(),
+        ("dwa", _) => "DWA-CVM".into(),
         (c, p) => format!("{}-{}", c.to_uppercase(), p.to_uppercase()),
     }
 }

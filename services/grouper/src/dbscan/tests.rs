@@ -145,3 +145,17 @@ proptest::proptest! {
         proptest::prop_assert_eq!(db.labels(), &reference(&pts, eps, min_samples)[..]);
     }
 }
+
+#[test]
+fn counting_sort_and_comparison_sort_agree() {
+    // The scatter's bounding box is compact (counting sort); one far outlier makes it huge
+    // (comparison sort). The outlier is noise and must change nothing else.
+    let pts = scatter();
+    let mut far = pts.clone();
+    far.push(DVec2::new(1e4, -1e4));
+    let (mut a, mut b) = (Dbscan::new(0.4, 6), Dbscan::new(0.4, 6));
+    a.run(&pts);
+    b.run(&far);
+    assert_eq!(&b.labels()[..pts.len()], a.labels());
+    assert_eq!(b.labels()[pts.len()], NOISE);
+}
