@@ -4,7 +4,7 @@ use fonav_rt_config::{CgfConfig, CgfGrouping, CovarianceModel};
 use fonav_shared_types::{Ellipse, Grouper, ObstacleForecast, Prediction, Track};
 use glam::DVec2;
 
-use crate::dbscan::Dbscan;
+use crate::dbscan::{Dbscan, NOISE};
 use crate::fit::{Moments, accumulate};
 
 /// Clustering and Gaussian fitting (CGF, reference §7) behind the [`Grouper`] trait.
@@ -47,6 +47,8 @@ pub struct Cgf {
     grouping: CgfGrouping,
     person_radius: f64,
     points: Vec<DVec2>,
+    /// Where each person's samples sit in `points` (start, end), to find people lost as noise.
+    ranges: Vec<(usize, usize)>,
     moments: Vec<Moments>,
     candidates: Vec<Candidate>,
 }
@@ -74,6 +76,7 @@ impl Cgf {
             grouping: cfg.grouping,
             person_radius: person_radius_m,
             points: Vec::new(),
+            ranges: Vec::new(),
             moments: Vec::new(),
             candidates: Vec::new(),
         }
@@ -129,6 +132,7 @@ impl Cgf {
         self.candidates.clear();
         let min_samples = self.dbscan.min_samples();
         self.points.clear();
+        self.ranges.clear();
         for person in &prediction.samples {
             let samples = person.get(step).map_or(&[][..], Vec::as_slice);
             let finite = samples.iter().filter(|p| p.is_finite()).count();
@@ -139,10 +143,13 @@ impl Cgf {
                 self.push_sparse(samples, finite);
                 continue;
             }
+            let start = self.points.len();
             self.points.extend(samples.iter().filter(|p| p.is_finite()));
+            self.ranges.push((start, self.points.len()));
             if self.grouping == CgfGrouping::PerPerson {
                 self.cluster_points();
                 self.points.clear();
+                self.ranges.clear();
             }
         }
         if self.grouping == CgfGrouping::Pooled {
@@ -185,6 +192,17 @@ impl Cgf {
                 count: m.count,
                 order,
             });
+        }
+        // fonav's rule: a person whose samples are all noise (spread thinner than eps allows, as
+        // nCVM's are far ahead) is still there, as one ellipse fitted to all their samples.
+        for &(a, b) in &self.ranges {
+            if self.dbscan.labels()[a..b].iter().all(|&l| l == NOISE) {
+                if let Some(m) = Moments::of(&self.points[a..b]) {
+                    let order = self.candidates.len();
+                    let ellipse = m.ellipse(self.covariance, self.k_sigma, self.person_radius, 0.0);
+                    self.candidates.push(Candidate { ellipse, count: b - a, order });
+                }
+            }
         }
     }
 

@@ -317,3 +317,24 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn a_person_whose_samples_are_all_noise_is_kept_as_one_ellipse() {
+    use fonav_rt_config::Config;
+    use fonav_shared_types::{Grouper, ObstacleForecast, Prediction, Track};
+    use glam::DVec2;
+    let cfg = Config::default_config();
+    let mut cgf = fonav_grouper::Cgf::new(&cfg.cgf, 0.2);
+    // 20 samples 1 m apart on a line: no two within eps = 0.5, so DBSCAN calls all noise.
+    let samples: Vec<DVec2> = (0..20).map(|i| DVec2::new(f64::from(i), 0.0)).collect();
+    let prediction = Prediction { ids: vec![1], samples: vec![vec![samples]] };
+    let tracks = [Track { id: 1, history: vec![DVec2::ZERO] }];
+    let mut out = ObstacleForecast::default();
+    cgf.group(&tracks, &prediction, &mut out);
+    assert_eq!(out.slots[1].len(), 1);
+    let e = out.slots[1][0];
+    // Mean x = 9.5; σ_x of 0..19 = √((20² − 1)/12) = 5.766; semi-axis 3σ + 0.2.
+    assert!((e.centre - DVec2::new(9.5, 0.0)).length() < 1e-9);
+    assert!((e.semi_axes.max_element() - (3.0 * (399.0f64 / 12.0).sqrt() + 0.2)).abs() < 1e-9);
+    assert_eq!(e.weight, 1.0);
+}

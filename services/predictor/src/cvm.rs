@@ -18,8 +18,12 @@ impl Predictor for ConstantVelocity {
         for (track, steps) in tracks.iter().zip(out.samples.iter_mut()) {
             out.ids.push(track.id);
             let h = &track.history;
+            // A track with no position yet gets no samples (never a phantom at the origin).
             let (current, delta) = match h.len() {
-                0 => (glam::DVec2::ZERO, glam::DVec2::ZERO),
+                0 => {
+                    steps.clear();
+                    continue;
+                }
                 1 => (h[0], glam::DVec2::ZERO),
                 n => (h[n - 1], h[n - 1] - h[n - 2]),
             };

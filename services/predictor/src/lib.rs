@@ -1,5 +1,5 @@
-//! Motion predictors behind the `Predictor` trait: the constant-velocity baseline now; nCVM and
-//! the energy-based U-Net (ONNX Runtime) come with later issues.
+//! Motion predictors behind the `Predictor` trait: constant velocity (CVM) and its noisy
+//! sampling variant (nCVM); the energy-based U-Net (ONNX Runtime) comes with a later issue.
 
 pub mod cvm;
 pub mod ncvm;

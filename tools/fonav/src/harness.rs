@@ -5,7 +5,7 @@ use crate::error::CliError;
 use fonav_baselines::{Dwa, DwaParams, Rpp, RppParams};
 use fonav_grouper::Cgf;
 use fonav_mpc::{Mpc, MpcParams};
-use fonav_predictor::{ConstantVelocity, NoPrediction};
+use fonav_predictor::{ConstantVelocity, NoPrediction, NoisyConstantVelocity};
 use fonav_rt_config::Config;
 use fonav_sim::{Agents, Scenario};
 use std::path::PathBuf;
@@ -39,6 +39,8 @@ pub enum PredictorKind {
     None,
     /// Constant velocity (last displacement).
     Cvm,
+    /// Noisy constant velocity: 20 samples with N(0, 10°) heading noise (the paper's nCVM).
+    Ncvm,
 }
 
 impl PredictorKind {
@@ -47,6 +49,7 @@ impl PredictorKind {
         match self {
             Self::None => "none",
             Self::Cvm => "cvm",
+            Self::Ncvm => "ncvm",
         }
     }
 }
@@ -93,7 +96,6 @@ pub fn agents(
     predictor: PredictorKind,
     seed: u64,
 ) -> Agents<'static> {
-    let _ = seed;
     let controllers = (0..scenario.file.robots.len())
         .map(|_| match controller {
             ControllerKind::Rpp => Box::new(Rpp::new(config, RppParams::default()))
@@ -106,6 +108,7 @@ pub fn agents(
     let predictor: Box<dyn fonav_shared_types::Predictor> = match predictor {
         PredictorKind::None => Box::new(NoPrediction),
         PredictorKind::Cvm => Box::new(ConstantVelocity),
+        PredictorKind::Ncvm => Box::new(NoisyConstantVelocity::from_config(&config.predictor, seed)),
     };
     // Without predictions the forecast holds the people now (the episode's default); with them,
     // CGF turns the samples into ellipses.
