@@ -116,6 +116,15 @@ fn a_robot_outside_the_tolerance_times_out_after_limit_over_tick_plus_one() {
 #[test]
 fn leaving_the_map_is_a_static_collision() {
     // South from y = 0.5: y = 0.5 − 0.02·k·(k+1) is 0.1 after tick 4 and −0.1 after tick 5.
-    let mut w = world(&format!("{HEADER}[[robots]]\nstart = [5.0, 0.5]\nheading_deg = -90.0\nroute = [1, 2]\n"));
-    assert_eq!(run(&mut w, Command::new(1.5, 0.0), 50), (5, EndReason::Collision, Some(Collision::RobotStatic { robot: 0 })));
+    let mut w = world(&format!(
+        "{HEADER}[[robots]]\nstart = [5.0, 0.5]\nheading_deg = -90.0\nroute = [1, 2]\n"
+    ));
+    assert_eq!(
+        run(&mut w, Command::new(1.5, 0.0), 50),
+        (
+            5,
+            EndReason::Collision,
+            Some(Collision::RobotStatic { robot: 0 })
+        )
+    );
 }

@@ -196,12 +196,16 @@ impl Cgf {
         // fonav's rule: a person whose samples are all noise (spread thinner than eps allows, as
         // nCVM's are far ahead) is still there, as one ellipse fitted to all their samples.
         for &(a, b) in &self.ranges {
-            if self.dbscan.labels()[a..b].iter().all(|&l| l == NOISE) {
-                if let Some(m) = Moments::of(&self.points[a..b]) {
-                    let order = self.candidates.len();
-                    let ellipse = m.ellipse(self.covariance, self.k_sigma, self.person_radius, 0.0);
-                    self.candidates.push(Candidate { ellipse, count: b - a, order });
-                }
+            if self.dbscan.labels()[a..b].iter().all(|&l| l == NOISE)
+                && let Some(m) = Moments::of(&self.points[a..b])
+            {
+                let order = self.candidates.len();
+                let ellipse = m.ellipse(self.covariance, self.k_sigma, self.person_radius, 0.0);
+                self.candidates.push(Candidate {
+                    ellipse,
+                    count: b - a,
+                    order,
+                });
             }
         }
     }

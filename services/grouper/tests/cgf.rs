@@ -327,8 +327,14 @@ fn a_person_whose_samples_are_all_noise_is_kept_as_one_ellipse() {
     let mut cgf = fonav_grouper::Cgf::new(&cfg.cgf, 0.2);
     // 20 samples 1 m apart on a line: no two within eps = 0.5, so DBSCAN calls all noise.
     let samples: Vec<DVec2> = (0..20).map(|i| DVec2::new(f64::from(i), 0.0)).collect();
-    let prediction = Prediction { ids: vec![1], samples: vec![vec![samples]] };
-    let tracks = [Track { id: 1, history: vec![DVec2::ZERO] }];
+    let prediction = Prediction {
+        ids: vec![1],
+        samples: vec![vec![samples]],
+    };
+    let tracks = [Track {
+        id: 1,
+        history: vec![DVec2::ZERO],
+    }];
     let mut out = ObstacleForecast::default();
     cgf.group(&tracks, &prediction, &mut out);
     assert_eq!(out.slots[1].len(), 1);

@@ -108,7 +108,9 @@ pub fn agents(
     let predictor: Box<dyn fonav_shared_types::Predictor> = match predictor {
         PredictorKind::None => Box::new(NoPrediction),
         PredictorKind::Cvm => Box::new(ConstantVelocity),
-        PredictorKind::Ncvm => Box::new(NoisyConstantVelocity::from_config(&config.predictor, seed)),
+        PredictorKind::Ncvm => {
+            Box::new(NoisyConstantVelocity::from_config(&config.predictor, seed))
+        }
     };
     // Without predictions the forecast holds the people now (the episode's default); with them,
     // CGF turns the samples into ellipses.
