@@ -209,7 +209,7 @@ impl TickCost {
                 self.points[k],
                 self.points[(k + 1).min(self.points.len() - 1)],
             );
-            let d = q - segment_closest(q, ra, rb);
+            let d = q - fonav_mpc::problem::segment_closest(q, ra, rb);
             j += p.q_rpd * d.length_squared();
             g += 2.0 * p.q_rpd * d;
             for (e, w) in &self.soft[k] {
@@ -352,15 +352,6 @@ pub fn to_commands(u: &[f64]) -> Vec<Command> {
 /// Commands as u.
 pub fn from_commands(c: &[Command]) -> Vec<f64> {
     c.iter().flat_map(|c| [c.v, c.omega]).collect()
-}
-
-fn segment_closest(q: DVec2, a: DVec2, b: DVec2) -> DVec2 {
-    let ab = b - a;
-    let l2 = ab.length_squared();
-    if l2 < 1e-16 {
-        return a;
-    }
-    a + ab * ((q - a).dot(ab) / l2).clamp(0.0, 1.0)
 }
 
 /// `problem::inside_measure` (I = 1 − (l_x/a)² − (l_y/b)²) and its gradient in q.

@@ -185,26 +185,7 @@ pub fn solve(p: &MpcParams, inst: &Instance, s: &PanocSettings) -> PanocSolution
 
 /// `fonav_mpc::problem::merit` of `u` on `inst`: the one yardstick for both solvers.
 pub fn merit_of(p: &MpcParams, inst: &Instance, u: &[Command]) -> f64 {
-    let statics: Vec<fonav_shared_types::Polygon> = inst
-        .statics
-        .iter()
-        .filter_map(|v| {
-            fonav_shared_types::Polygon::new(
-                &v.iter().map(|q| glam::DVec2::from(*q)).collect::<Vec<_>>(),
-            )
-            .ok()
-        })
-        .collect();
-    let fleet: Vec<&fonav_shared_types::Plan> = inst.fleet.iter().collect();
-    let tp = fonav_mpc::problem::TickProblem {
-        s0: inst.s0,
-        last: inst.last,
-        local: &inst.local,
-        forecast: &inst.forecast,
-        statics: &statics,
-        fleet: &fleet,
-    };
     let mut xs = Vec::new();
     rollout(inst.s0, u, p.ts, &mut xs);
-    fonav_mpc::problem::merit(p, &tp, u, &xs)
+    inst.with_problem(|tp| fonav_mpc::problem::merit(p, tp, u, &xs))
 }

@@ -1,6 +1,6 @@
 use super::*;
 use fonav_mpc::dynamics::rollout;
-use fonav_mpc::problem::{TickProblem, merit};
+use fonav_mpc::problem::merit;
 use fonav_mpc::reference::LocalReference;
 use fonav_shared_types::{ObstacleForecast, Pose};
 
@@ -79,20 +79,6 @@ fn smooth_cost_plus_prices_is_merit() {
     let p = with_terminal(params());
     let inst = synthetic(&p);
     let tc = TickCost::new(&p, &inst);
-    let statics: Vec<Polygon> = inst
-        .statics
-        .iter()
-        .map(|v| Polygon::new(&v.iter().map(|q| DVec2::from(*q)).collect::<Vec<_>>()).unwrap())
-        .collect();
-    let fleet: Vec<&Plan> = inst.fleet.iter().collect();
-    let tp = TickProblem {
-        s0: inst.s0,
-        last: inst.last,
-        local: &inst.local,
-        forecast: &inst.forecast,
-        statics: &statics,
-        fleet: &fleet,
-    };
     let mut f2 = vec![0.0; tc.n2()];
     for scale in [1.0, 0.3, 0.0, 1.4] {
         let cmds: Vec<Command> = inst
@@ -105,7 +91,7 @@ fn smooth_cost_plus_prices_is_merit() {
         let priced: f64 = f2.iter().map(|v| HARD_PRICE * (v + v * v)).sum();
         let mut xs = Vec::new();
         rollout(inst.s0, &cmds, p.ts, &mut xs);
-        let want = merit(&p, &tp, &cmds, &xs);
+        let want = inst.with_problem(|tp| merit(&p, tp, &cmds, &xs));
         let got = tc.cost(&u) + priced;
         assert!(
             (got - want).abs() <= 1e-9 * want.abs().max(1.0),

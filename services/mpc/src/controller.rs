@@ -82,32 +82,10 @@ impl Mpc {
 
     /// Solves a recorded instance exactly as `control` would have (same SCP, same deadline).
     pub fn solve_instance(&mut self, inst: &Instance) -> InstanceSolution {
-        let statics: Vec<Polygon> = inst
-            .statics
-            .iter()
-            .filter_map(|v| {
-                Polygon::new(&v.iter().map(|p| glam::DVec2::from(*p)).collect::<Vec<_>>()).ok()
-            })
-            .collect();
-        let fleet: Vec<&Plan> = inst.fleet.iter().collect();
-        let tp = TickProblem {
-            s0: inst.s0,
-            last: inst.last,
-            local: &inst.local,
-            forecast: &inst.forecast,
-            statics: &statics,
-            fleet: &fleet,
-        };
         let deadline = Instant::now() + Duration::from_secs_f64(self.p.deadline);
         self.warm.clone_from(&inst.warm);
-        let outcome = scp(
-            &self.p,
-            &tp,
-            deadline,
-            inst.had_previous,
-            &mut self.warm,
-            &mut self.work,
-        );
+        let (p, warm, work) = (&self.p, &mut self.warm, &mut self.work);
+        let outcome = inst.with_problem(|tp| scp(p, tp, deadline, inst.had_previous, warm, work));
         InstanceSolution {
             outcome,
             u: self.work.best_u.clone(),

@@ -34,3 +34,27 @@ pub struct Instance {
 
 /// Where an [`crate::Mpc`] puts the instances it solves, when asked to record.
 pub type Recorder = Arc<Mutex<Vec<Instance>>>;
+
+impl Instance {
+    /// Runs `f` on the instance viewed as the borrowed problem the solvers take.
+    pub fn with_problem<R>(&self, f: impl FnOnce(&crate::problem::TickProblem<'_>) -> R) -> R {
+        // The polygons were valid when recorded; a hand-edited bad one is skipped, not fatal.
+        let statics: Vec<fonav_shared_types::Polygon> = self
+            .statics
+            .iter()
+            .filter_map(|v| {
+                let ring: Vec<glam::DVec2> = v.iter().map(|p| glam::DVec2::from(*p)).collect();
+                fonav_shared_types::Polygon::new(&ring).ok()
+            })
+            .collect();
+        let fleet: Vec<&Plan> = self.fleet.iter().collect();
+        f(&crate::problem::TickProblem {
+            s0: self.s0,
+            last: self.last,
+            local: &self.local,
+            forecast: &self.forecast,
+            statics: &statics,
+            fleet: &fleet,
+        })
+    }
+}

@@ -77,8 +77,8 @@ fn inside_measure(e: &Ellipse, extra: f64, q: DVec2) -> f64 {
     1.0 - ((c * d.x + s * d.y) / a).powi(2) - ((-s * d.x + c * d.y) / b).powi(2)
 }
 
-/// Squared distance from q to the segment [a, b] and the closest point.
-fn segment_closest(q: DVec2, a: DVec2, b: DVec2) -> DVec2 {
+/// The point of the segment [a, b] closest to q.
+pub fn segment_closest(q: DVec2, a: DVec2, b: DVec2) -> DVec2 {
     let ab = b - a;
     let l2 = ab.length_squared();
     if l2 < 1e-16 {
