@@ -5,6 +5,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release -p fonav
 mkdir -p runs
+# fonav's MPC with nCVM predictions grouped by CGF, then the paper's stop-and-wait baseline.
+./target/release/fonav eval --scenario s2 --controller mpc --predictor ncvm --runs 100 --seed 1
 ./target/release/fonav eval --scenario s2 --controller rpp --runs 100 --seed 1
-./target/release/fonav render --scenario s2 --controller rpp --seed 1 --out runs/s2-rpp.gif
-echo "demo: GIF at runs/s2-rpp.gif"
+./target/release/fonav render --scenario s2 --controller mpc --predictor ncvm --seed 1 --out runs/s2-mpc-ncvm.gif
+echo "demo: GIF at runs/s2-mpc-ncvm.gif"

@@ -53,6 +53,20 @@ pub fn ellipse(e: &Ellipse, extra: f64, p_bar: DVec2, fallback_dir: DVec2) -> Ha
     HalfPlane::new(to_world(n_local), e.centre + to_world(q_local), p_bar)
 }
 
+/// The tangent half-plane of an ellipse (grown by `extra`) with a given outward unit normal `n`:
+/// nᵀp ≥ nᵀc + √((a·nᵀe₁)² + (b·nᵀe₂)²), the ellipse's support function.
+pub fn ellipse_with_normal(e: &Ellipse, extra: f64, n: DVec2, p_bar: DVec2) -> HalfPlane {
+    let (a, b) = (e.semi_axes.x + extra, e.semi_axes.y + extra);
+    let (s, c) = e.angle.sin_cos();
+    let (e1, e2) = (DVec2::new(c, s), DVec2::new(-s, c));
+    let d = n.dot(e.centre) + ((a * n.dot(e1)).powi(2) + (b * n.dot(e2)).powi(2)).sqrt();
+    HalfPlane {
+        n,
+        d,
+        gap: n.dot(p_bar) - d,
+    }
+}
+
 /// Separating half-plane of a disc (another robot): nᵀp ≥ nᵀc + radius.
 pub fn disc(centre: DVec2, radius: f64, p_bar: DVec2, fallback_dir: DVec2) -> HalfPlane {
     let rel = p_bar - centre;
@@ -124,6 +138,23 @@ mod tests {
         let h = ellipse(&e, 0.0, DVec2::new(0.0, 5.0), DVec2::X);
         assert!((h.n - DVec2::Y).length() < 1e-9, "{}", h.n);
         assert!((h.d - 2.0).abs() < 1e-9 && (h.gap - 3.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn support_function_tangent_of_a_rotated_ellipse() {
+        // Semi-axes 2 (along 90°) and 1: along +x the support is b = 1, along +y it is a = 2.
+        let e = Ellipse {
+            centre: DVec2::new(1.0, 1.0),
+            semi_axes: DVec2::new(2.0, 1.0),
+            angle: std::f64::consts::FRAC_PI_2,
+            weight: 1.0,
+        };
+        assert!((ellipse_with_normal(&e, 0.0, DVec2::X, DVec2::ZERO).d - 2.0).abs() < 1e-12);
+        assert!((ellipse_with_normal(&e, 0.0, DVec2::Y, DVec2::ZERO).d - 3.0).abs() < 1e-12);
+        // It agrees with the ray construction where that one's normal is the same.
+        let h = ellipse(&e, 0.3, DVec2::new(1.0, 6.0), DVec2::X);
+        let g = ellipse_with_normal(&e, 0.3, h.n, DVec2::new(1.0, 6.0));
+        assert!((h.d - g.d).abs() < 1e-12 && (h.gap - g.gap).abs() < 1e-12);
     }
 
     #[test]

@@ -109,9 +109,23 @@ fn for_each_constraint(
         let heading = DVec2::new(xk[2].cos(), xk[2].sin());
         let beta = p.beta.get(k - 1).copied().unwrap_or(0.0);
         // Eq. (5): predicted ellipses at the same time as x_k, weighted β_k·α_m.
+        // Keep right of people ahead too: lean the tangent's normal to the right, so a person
+        // met head-on is passed on the right instead of pushing the robot straight back.
+        let right = DVec2::new(heading.y, -heading.x);
+        let lean = |h: HalfPlane, e: &Ellipse, extra: f64| {
+            if (e.centre - pb).dot(heading) > 0.0 {
+                obstacles::ellipse_with_normal(e, extra, (h.n + KEEP_RIGHT * right).normalize(), pb)
+            } else {
+                h
+            }
+        };
         if let Some(slot) = tp.forecast.slots.get(k) {
             for e in slot {
-                let h = obstacles::ellipse(e, p.extra_soft, pb, -heading);
+                let h = lean(
+                    obstacles::ellipse(e, p.extra_soft, pb, -heading),
+                    e,
+                    p.extra_soft,
+                );
                 if h.gap < near {
                     let r2 = (e.semi_axes.x + p.extra_soft) * (e.semi_axes.y + p.extra_soft);
                     // I ≈ 2·depth/r near the boundary, so β·α·I² ≈ β·α·4/r²·depth².
@@ -123,12 +137,20 @@ fn for_each_constraint(
             && let Some(now) = tp.forecast.slots.first()
         {
             for e in now {
-                let h = obstacles::ellipse(e, p.extra_soft, pb, -heading);
+                let h = lean(
+                    obstacles::ellipse(e, p.extra_soft, pb, -heading),
+                    e,
+                    p.extra_soft,
+                );
                 if h.gap < near {
                     let r2 = (e.semi_axes.x + p.extra_soft) * (e.semi_axes.y + p.extra_soft);
                     f(k, h, p.q_crit_dyn * alpha(p, e) * 4.0 / r2.max(1e-6), 0.0);
                 }
-                let h = obstacles::ellipse(e, p.extra_hard, pb, -heading);
+                let h = lean(
+                    obstacles::ellipse(e, p.extra_hard, pb, -heading),
+                    e,
+                    p.extra_hard,
+                );
                 if h.gap < near {
                     f(k, h, HARD_PRICE, HARD_PRICE);
                 }
@@ -145,7 +167,6 @@ fn for_each_constraint(
             // Keep right: tilt the separating normal towards this robot's right when the other
             // is ahead, so two robots meeting head-on both yield to their right instead of
             // pushing each other straight back into a deadlock.
-            let right = DVec2::new(heading.y, -heading.x);
             let ahead = (c - pb).dot(heading) > 0.0;
             let away = (pb - c).normalize_or(-heading);
             let dir = if ahead {

@@ -117,8 +117,14 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         config.eval.warmup_ticks,
     );
 
+    // A preset other than the scenario's own goes into the name, so comparisons do not overwrite.
+    let preset = args
+        .config
+        .preset
+        .as_deref()
+        .map_or(String::new(), |p| format!("-{p}"));
     let id = format!(
-        "{}-{}-{}-seed{}-n{}",
+        "{}-{}-{}{preset}-seed{}-n{}",
         scenario.file.name,
         args.controller.name(),
         args.predictor.name(),
