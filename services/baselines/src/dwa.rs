@@ -50,6 +50,11 @@ pub struct DwaParams {
     pub dynamic_threshold_m: f64,
     /// Gap to a person or robot below which the social term counts (fonav's, not [WTA]), m.
     pub personal_space_m: f64,
+    /// Static clearance beyond which walls and shelves cost nothing, m (fonav's: without it the
+    /// 1/d term pulls the robot off its reference towards the widest free space).
+    pub static_influence_m: f64,
+    /// Clearance to people beyond which they cost nothing, m (fonav's, same reason).
+    pub dynamic_influence_m: f64,
     /// Distance to the goal below which the target speed slows as in RPP, m.
     pub goal_slowdown_m: f64,
 }
@@ -70,6 +75,8 @@ impl Default for DwaParams {
             static_threshold_m: 0.5,
             dynamic_threshold_m: 0.2,
             personal_space_m: 1.0,
+            static_influence_m: 1.0,
+            dynamic_influence_m: 2.0,
             goal_slowdown_m: 1.0,
         }
     }
@@ -213,8 +220,8 @@ impl Dwa {
                 + p.q_goal_dir * wrap(bearing - end.theta).abs()
                 + p.q_ref_deviation * if deviation.is_finite() { deviation } else { 0.0 }
                 // Clearance can only be ≤ 0 when the robot already is that close.
-                + p.q_stc_obstacle / stc.max(1e-3)
-                + p.q_dyn_obstacle / dynamic.max(1e-3)
+                + p.q_stc_obstacle * inverse_within(stc, p.static_influence_m)
+                + p.q_dyn_obstacle * inverse_within(dynamic, p.dynamic_influence_m)
                 + p.q_social * intrusion / steps,
         )
     }
@@ -247,6 +254,16 @@ impl Dwa {
             plan,
             outcome,
         }
+    }
+}
+
+/// 1/d − 1/influence inside the influence distance, 0 beyond: the [WTA] 1/d term made continuous
+/// and local.
+fn inverse_within(d: f64, influence: f64) -> f64 {
+    if d < influence {
+        1.0 / d.max(1e-3) - 1.0 / influence
+    } else {
+        0.0
     }
 }
 

@@ -36,7 +36,7 @@ pub fn run(args: &DatasetArgs) -> Result<(), CliError> {
     let summary = dataset::write_dataset(&args.out, &spec, &trajs, &samples).map_err(
         CliError::io(format!("writing the dataset to {}", args.out.display())),
     )?;
-    println!(
+    say!(
         "{}: {} trajectories, {} position rows, {} samples in {}",
         args.scene,
         summary.trajectories,

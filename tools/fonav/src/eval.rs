@@ -146,7 +146,7 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         };
         let text =
             serde_json::to_string_pretty(&report).map_err(|e| CliError::Run(e.to_string()))?;
-        println!("{text}");
+        say!("{text}");
     } else {
         print_table(&scenario.file.name, args, &summary, &dir);
     }
@@ -224,11 +224,15 @@ fn cell(v: Option<f64>, digits: usize) -> String {
 
 fn print_table(scenario: &str, args: &EvalArgs, s: &Summary, dir: &Path) {
     let method = paper::method_name(args.controller.name(), args.predictor.name());
-    println!(
+    say!(
         "{scenario}: {} runs, seed {}: success {:.0} %, collision {:.0} %, timeout {:.0} %",
-        s.runs, args.seed, s.success_pct, s.collision_pct, s.timeout_pct
+        s.runs,
+        args.seed,
+        s.success_pct,
+        s.collision_pct,
+        s.timeout_pct
     );
-    println!(
+    say!(
         "{:<16} {:>6} {:>6} {:>7} {:>6} {:>8} {:>7} {:>7} {:>10} {:>10} {:>8}",
         "method",
         "lin",
@@ -258,7 +262,7 @@ fn print_table(scenario: &str, args: &EvalArgs, s: &Summary, dir: &Path) {
     if let Some(p) = paper::lookup(scenario, &method) {
         print_row(&format!("paper {method}"), &p.values);
     }
-    println!(
+    say!(
         "per-run deviation mean {} ± {} m; closest person {} m; stopped {} s per run; solve p99 {} ms",
         cell(s.deviation_run_mean_m, 3),
         cell(s.deviation_run_std_m, 3),
@@ -266,11 +270,11 @@ fn print_table(scenario: &str, args: &EvalArgs, s: &Summary, dir: &Path) {
         cell(s.stopped_mean_s, 1),
         cell(s.solve_p99_s.map(|x| x * 1e3), 3),
     );
-    println!("records, summary and config in {}", dir.display());
+    say!("records, summary and config in {}", dir.display());
 }
 
 fn print_row(label: &str, v: &[Option<f64>; 10]) {
-    println!(
+    say!(
         "{:<16} {:>6} {:>6} {:>7} {:>6} {:>8} {:>7} {:>7} {:>10} {:>10} {:>7}%",
         label,
         cell(v[0], 3),

@@ -3,6 +3,14 @@
 //! Exit codes: 0 success; 1 a failure while running (I/O…); 2 bad input (usage, configuration,
 //! scenario or map).
 
+/// `println!` that ignores a closed stdout (e.g. `fonav eval | head`) instead of panicking.
+macro_rules! say {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
+
 mod dataset;
 mod error;
 mod eval;
