@@ -1,9 +1,12 @@
 //! fonav's shared vocabulary: units, domain types (poses, tracks, ellipses, plans, commands),
-//! static-map geometry, and the `Predictor` / `Controller` traits that join an algorithm to a
-//! world. Every other crate builds on this one; it depends on nothing of fonav's.
+//! static-map geometry and its rasteriser, reference-path helpers, and the `Predictor` /
+//! `Grouper` / `Controller` traits that join an algorithm to a world. Every other crate builds on
+//! this one; it depends on nothing of fonav's.
 
 pub mod domain;
 pub mod geometry;
+pub mod raster;
+pub mod reference;
 pub mod traits;
 pub mod units;
 
@@ -12,4 +15,3 @@ pub use geometry::{MapSpec, Polygon, StaticMap};
 pub use traits::{
     ControlOutput, Controller, Grouper, Observation, Outcome, Predictor, ReferenceSample, RobotTask,
 };
-pub mod reference;

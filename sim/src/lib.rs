@@ -11,7 +11,9 @@ pub mod error;
 pub mod map;
 pub mod metrics;
 pub mod pedestrian;
-pub mod raster;
+/// The scene rasteriser lives in `fonav-shared-types` so the predictor can use it without the
+/// simulator; re-exported here where the simulator's users look for it.
+pub use fonav_shared_types::raster;
 
 pub mod robot;
 pub mod scenario;

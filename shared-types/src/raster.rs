@@ -9,7 +9,7 @@
 //! and so pass through pixel centres, and this rule keeps such pixels from depending on float
 //! rounding (occupied, the conservative side).
 
-use fonav_shared_types::geometry::{Polygon, StaticMap};
+use crate::geometry::{Polygon, StaticMap};
 use glam::DVec2;
 use std::io::Write as _;
 use std::path::Path;
