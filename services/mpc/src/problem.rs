@@ -19,6 +19,8 @@ const HARD_PRICE: f64 = 1e3;
 const PRUNE_BEYOND_M: f64 = 1.0;
 /// How far the fleet half-plane's normal leans to the right of a robot meeting another.
 const KEEP_RIGHT: f64 = 0.5;
+/// A predicted ellipse this close to someone's current position is taken as a person standing.
+const STANDING_M: f64 = 0.2;
 
 /// Everything fixed during one tick's solve.
 pub struct TickProblem<'a> {
@@ -109,11 +111,19 @@ fn for_each_constraint(
         let heading = DVec2::new(xk[2].cos(), xk[2].sin());
         let beta = p.beta.get(k - 1).copied().unwrap_or(0.0);
         // Eq. (5): predicted ellipses at the same time as x_k, weighted β_k·α_m.
-        // Keep right of people ahead too: lean the tangent's normal to the right, so a person
-        // met head-on is passed on the right instead of pushing the robot straight back.
+        // Keep right of people ahead too: lean the predicted tangents' normals to the right, so a
+        // person met head-on is passed on the right instead of pushing the robot straight back.
+        // The people's current positions (the N_crit terms) are not leaned: leaning those too
+        // pinned a robot between a standing person and a shelf on its right.
         let right = DVec2::new(heading.y, -heading.x);
         let lean = |h: HalfPlane, e: &Ellipse, extra: f64| {
-            if (e.centre - pb).dot(heading) > 0.0 {
+            // Only people who move: a predicted ellipse where somebody stands now is someone
+            // standing, who may be passed on either side.
+            let standing =
+                tp.forecast.slots.first().is_some_and(|now| {
+                    now.iter().any(|c| c.centre.distance(e.centre) < STANDING_M)
+                });
+            if !standing && (e.centre - pb).dot(heading) > 0.0 {
                 obstacles::ellipse_with_normal(e, extra, (h.n + KEEP_RIGHT * right).normalize(), pb)
             } else {
                 h
@@ -137,20 +147,12 @@ fn for_each_constraint(
             && let Some(now) = tp.forecast.slots.first()
         {
             for e in now {
-                let h = lean(
-                    obstacles::ellipse(e, p.extra_soft, pb, -heading),
-                    e,
-                    p.extra_soft,
-                );
+                let h = obstacles::ellipse(e, p.extra_soft, pb, -heading);
                 if h.gap < near {
                     let r2 = (e.semi_axes.x + p.extra_soft) * (e.semi_axes.y + p.extra_soft);
                     f(k, h, p.q_crit_dyn * alpha(p, e) * 4.0 / r2.max(1e-6), 0.0);
                 }
-                let h = lean(
-                    obstacles::ellipse(e, p.extra_hard, pb, -heading),
-                    e,
-                    p.extra_hard,
-                );
+                let h = obstacles::ellipse(e, p.extra_hard, pb, -heading);
                 if h.gap < near {
                     f(k, h, HARD_PRICE, HARD_PRICE);
                 }
