@@ -141,16 +141,24 @@ impl TickCost {
     /// The box C of F1: accelerations (Δv/ts, Δω/ts) within the robot's limits.
     pub fn rate_box(&self) -> (Vec<f64>, Vec<f64>) {
         let p = &self.p;
-        let lo = (0..p.n).flat_map(|_| [p.acc_min, -p.alpha_max]).collect();
-        let hi = (0..p.n).flat_map(|_| [p.acc_max, p.alpha_max]).collect();
+        let lo = (0..p.n)
+            .flat_map(|_| [p.limits.acc_min, -p.limits.alpha_max])
+            .collect();
+        let hi = (0..p.n)
+            .flat_map(|_| [p.limits.acc_max, p.limits.alpha_max])
+            .collect();
         (lo, hi)
     }
 
     /// The input box U: v ∈ [v_min, v_max], |ω| ≤ ω_max.
     pub fn input_box(&self) -> (Vec<f64>, Vec<f64>) {
         let p = &self.p;
-        let lo = (0..p.n).flat_map(|_| [p.v_min, -p.omega_max]).collect();
-        let hi = (0..p.n).flat_map(|_| [p.v_max, p.omega_max]).collect();
+        let lo = (0..p.n)
+            .flat_map(|_| [p.limits.v_min, -p.limits.omega_max])
+            .collect();
+        let hi = (0..p.n)
+            .flat_map(|_| [p.limits.v_max, p.limits.omega_max])
+            .collect();
         (lo, hi)
     }
 
@@ -301,9 +309,9 @@ impl TickCost {
         for (i, f) in f1.iter().enumerate() {
             let t = f + y[i] / scale;
             let (lo, hi) = if i % 2 == 0 {
-                (p.acc_min, p.acc_max)
+                (p.limits.acc_min, p.limits.acc_max)
             } else {
-                (-p.alpha_max, p.alpha_max)
+                (-p.limits.alpha_max, p.limits.alpha_max)
             };
             let d = t - t.clamp(lo, hi);
             j += 0.5 * c * d * d;

@@ -147,3 +147,17 @@ pub struct Deadlines {
     /// A prediction older than this many ticks is stale, >= 0.
     pub stale_prediction_ticks: usize,
 }
+
+impl RobotSpec {
+    /// The base's speed and rate limits in the form the world and the controllers clamp with.
+    pub fn limits(&self) -> fonav_shared_types::limits::Limits {
+        fonav_shared_types::limits::Limits {
+            v_min: self.v_min_m_s.get(),
+            v_max: self.v_max_m_s.get(),
+            omega_max: self.omega_max_rad_s.get(),
+            acc_min: self.acc_min_m_s2.get(),
+            acc_max: self.acc_max_m_s2.get(),
+            alpha_max: self.alpha_max_rad_s2.get(),
+        }
+    }
+}

@@ -5,6 +5,7 @@
 
 pub mod domain;
 pub mod geometry;
+pub mod limits;
 pub mod raster;
 pub mod reference;
 pub mod traits;

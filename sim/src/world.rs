@@ -4,7 +4,7 @@
 //! robots one after another; a lockstep multi-process world cannot, so fonav never does).
 
 use crate::pedestrian::{Gait, Opponent, Pedestrian};
-use crate::robot::{Limits, Robot};
+use crate::robot::Robot;
 use crate::scenario::Scenario;
 use fonav_rt_config::Config;
 use fonav_shared_types::reference::{Progress, route_goal, sample_route};
@@ -80,7 +80,7 @@ impl World {
     /// Sets a scenario up under a configuration; `seed` drives every random draw.
     pub fn new(scenario: &Scenario, config: &Config, seed: u64) -> Self {
         let ts = config.timing.tick_s.get();
-        let limits = Limits::from_spec(&config.robot);
+        let limits = config.robot.limits();
         let spacing = config.robot.reference_spacing_m.get();
         let agents = scenario
             .file

@@ -1,6 +1,7 @@
 //! The MPC's parameters, read once from the configuration (paper symbols in the names).
 
 use fonav_rt_config::Config;
+use fonav_shared_types::limits::Limits;
 
 /// Everything the MPC needs from the configuration.
 #[derive(Debug, Clone, PartialEq)]
@@ -13,18 +14,8 @@ pub struct MpcParams {
     pub ts: f64,
     /// Robot radius, m.
     pub radius: f64,
-    /// Speed box [v_min, v_max], m/s.
-    pub v_min: f64,
-    /// Maximum speed, m/s.
-    pub v_max: f64,
-    /// |ω| bound, rad/s.
-    pub omega_max: f64,
-    /// Acceleration bounds, m/s².
-    pub acc_min: f64,
-    /// Maximum acceleration, m/s².
-    pub acc_max: f64,
-    /// |dω/dt| bound, rad/s².
-    pub alpha_max: f64,
+    /// Speed, turn-rate and acceleration limits.
+    pub limits: Limits,
     /// Nominal speed (reference), m/s.
     pub base_speed: f64,
     /// Q_rpd: reference-path deviation weight (eq. 3).
@@ -80,12 +71,7 @@ impl MpcParams {
             n_crit: c.timing.critical_steps,
             ts: c.timing.tick_s.get(),
             radius: r.radius_m.get(),
-            v_min: r.v_min_m_s.get(),
-            v_max: r.v_max_m_s.get(),
-            omega_max: r.omega_max_rad_s.get(),
-            acc_min: r.acc_min_m_s2.get(),
-            acc_max: r.acc_max_m_s2.get(),
-            alpha_max: r.alpha_max_rad_s2.get(),
+            limits: r.limits(),
             base_speed: r.nominal_speed_ratio * r.v_max_m_s.get(),
             q_rpd: m.q_rpd,
             q_vel: m.q_vel,

@@ -275,21 +275,21 @@ pub fn build_qp(
         qp.square(prox, &[(yi, 1.0)], pb.y);
         // Box and rate limits on u_k.
         let (v, w) = (l.v(k), l.w(k));
-        qp.at_most(&[(v, 1.0)], p.v_max);
-        qp.at_most(&[(v, -1.0)], -p.v_min);
-        qp.at_most(&[(w, 1.0)], p.omega_max);
-        qp.at_most(&[(w, -1.0)], p.omega_max);
+        qp.at_most(&[(v, 1.0)], p.limits.v_max);
+        qp.at_most(&[(v, -1.0)], -p.limits.v_min);
+        qp.at_most(&[(w, 1.0)], p.limits.omega_max);
+        qp.at_most(&[(w, -1.0)], p.limits.omega_max);
         if k == 0 {
-            qp.at_most(&[(v, 1.0)], tp.last.v + p.acc_max * ts);
-            qp.at_most(&[(v, -1.0)], -(tp.last.v + p.acc_min * ts));
-            qp.at_most(&[(w, 1.0)], tp.last.omega + p.alpha_max * ts);
-            qp.at_most(&[(w, -1.0)], -(tp.last.omega - p.alpha_max * ts));
+            qp.at_most(&[(v, 1.0)], tp.last.v + p.limits.acc_max * ts);
+            qp.at_most(&[(v, -1.0)], -(tp.last.v + p.limits.acc_min * ts));
+            qp.at_most(&[(w, 1.0)], tp.last.omega + p.limits.alpha_max * ts);
+            qp.at_most(&[(w, -1.0)], -(tp.last.omega - p.limits.alpha_max * ts));
         } else {
             let (vp, wp) = (l.v(k - 1), l.w(k - 1));
-            qp.at_most(&[(v, 1.0), (vp, -1.0)], p.acc_max * ts);
-            qp.at_most(&[(v, -1.0), (vp, 1.0)], -p.acc_min * ts);
-            qp.at_most(&[(w, 1.0), (wp, -1.0)], p.alpha_max * ts);
-            qp.at_most(&[(w, -1.0), (wp, 1.0)], p.alpha_max * ts);
+            qp.at_most(&[(v, 1.0), (vp, -1.0)], p.limits.acc_max * ts);
+            qp.at_most(&[(v, -1.0), (vp, 1.0)], -p.limits.acc_min * ts);
+            qp.at_most(&[(w, 1.0), (wp, -1.0)], p.limits.alpha_max * ts);
+            qp.at_most(&[(w, -1.0), (wp, 1.0)], p.limits.alpha_max * ts);
         }
     }
     // Terminal term (eq. 6).

@@ -34,16 +34,9 @@ pub struct Workspace {
 
 /// Feasible inputs nearest to `u`: each step within the rate limits of the one before.
 pub fn clamp_inputs(p: &MpcParams, last: Command, u: &mut [Command]) {
-    let ts = p.ts;
     let mut prev = last;
     for c in u.iter_mut() {
-        c.v =
-            c.v.clamp(prev.v + p.acc_min * ts, prev.v + p.acc_max * ts)
-                .clamp(p.v_min, p.v_max);
-        c.omega = c
-            .omega
-            .clamp(prev.omega - p.alpha_max * ts, prev.omega + p.alpha_max * ts)
-            .clamp(-p.omega_max, p.omega_max);
+        *c = p.limits.clamp(*c, prev, p.ts);
         prev = *c;
     }
 }
