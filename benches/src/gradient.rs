@@ -9,12 +9,11 @@
 use fonav_mpc::dynamics::{State, jacobians};
 use fonav_mpc::obstacles;
 use fonav_mpc::{Instance, MpcParams};
-use fonav_shared_types::{Command, Ellipse, Plan, Polygon};
+use fonav_shared_types::{Command, Ellipse, Polygon};
 use glam::DVec2;
 use std::cell::RefCell;
 
-/// `fonav_mpc::problem`'s price of a unit of hard violation (private there; the tests pin it).
-pub const HARD_PRICE: f64 = 1e3;
+pub use fonav_mpc::problem::HARD_PRICE;
 
 /// A hard constraint on the position at one step; its gap is ≥ 0 when satisfied.
 #[derive(Debug, Clone)]
@@ -57,14 +56,6 @@ struct Scratch {
     f1: Vec<f64>,
 }
 
-/// Our step k (position p_{k+1}) sees `plan` one tick later, as `problem::fleet_at` does.
-fn fleet_at(plan: &Plan, kk: usize) -> Option<DVec2> {
-    let s = plan
-        .states
-        .get((kk + 1).min(plan.states.len().saturating_sub(1)))?;
-    Some(s.position())
-}
-
 impl TickCost {
     /// The problem of a recorded instance under parameters `p`.
     pub fn new(p: &MpcParams, inst: &Instance) -> Self {
@@ -97,7 +88,7 @@ impl TickCost {
             let at: Vec<DVec2> = inst
                 .fleet
                 .iter()
-                .filter_map(|pl| fleet_at(pl, kk))
+                .filter_map(|pl| fonav_mpc::problem::fleet_at(pl, kk))
                 .collect();
             if kk <= p.n_crit {
                 h.extend(at.iter().map(|c| Hard::Fleet(*c)));

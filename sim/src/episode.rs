@@ -132,6 +132,7 @@ pub fn run_episode(
     let mut plans: Vec<Plan> = Vec::new();
     let mut next_plans: Vec<Plan> = Vec::new();
     let mut commands = vec![Command::default(); n];
+    let mut was_done: Vec<bool> = Vec::with_capacity(n);
     while world.end().is_none() {
         world.tracks(history, &mut tracks);
         let t0 = Instant::now();
@@ -165,7 +166,8 @@ pub fn run_episode(
                 next_plans.push(p);
             }
         }
-        let was_done: Vec<bool> = (0..n).map(|i| world.is_done(i)).collect();
+        was_done.clear();
+        was_done.extend((0..n).map(|i| world.is_done(i)));
         let applied = world.step(&commands);
         for i in 0..n {
             if was_done[i] {

@@ -2,7 +2,7 @@ use super::*;
 use fonav_mpc::dynamics::rollout;
 use fonav_mpc::problem::merit;
 use fonav_mpc::reference::LocalReference;
-use fonav_shared_types::{ObstacleForecast, Pose};
+use fonav_shared_types::{ObstacleForecast, Plan, Pose};
 
 fn params() -> MpcParams {
     let cfg = fonav_rt_config::Config::builder()

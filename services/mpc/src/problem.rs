@@ -14,10 +14,11 @@ use fonav_shared_types::{Command, Ellipse, ObstacleForecast, Plan, Polygon};
 use glam::DVec2;
 
 /// Price of a unit of violation of a "hard" constraint (per metre, linear and quadratic).
-const HARD_PRICE: f64 = 1e3;
+pub const HARD_PRICE: f64 = 1e3;
 /// Half-planes farther than this from the iterate (beyond the trust region) are left out.
 const PRUNE_BEYOND_M: f64 = 1.0;
-/// How far the fleet half-plane's normal leans to the right of a robot meeting another.
+/// How far a half-plane's normal leans to the robot's right when another robot or a moving
+/// person is ahead (the keep-right passing rule).
 const KEEP_RIGHT: f64 = 0.5;
 /// A predicted ellipse this close to someone's current position is taken as a person standing.
 const STANDING_M: f64 = 0.2;
@@ -90,7 +91,7 @@ pub fn segment_closest(q: DVec2, a: DVec2, b: DVec2) -> DVec2 {
 }
 
 /// Fleet position of `plan` at our step k (their plan is one tick older than ours).
-fn fleet_at(plan: &Plan, k: usize) -> Option<DVec2> {
+pub fn fleet_at(plan: &Plan, k: usize) -> Option<DVec2> {
     let s = plan
         .states
         .get((k + 1).min(plan.states.len().saturating_sub(1)))?;
