@@ -1,12 +1,16 @@
-//! Motion predictors behind the `Predictor` trait: constant velocity (CVM) and its noisy
-//! sampling variant (nCVM); the energy-based U-Net (ONNX Runtime) comes with a later issue.
+//! Motion predictors behind the `Predictor` trait: constant velocity (CVM), its noisy sampling
+//! variant (nCVM), and the paper's energy-based U-Net run in ONNX Runtime ([`energy`]).
 
 pub mod cvm;
+pub mod energy;
+pub mod error;
 pub mod input;
 pub mod ncvm;
 pub mod none;
 
 pub use cvm::ConstantVelocity;
+pub use energy::EnergyPredictor;
+pub use error::{Error, Result};
 pub use input::InputSpec;
 pub use ncvm::NoisyConstantVelocity;
 pub use none::NoPrediction;

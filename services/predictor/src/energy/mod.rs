@@ -1,0 +1,19 @@
+//! The paper's learned predictor: the energy-based U-Net, exported by `tools/train`, run in ONNX
+//! Runtime (one batched call per tick for every person), its maps turned into probability maps
+//! and seeded samples for CGF.
+
+pub mod maps;
+pub mod model;
+pub mod predictor;
+pub mod runtime;
+
+pub use model::{Model, ModelMetadata, OutputKind};
+pub use predictor::EnergyPredictor;
+
+/// The directory of the models shipped with fonav (`services/predictor/models`), or
+/// `FONAV_MODEL_DIR` when set.
+pub fn model_dir() -> std::path::PathBuf {
+    std::env::var_os("FONAV_MODEL_DIR")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models"))
+}

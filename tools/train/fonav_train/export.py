@@ -1,0 +1,58 @@
+"""ONNX export (opset 18, dynamic batch, weights inside the file) and the metadata JSON that the
+Rust predictor validates on load."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+from pathlib import Path
+
+import torch
+
+from .model import UNet
+from .tensor import InputSpec
+
+OPSET = 18
+INPUT_NAME = "input"
+OUTPUT_NAME = "energy"
+SCHEMA = "fonav-predictor-model/1"
+
+
+def git_commit() -> str:
+    try:
+        return subprocess.run(
+            ["git", "rev-parse", "HEAD"], capture_output=True, text=True, check=True, cwd=Path(__file__).parent
+        ).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def export(model: UNet, spec: InputSpec, steps: int, onnx_path: Path, metadata: dict) -> None:
+    model = model.eval()
+    dummy = torch.zeros(2, spec.channels, spec.crop_px, spec.crop_px)
+    batch = torch.export.Dim("batch", min=1, max=1024)
+    torch.onnx.export(
+        model,
+        (dummy,),
+        str(onnx_path),
+        input_names=[INPUT_NAME],
+        output_names=[OUTPUT_NAME],
+        opset_version=OPSET,
+        dynamic_shapes={"x": {0: batch}},
+        external_data=False,
+        dynamo=True,
+    )
+    meta = {
+        "schema": SCHEMA,
+        "crop_px": spec.crop_px,
+        "resolution_m_px": spec.resolution,
+        "history": spec.history,
+        "horizon": steps,
+        "channels": [f"distance_p{i}" for i in range(spec.history)] + ["scene"],
+        "input_name": INPUT_NAME,
+        "output_name": OUTPUT_NAME,
+        "opset": OPSET,
+        "git_commit": git_commit(),
+        **metadata,
+    }
+    onnx_path.with_suffix(".json").write_text(json.dumps(meta, indent=2) + "\n")

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Trains fonav's eleven shipped predictor models into services/predictor/models/ (one thread,
+# in the background: `nohup bash tools/train/train-all.sh &`). Resumable: a model whose .onnx
+# exists is skipped, and a stopped one resumes from its per-epoch checkpoint.
+# Sizes keep every model under ~25 min on one core of the 2-core development machine.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+bash tools/python-env.sh
+models=services/predictor/models
+mkdir -p "$models" runs/datasets
+for scene in warehouse hospital crossroad; do
+    [[ -f runs/datasets/$scene/samples.csv ]] ||
+        cargo run --release -q -p fonav -- dataset --scene "$scene" --seed 1 --out "runs/datasets/$scene"
+done
+train() { # scene loss samples epochs
+    local out=$models/$1-$2
+    [[ -f $out.onnx ]] && return 0
+    PYTHONPATH=tools/train .venv/bin/python -m fonav_train.train --dataset "runs/datasets/$1" \
+        --loss "$2" --out "$out" --samples "$3" --epochs "$4" --seed 1 --threads 1 2>&1 |
+        grep --line-buffered -v -e '^W[0-9]' -e 'torch.onnx'
+    rm -f "$out.ckpt"
+}
+train warehouse enll 6000 12
+for loss in enll nll kld bce; do train crossroad "$loss" 3000 6; done
+for loss in bce kld nll; do train warehouse "$loss" 4000 6; done
+for loss in enll kld bce; do train hospital "$loss" 3000 5; done
+echo "train-all: done"
