@@ -1,8 +1,19 @@
 #!/usr/bin/env bash
 # Every test of fonav, from a fresh clone (CI runs exactly this via .ci/run): formatting, lints,
+# the Python training package's tests, a smoke training run whose model the Rust tests load,
 # then the whole workspace's tests, sharing one target directory.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+bash tools/python-env.sh
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -- -D warnings
-cargo test --workspace
+(cd tools/train && ../../.venv/bin/python -m pytest -q tests)
+
+# Smoke run: a few training steps on a tiny crossroad dataset, exported like a real model.
+smoke=target/fonav-smoke
+cargo run -q -p fonav -- dataset --scene crossroad --trajectories 6 --seed 1 --out "$smoke/data"
+PYTHONPATH=tools/train .venv/bin/python -m fonav_train.train --dataset "$smoke/data" --loss enll \
+    --out "$smoke/enll" --samples 40 --validation 0 --epochs 1 --max-steps 3 --seed 1 \
+    2>&1 | grep -v -e '^W[0-9]' -e 'torch.onnx'
+rm -f "$smoke/enll.ckpt"
+FONAV_SMOKE_MODEL="$PWD/$smoke/enll.onnx" cargo test --workspace

@@ -54,6 +54,9 @@ pub struct EpisodeTiming {
     pub solve_s: Vec<f64>,
     /// Prediction (+ grouping) time per tick, seconds.
     pub predict_s: Vec<f64>,
+    /// Prediction time alone divided by the people predicted, per tick with anyone, seconds.
+    #[serde(default)]
+    pub predict_per_person_s: Vec<f64>,
 }
 
 /// A finished episode.
@@ -137,6 +140,10 @@ pub fn run_episode(
         world.tracks(history, &mut tracks);
         let t0 = Instant::now();
         agents.predictor.predict(&tracks, horizon, &mut prediction);
+        if !tracks.is_empty() {
+            let per_person = t0.elapsed().as_secs_f64() / tracks.len() as f64;
+            timing.predict_per_person_s.push(per_person);
+        }
         match agents.grouper.as_mut() {
             Some(g) => g.group(&tracks, &prediction, &mut forecast),
             None => current_positions_only(&tracks, person_radius, &mut forecast),

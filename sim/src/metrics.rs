@@ -129,6 +129,9 @@ pub struct Summary {
     pub solve_p99_s: Option<f64>,
     /// Controller time per tick, maximum, s.
     pub solve_max_s: Option<f64>,
+    /// Predictor time per person (one tick's call over its people), 99th percentile, s.
+    #[serde(default)]
+    pub predict_per_person_p99_s: Option<f64>,
 }
 
 fn mean(x: &[f64]) -> Option<f64> {
@@ -208,6 +211,13 @@ pub fn summarise(
         solve_mean_s: mean(&solve),
         solve_p99_s: quantile(&solve, 0.99),
         solve_max_s: solve.iter().copied().reduce(f64::max),
+        predict_per_person_p99_s: quantile(
+            &timings
+                .iter()
+                .flat_map(|t| t.predict_per_person_s.iter().skip(warmup_ticks).copied())
+                .collect::<Vec<_>>(),
+            0.99,
+        ),
     }
 }
 
@@ -310,6 +320,7 @@ mod tests {
         let timing = EpisodeTiming {
             solve_s: vec![1.0; 10],
             predict_s: vec![],
+            predict_per_person_s: vec![],
         };
         let s = summarise(
             &[record, failed],

@@ -13,6 +13,9 @@ pub enum CliError {
     /// Bad scenario or map.
     #[error("scenario error: {0}")]
     Sim(#[from] fonav_sim::SimError),
+    /// The learned predictor could not start.
+    #[error("predictor: {0}")]
+    Predictor(#[from] fonav_predictor::Error),
     /// A file could not be written or read.
     #[error("{context}: {source}")]
     Io {
@@ -31,6 +34,10 @@ impl CliError {
     pub fn exit_code(&self) -> i32 {
         match self {
             Self::Usage(_) | Self::Config(_) | Self::Sim(_) => 2,
+            Self::Predictor(e) => match e {
+                fonav_predictor::Error::Inference(_) | fonav_predictor::Error::Runtime(_) => 1,
+                _ => 2,
+            },
             Self::Io { .. } | Self::Run(_) => 1,
         }
     }

@@ -24,6 +24,9 @@ pub struct EvalArgs {
     /// Motion predictor.
     #[arg(long, value_enum, default_value = "none")]
     pub predictor: PredictorKind,
+    /// ONNX model of a learned predictor (default: the shipped `<map>-<loss>.onnx`).
+    #[arg(long, value_name = "FILE")]
+    pub model: Option<PathBuf>,
     /// Number of episodes.
     #[arg(long, default_value_t = 100)]
     pub runs: u32,
@@ -50,10 +53,11 @@ struct JsonReport<'a> {
     scenario: &'a str,
     controller: &'a str,
     predictor: &'a str,
-    runs: usize,
     seed: u64,
     #[serde(flatten)]
     summary: Summary,
+    /// Predictor time per person, 99th percentile, ms (absent without a predictor).
+    predict_per_person_p99_ms: Option<f64>,
     run_dir: String,
 }
 
@@ -79,19 +83,24 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         args.controller.name(),
         args.predictor.name()
     ));
+    let agents = |seed| {
+        let model = args.model.as_deref();
+        harness::agents(&scenario, &config, args.controller, args.predictor, model, seed)
+    };
+    // A bad model fails here, once, before any worker starts.
+    drop(agents(0)?);
     let episodes: Vec<Episode> = pool.install(|| {
         (0..args.runs)
             .into_par_iter()
             .map(|r| {
                 let seed = run_seed(args.seed, r);
-                let mut agents =
-                    harness::agents(&scenario, &config, args.controller, args.predictor, seed);
+                let mut agents = agents(seed)?;
                 let ep = run_episode(&scenario, &config, r, seed, &mut agents, None);
                 bar.inc(1);
-                ep
+                Ok(ep)
             })
-            .collect()
-    });
+            .collect::<Result<_, CliError>>()
+    })?;
     bar.finish_and_clear();
 
     let clearance_map = scenario.map.geometry.inflated(config.robot.radius_m.get());
@@ -139,9 +148,11 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
             scenario: &scenario.file.name,
             controller: args.controller.name(),
             predictor: args.predictor.name(),
-            runs: summary.runs,
             seed: args.seed,
             summary: rounded_for_json(&summary),
+            predict_per_person_p99_ms: summary
+                .predict_per_person_p99_s
+                .map(|s| (s * 1e5).round() / 1e2),
             run_dir: dir.display().to_string(),
         };
         let text =
@@ -161,6 +172,8 @@ fn rounded_for_json(s: &Summary) -> Summary {
         solve_mean_s: ms(s.solve_mean_s),
         solve_p99_s: ms(s.solve_p99_s),
         solve_max_s: ms(s.solve_max_s),
+        // Reported in ms beside the summary.
+        predict_per_person_p99_s: None,
         ..s.clone()
     }
 }

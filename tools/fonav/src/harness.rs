@@ -5,10 +5,10 @@ use crate::error::CliError;
 use fonav_baselines::{Dwa, DwaParams, Rpp, RppParams};
 use fonav_grouper::Cgf;
 use fonav_mpc::{Mpc, MpcParams};
-use fonav_predictor::{ConstantVelocity, NoPrediction, NoisyConstantVelocity};
+use fonav_predictor::{ConstantVelocity, EnergyPredictor, NoPrediction, NoisyConstantVelocity};
 use fonav_rt_config::Config;
 use fonav_sim::{Agents, Scenario};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Controllers `fonav` can run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -41,6 +41,14 @@ pub enum PredictorKind {
     Cvm,
     /// Noisy constant velocity: 20 samples with N(0, 10°) heading noise (the paper's nCVM).
     Ncvm,
+    /// The energy-based U-Net trained with ENLL (PELU output): the paper's method.
+    Enll,
+    /// The U-Net trained with the NLL loss.
+    Nll,
+    /// The U-Net trained with the KLD loss.
+    Kld,
+    /// The U-Net trained with binary cross-entropy.
+    Bce,
 }
 
 impl PredictorKind {
@@ -50,7 +58,16 @@ impl PredictorKind {
             Self::None => "none",
             Self::Cvm => "cvm",
             Self::Ncvm => "ncvm",
+            Self::Enll => "enll",
+            Self::Nll => "nll",
+            Self::Kld => "kld",
+            Self::Bce => "bce",
         }
+    }
+
+    /// The shipped model for `map`: `<model dir>/<map>-<loss>.onnx`.
+    pub fn shipped_model(self, map: &str) -> PathBuf {
+        fonav_predictor::energy::model_dir().join(format!("{map}-{}.onnx", self.name()))
     }
 }
 
@@ -88,14 +105,16 @@ impl ConfigArgs {
     }
 }
 
-/// Fresh algorithms for one episode; `seed` drives the predictor's sampling.
+/// Fresh algorithms for one episode; `seed` drives the predictor's sampling. A learned
+/// predictor loads `model` (default: the shipped model for the scenario's map).
 pub fn agents(
     scenario: &Scenario,
     config: &Config,
     controller: ControllerKind,
     predictor: PredictorKind,
+    model: Option<&Path>,
     seed: u64,
-) -> Agents<'static> {
+) -> Result<Agents<'static>, CliError> {
     let controllers = (0..scenario.file.robots.len())
         .map(|_| match controller {
             ControllerKind::Rpp => Box::new(Rpp::new(config, RppParams::default()))
@@ -111,6 +130,19 @@ pub fn agents(
         PredictorKind::Ncvm => {
             Box::new(NoisyConstantVelocity::from_config(&config.predictor, seed))
         }
+        PredictorKind::Enll | PredictorKind::Nll | PredictorKind::Kld | PredictorKind::Bce => {
+            let path = model.map_or_else(
+                || predictor.shipped_model(&scenario.file.map),
+                Path::to_path_buf,
+            );
+            Box::new(EnergyPredictor::load(
+                &path,
+                &config.predictor,
+                config.timing.horizon_steps,
+                scenario.map.geometry.clone(),
+                seed,
+            )?)
+        }
     };
     // Without predictions the forecast holds the people now (the episode's default); with them,
     // CGF turns the samples into ellipses.
@@ -118,9 +150,9 @@ pub fn agents(
         Box::new(Cgf::new(&config.cgf, config.pedestrian.radius_m.get()))
             as Box<dyn fonav_shared_types::Grouper>
     });
-    Agents {
+    Ok(Agents {
         controllers,
         predictor,
         grouper,
-    }
+    })
 }

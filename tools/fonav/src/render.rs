@@ -22,6 +22,9 @@ pub struct RenderArgs {
     /// Motion predictor.
     #[arg(long, value_enum, default_value = "none")]
     pub predictor: PredictorKind,
+    /// ONNX model of a learned predictor (default: the shipped `<map>-<loss>.onnx`).
+    #[arg(long, value_name = "FILE")]
+    pub model: Option<std::path::PathBuf>,
     /// Evaluation seed (the same as `fonav eval --seed`).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -70,7 +73,14 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     let scenario = Scenario::load(&args.scenario)?;
     let config = args.config.build(&scenario)?;
     let seed = run_seed(args.seed, args.run);
-    let mut agents = harness::agents(&scenario, &config, args.controller, args.predictor, seed);
+    let mut agents = harness::agents(
+        &scenario,
+        &config,
+        args.controller,
+        args.predictor,
+        args.model.as_deref(),
+        seed,
+    )?;
     let every = args.every.max(1);
     let mut frames: Vec<Snapshot> = Vec::new();
     let mut record = |f: &Frame<'_>| {

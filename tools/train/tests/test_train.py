@@ -1,0 +1,65 @@
+"""fonav_train: network shape and size, the losses on hand-checkable inputs, the golden file."""
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import torch
+
+from fonav_train import losses
+from fonav_train.model import UNet
+
+
+def test_unet_has_the_authors_parameter_count_and_shapes():
+    net = UNet(6, 20, "pelu")
+    # Reference §6.1: 1,079,136 conv + 2,208 BN affine + 340 output conv.
+    assert sum(p.numel() for p in net.parameters()) == 1_081_684
+    out = net.eval()(torch.randn(3, 6, 64, 64))
+    assert out.shape == (3, 20, 64, 64)
+    assert out.min() > 1e-6  # PELU = ELU + 1 + 1e-6 > 0
+
+
+def test_the_mask_is_a_unit_peak_gaussian_floored_at_a_tenth():
+    labels = torch.tensor([[[2.5, 1.5]]])  # centre of pixel (col 2, row 1)
+    m = losses.gaussian_mask(labels, 3, 5, 1.0, True)[0, 0]
+    assert m[1, 2] == 1.0
+    assert math.isclose(m[1, 3].item(), math.exp(-0.5), rel_tol=1e-6)
+    # Two pixels away: exp(−2) = 0.135 stays; (dx, dy) = (2, 1): exp(−2.5) = 0.082 < 0.1 → 0.
+    assert math.isclose(m[1, 4].item(), math.exp(-2), rel_tol=1e-6)
+    assert m[0, 4] == 0.0
+    a = losses.gaussian_mask(labels, 3, 5, 1.0, False)[0, 0]
+    assert math.isclose(a[1, 2].item(), 1 / (2 * math.pi), rel_tol=1e-6)
+
+
+def test_losses_by_hand_on_flat_outputs():
+    labels = torch.tensor([[[2.5, 1.5], [0.5, 0.5]]])  # B=1, T=2
+    h, w = 3, 5
+    mbar = losses.gaussian_mask(labels, h, w, 1.0, True)
+    flat = torch.full((1, 2, h, w), 3.0)
+    # ENLL of a flat E' is Σ_T ln(HW / ΣĀ): the scale of E' cancels.
+    want = sum(math.log(h * w / mbar[0, t].sum().item()) for t in range(2))
+    assert math.isclose(losses.loss("enll", flat, labels, 1.0).item(), want, rel_tol=1e-5)
+    # NLL of a flat E is the same number (logsumexp of a constant).
+    assert math.isclose(losses.loss("nll", flat, labels, 1.0).item(), want, rel_tol=1e-5)
+    # BCE of zero logits is ln 2 whatever the target.
+    zero = torch.zeros(1, 2, h, w)
+    assert math.isclose(losses.loss("bce", zero, labels, 1.0).item(), math.log(2), rel_tol=1e-6)
+    # KLD of zero energy: Σ_T ΣA · ln(HW).
+    a = losses.gaussian_mask(labels, h, w, 1.0, False)
+    want = sum(a[0, t].sum().item() * math.log(h * w) for t in range(2))
+    assert math.isclose(losses.loss("kld", zero, labels, 1.0).item(), want, rel_tol=1e-5)
+
+
+def test_a_peaked_enll_output_scores_better_than_a_flat_one():
+    labels = torch.tensor([[[2.5, 1.5]]])
+    flat = torch.ones(1, 1, 3, 5)
+    peaked = flat.clone()
+    peaked[0, 0, 1, 2] = 50.0
+    assert losses.loss("enll", peaked, labels, 1.0) < losses.loss("enll", flat, labels, 1.0)
+
+
+def test_the_committed_golden_file_is_what_this_code_builds():
+    root = Path(__file__).resolve().parents[1]
+    r = subprocess.run([sys.executable, "-m", "fonav_train.golden", "--check"], cwd=root, capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
