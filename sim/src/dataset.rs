@@ -6,12 +6,14 @@
 //! generators' rules from [MSC] (`warehouse_object.py`, `zospital_object.py`, `sid_object_v2.py`,
 //! `utils_data.py`). Unlike the authors', every random draw here comes from the seed.
 
+mod continuations;
 mod generate;
 mod rules;
 mod samples;
 mod spec;
 mod write;
 
+pub use continuations::{ContinuationCase, crossroad_continuations};
 pub use generate::{SAFETY_CAP_STEPS, generate};
 pub use samples::{FUTURE, PAST, Sample, samples};
 pub use spec::{DatasetSpec, Scene, TS, Trajectory};

@@ -80,6 +80,18 @@ impl Pedestrian {
         }
     }
 
+    /// The same pedestrian, now and with its past, but bound for the end of `route` instead: its
+    /// remaining waypoints become the last ones of `route`, as many as it has left. Used to
+    /// branch continuations of one history (the crossroad's forward / left / right).
+    pub fn rerouted(&self, route: &[DVec2]) -> Self {
+        let left = self.coming.len().min(route.len());
+        Self {
+            coming: route[route.len() - left..].iter().copied().collect(),
+            path: (route.len() >= 2).then(|| Polyline::new(route.to_vec(), None)),
+            ..self.clone()
+        }
+    }
+
     /// True once the route is used up: the pedestrian stands still from then on.
     pub fn is_done(&self) -> bool {
         self.coming.is_empty()

@@ -2,7 +2,8 @@
 # Trains fonav's eleven shipped predictor models into services/predictor/models/ (one thread,
 # in the background: `nohup bash tools/train/train-all.sh &`). Resumable: a model whose .onnx
 # exists is skipped, and a stopped one resumes from its per-epoch checkpoint.
-# Sizes keep every model under ~25 min on one core of the 2-core development machine.
+# Sizes keep the whole set within ~1.5 h on one core of the 2-core development machine
+# (~20 ms per sample-step at 64×64 on one thread).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 bash tools/python-env.sh
@@ -20,8 +21,8 @@ train() { # scene loss samples epochs
         grep --line-buffered -v -e '^W[0-9]' -e 'torch.onnx'
     rm -f "$out.ckpt"
 }
-train warehouse enll 6000 12
-for loss in enll nll kld bce; do train crossroad "$loss" 3000 6; done
-for loss in bce kld nll; do train warehouse "$loss" 4000 6; done
-for loss in enll kld bce; do train hospital "$loss" 3000 5; done
+train warehouse enll 6000 10
+for loss in enll nll kld bce; do train crossroad "$loss" 3000 5; done
+for loss in bce kld nll; do train warehouse "$loss" 3000 4; done
+for loss in enll kld bce; do train hospital "$loss" 2000 4; done
 echo "train-all: done"

@@ -12,8 +12,10 @@ macro_rules! say {
 }
 
 mod dataset;
+mod distribution;
 mod error;
 mod eval;
+mod eval_prediction;
 mod harness;
 mod paper;
 mod render;
@@ -36,6 +38,8 @@ enum Command {
     Render(render::RenderArgs),
     /// Generate a training dataset of simulated pedestrian trajectories.
     Dataset(dataset::DatasetArgs),
+    /// Compare predicted distributions with simulated ground truth (the paper's Table II).
+    EvalPrediction(eval_prediction::EvalPredictionArgs),
 }
 
 fn main() {
@@ -52,6 +56,7 @@ fn main() {
         Command::Eval(a) => eval::run(a),
         Command::Render(a) => render::run(a),
         Command::Dataset(a) => dataset::run(a),
+        Command::EvalPrediction(a) => eval_prediction::run(a),
     };
     if let Err(e) = result {
         eprintln!("fonav: {e}");

@@ -70,7 +70,7 @@ def main(argv: list[str] | None = None) -> int:
     start_epoch, steps, seconds = 0, 0, 0.0
     if ckpt_path.exists():
         ckpt = torch.load(ckpt_path, weights_only=False)
-        if ckpt["argv"] == argv:
+        if same_run(ckpt["argv"], argv):
             model.load_state_dict(ckpt["model"])
             opt.load_state_dict(ckpt["opt"])
             sched.load_state_dict(ckpt["sched"])
@@ -126,6 +126,24 @@ def main(argv: list[str] | None = None) -> int:
     )
     print(f"train: wrote {args.out.with_suffix('.onnx')} after {steps} steps, {seconds:.0f} s", flush=True)
     return 0
+
+
+def same_run(a: list[str], b: list[str]) -> bool:
+    """True when two command lines differ at most in --epochs (so a run can be extended or cut
+    short and still resume)."""
+
+    def strip(argv: list[str]) -> list[str]:
+        out, skip = [], False
+        for x in argv:
+            if skip:
+                skip = False
+            elif x == "--epochs":
+                skip = True
+            elif not x.startswith("--epochs="):
+                out.append(x)
+        return out
+
+    return strip(a) == strip(b)
 
 
 @torch.no_grad()
