@@ -65,6 +65,8 @@ pub struct PredictorConfig {
     pub intra_threads: usize,
     /// Busy-wait instead of sleeping between requests.
     pub spinning: bool,
+    /// Use the static int8 (QDQ) variant of the shipped model (`<map>-<loss>-int8.onnx`).
+    pub quantized: bool,
 }
 
 /// What the predictor network sees.

@@ -61,6 +61,9 @@ pub struct EvalPredictionArgs {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Set one configuration key, e.g. `--set predictor.quantized=true`; repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
 }
 
 /// One Table II row.
@@ -136,7 +139,14 @@ pub fn run(args: &EvalPredictionArgs) -> Result<(), CliError> {
             "--cases, --continuations and --samples must be at least 1".into(),
         ));
     }
-    let config = Config::builder().build()?;
+    let mut b = Config::builder();
+    for s in &args.sets {
+        let (k, v) = s
+            .split_once('=')
+            .ok_or_else(|| CliError::Usage(format!("--set `{s}`: expected KEY=VALUE")))?;
+        b = b.set(k.trim(), v.trim());
+    }
+    let config = b.build()?;
     let steps = config.timing.horizon_steps;
     let map = Map::builtin("crossroad")?.geometry;
     let cases = crossroad_continuations(args.cases, args.continuations, &[1.0, 2.0], args.seed);
@@ -154,7 +164,8 @@ pub fn run(args: &EvalPredictionArgs) -> Result<(), CliError> {
         let mut rng = ChaCha8Rng::seed_from_u64(args.seed);
         match kind {
             PredictorKind::Enll | PredictorKind::Nll | PredictorKind::Kld | PredictorKind::Bce => {
-                let path = dir.join(format!("crossroad-{}.onnx", kind.name()));
+                let suffix = if config.predictor.quantized { "-int8" } else { "" };
+                let path = dir.join(format!("crossroad-{}{suffix}.onnx", kind.name()));
                 let mut p =
                     EnergyPredictor::load(&path, &config.predictor, steps, map.clone(), args.seed)?;
                 let mut buf = Vec::new();

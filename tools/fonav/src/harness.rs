@@ -65,9 +65,10 @@ impl PredictorKind {
         }
     }
 
-    /// The shipped model for `map`: `<model dir>/<map>-<loss>.onnx`.
-    pub fn shipped_model(self, map: &str) -> PathBuf {
-        fonav_predictor::energy::model_dir().join(format!("{map}-{}.onnx", self.name()))
+    /// The shipped model for `map`: `<model dir>/<map>-<loss>[-int8].onnx`.
+    pub fn shipped_model(self, map: &str, quantized: bool) -> PathBuf {
+        let suffix = if quantized { "-int8" } else { "" };
+        fonav_predictor::energy::model_dir().join(format!("{map}-{}{suffix}.onnx", self.name()))
     }
 }
 
@@ -132,7 +133,7 @@ pub fn agents(
         }
         PredictorKind::Enll | PredictorKind::Nll | PredictorKind::Kld | PredictorKind::Bce => {
             let path = model.map_or_else(
-                || predictor.shipped_model(&scenario.file.map),
+                || predictor.shipped_model(&scenario.file.map, config.predictor.quantized),
                 Path::to_path_buf,
             );
             Box::new(EnergyPredictor::load(
