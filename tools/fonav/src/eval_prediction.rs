@@ -30,6 +30,7 @@ use serde::Serialize;
 use std::path::PathBuf;
 
 use crate::distribution::{density_on_grid, jsd, min_ade_fde, sliced_wasserstein};
+use crate::prediction_figure as figure;
 
 /// Arguments of `fonav eval-prediction`.
 #[derive(Debug, Clone, clap::Args)]
@@ -61,6 +62,9 @@ pub struct EvalPredictionArgs {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Where the picture of case 0 (truth beside every predictor) goes.
+    #[arg(long, default_value = "runs/table2-crossroad.png")]
+    pub figure: PathBuf,
     /// Set one configuration key, e.g. `--set predictor.quantized=true`; repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
@@ -158,6 +162,27 @@ pub fn run(args: &EvalPredictionArgs) -> Result<(), CliError> {
         .unwrap_or_else(fonav_predictor::energy::model_dir);
 
     let mut rows = Vec::new();
+    let sum_steps = |dens: &[Vec<f64>]| {
+        let mut total = vec![0.0; hw];
+        for d in dens {
+            total.iter_mut().zip(d).for_each(|(t, v)| *t += v);
+        }
+        total
+    };
+    let case0 = &cases[0];
+    let grid0 = spec.grid(case0.history[case0.history.len() - 1]);
+    let truth0: Vec<Vec<f64>> = (0..steps)
+        .map(|k| {
+            let pts: Vec<DVec2> = case0.continuations.iter().map(|c| c[k]).collect();
+            let mut d = Vec::new();
+            density_on_grid(&pts, &grid0, 1.0, &mut d);
+            d
+        })
+        .collect();
+    let mut panels = vec![figure::Panel {
+        title: format!("truth ({} futures)", args.continuations),
+        values: sum_steps(&truth0),
+    }];
     for &kind in &args.predictors {
         let mut per_case: Vec<(Grid, Vec<Vec<f64>>, Vec<Vec<DVec2>>, Vec<Vec<DVec2>>)> =
             Vec::with_capacity(cases.len());
@@ -226,6 +251,10 @@ pub fn run(args: &EvalPredictionArgs) -> Result<(), CliError> {
                 ));
             }
         }
+        panels.push(figure::Panel {
+            title: kind.name().to_uppercase(),
+            values: sum_steps(&per_case[0].1),
+        });
         let scores: Vec<CaseMetrics> = cases
             .par_iter()
             .zip(&per_case)
@@ -248,8 +277,20 @@ pub fn run(args: &EvalPredictionArgs) -> Result<(), CliError> {
         });
     }
 
+    let scene = fonav_shared_types::raster::rasterise(&map, &grid0);
+    let hist_px: Vec<(f64, f64)> = case0
+        .history
+        .iter()
+        .map(|p| {
+            let q = grid0.world_to_pixel(*p);
+            (q.x, q.y)
+        })
+        .collect();
+    figure::write(&args.figure, spec.crop_px, &scene, &hist_px, &panels)?;
+
     if args.json {
         let report = serde_json::json!({
+            "figure": args.figure.display().to_string(),
             "scene": args.scene,
             "cases": args.cases,
             "continuations": args.continuations,
@@ -286,5 +327,11 @@ pub fn run(args: &EvalPredictionArgs) -> Result<(), CliError> {
             opt(r.paper_swd_e5, 3)
         );
     }
+    let order: Vec<&str> = panels.iter().map(|p| p.title.as_str()).collect();
+    say!(
+        "figure: {} (left to right: {}; 20 steps summed, sqrt scale, scene grey, history white)",
+        args.figure.display(),
+        order.join(", ")
+    );
     Ok(())
 }

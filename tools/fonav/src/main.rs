@@ -18,6 +18,7 @@ mod eval;
 mod eval_prediction;
 mod harness;
 mod paper;
+mod prediction_figure;
 mod render;
 
 use clap::{Parser, Subcommand};
