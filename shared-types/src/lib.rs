@@ -10,6 +10,7 @@ pub mod raster;
 pub mod reference;
 pub mod traits;
 pub mod units;
+pub mod wire;
 
 pub use domain::{Command, Ellipse, ObstacleForecast, Plan, Pose, Prediction, Track};
 pub use geometry::{MapSpec, Polygon, StaticMap};

@@ -1,0 +1,419 @@
+//! Per-robot messages: `RobotState` (world → MPC), `PlanMsg` (MPC → fleet) and `CommandMsg`
+//! (MPC → world).
+//!
+//! `PlanMsg` and `CommandMsg` carry a `Msg` suffix because the domain types they mirror are
+//! called `Plan` and `Command`, and a service uses both side by side.
+
+use super::{Header, SLOTS, WireError, check_capacity, check_finite, decode_flag};
+use crate::domain::{Command, Plan, Pose};
+use crate::traits::Outcome;
+use iceoryx2::prelude::ZeroCopySend;
+
+/// A pose on the wire (the `#[repr(C)]` twin of [`Pose`]).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("fonav::wire::Pose")]
+pub struct WirePose {
+    /// x, world metres.
+    pub x: f64,
+    /// y, world metres.
+    pub y: f64,
+    /// Heading, radians counter-clockwise from +x.
+    pub theta: f64,
+}
+
+impl From<Pose> for WirePose {
+    fn from(p: Pose) -> Self {
+        Self {
+            x: p.x,
+            y: p.y,
+            theta: p.theta,
+        }
+    }
+}
+
+impl From<WirePose> for Pose {
+    fn from(p: WirePose) -> Self {
+        Pose::new(p.x, p.y, p.theta)
+    }
+}
+
+impl WirePose {
+    fn as_array(&self) -> [f64; 3] {
+        [self.x, self.y, self.theta]
+    }
+}
+
+/// A robot's measured state at a tick (world → that robot's MPC).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("fonav::wire::RobotState")]
+pub struct RobotState {
+    /// Tick, stamp, schema, source.
+    pub header: Header,
+    /// Which robot.
+    pub robot_id: u32,
+    /// 1 once the robot has reached its goal (or was taken out of the episode), else 0.
+    pub done: u32,
+    /// Measured pose.
+    pub pose: WirePose,
+    /// Measured linear speed, m/s.
+    pub v: f64,
+    /// Measured angular speed, rad/s.
+    pub omega: f64,
+}
+
+impl RobotState {
+    const MESSAGE: &str = "RobotState";
+
+    /// A state message from domain values.
+    pub fn new(header: Header, robot_id: u32, pose: Pose, velocity: Command, done: bool) -> Self {
+        Self {
+            header,
+            robot_id,
+            done: u32::from(done),
+            pose: pose.into(),
+            v: velocity.v,
+            omega: velocity.omega,
+        }
+    }
+
+    /// Checks schema, the done flag and finiteness.
+    pub fn validate(&self) -> Result<(), WireError> {
+        self.header.validate(Self::MESSAGE)?;
+        decode_flag(Self::MESSAGE, "done", 0, self.done)?;
+        check_finite(Self::MESSAGE, "pose", 0, &self.pose.as_array())?;
+        check_finite(Self::MESSAGE, "v/omega", 0, &[self.v, self.omega])
+    }
+
+    /// Validates, then returns (pose, measured velocity, done).
+    pub fn to_parts(&self) -> Result<(Pose, Command, bool), WireError> {
+        self.validate()?;
+        Ok((
+            self.pose.into(),
+            Command::new(self.v, self.omega),
+            self.done == 1,
+        ))
+    }
+}
+
+/// A robot's planned poses over the horizon (MPC → the other robots' MPCs).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("fonav::wire::Plan")]
+pub struct PlanMsg {
+    /// Tick, stamp, schema, source.
+    pub header: Header,
+    /// Which robot made it.
+    pub robot_id: u32,
+    /// Poses used in `states` (N + 1 = [`SLOTS`] for a full plan; fewer for a shorter horizon).
+    pub n_states: u32,
+    /// `states[..n_states]`, state 0 = now; the rest are zero.
+    pub states: [WirePose; SLOTS],
+}
+
+impl PlanMsg {
+    const MESSAGE: &str = "Plan";
+
+    /// Builds the message from a plan; see [`fill_from_plan`](Self::fill_from_plan).
+    pub fn from_plan(header: Header, plan: &Plan) -> Result<Self, WireError> {
+        let mut msg = Self::default();
+        msg.fill_from_plan(header, plan)?;
+        Ok(msg)
+    }
+
+    /// Overwrites `self` with `plan`; fails (unchanged) when it has more than [`SLOTS`] states.
+    pub fn fill_from_plan(&mut self, header: Header, plan: &Plan) -> Result<(), WireError> {
+        check_capacity(Self::MESSAGE, "number of states", plan.states.len(), SLOTS)?;
+        self.header = header;
+        self.robot_id = plan.robot_id;
+        self.n_states = plan.states.len() as u32;
+        for (i, dst) in self.states.iter_mut().enumerate() {
+            *dst = plan
+                .states
+                .get(i)
+                .copied()
+                .map(WirePose::from)
+                .unwrap_or_default();
+        }
+        Ok(())
+    }
+
+    /// The used poses (clamped; call [`validate`](Self::validate) first).
+    pub fn used_states(&self) -> &[WirePose] {
+        &self.states[..(self.n_states as usize).min(SLOTS)]
+    }
+
+    /// Checks schema, the state count and finiteness.
+    pub fn validate(&self) -> Result<(), WireError> {
+        self.header.validate(Self::MESSAGE)?;
+        check_capacity(
+            Self::MESSAGE,
+            "number of states",
+            self.n_states as usize,
+            SLOTS,
+        )?;
+        for (i, s) in self.used_states().iter().enumerate() {
+            check_finite(Self::MESSAGE, "states", i, &s.as_array())?;
+        }
+        Ok(())
+    }
+
+    /// Validates, then writes the plan into `out`, reusing its state vector. On error `out` is
+    /// left untouched.
+    pub fn to_plan(&self, out: &mut Plan) -> Result<(), WireError> {
+        self.validate()?;
+        out.robot_id = self.robot_id;
+        out.states.clear();
+        out.states
+            .extend(self.used_states().iter().copied().map(Pose::from));
+        Ok(())
+    }
+}
+
+/// Wire code of a command's [`Outcome`]. Codes are part of the schema: append, never renumber.
+pub const fn outcome_code(outcome: Outcome) -> u32 {
+    match outcome {
+        Outcome::Solved => 0,
+        Outcome::IterationLimit => 1,
+        Outcome::DeadlineBestIterate => 2,
+        Outcome::ShiftedPlan => 3,
+        Outcome::Brake => 4,
+    }
+}
+
+/// The [`Outcome`] of a wire code, or `None` for a code this build does not know.
+pub const fn outcome_from_code(code: u32) -> Option<Outcome> {
+    Some(match code {
+        0 => Outcome::Solved,
+        1 => Outcome::IterationLimit,
+        2 => Outcome::DeadlineBestIterate,
+        3 => Outcome::ShiftedPlan,
+        4 => Outcome::Brake,
+        _ => return None,
+    })
+}
+
+/// A robot's command for tick `header.tick` (MPC → world / base controller).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("fonav::wire::Command")]
+pub struct CommandMsg {
+    /// Tick k the command answers (the tick of the state it was computed from), stamp, schema,
+    /// source.
+    pub header: Header,
+    /// Which robot it is for.
+    pub robot_id: u32,
+    /// How it was obtained: [`outcome_code`].
+    pub outcome: u32,
+    /// Linear speed, m/s.
+    pub v: f64,
+    /// Angular speed, rad/s.
+    pub omega: f64,
+}
+
+impl CommandMsg {
+    const MESSAGE: &str = "Command";
+
+    /// A command message from domain values.
+    pub fn new(header: Header, robot_id: u32, command: Command, outcome: Outcome) -> Self {
+        Self {
+            header,
+            robot_id,
+            outcome: outcome_code(outcome),
+            v: command.v,
+            omega: command.omega,
+        }
+    }
+
+    /// Checks schema, the outcome code and finiteness.
+    pub fn validate(&self) -> Result<(), WireError> {
+        self.to_parts().map(|_| ())
+    }
+
+    /// Validates, then returns the command and its outcome.
+    pub fn to_parts(&self) -> Result<(Command, Outcome), WireError> {
+        self.header.validate(Self::MESSAGE)?;
+        let outcome = outcome_from_code(self.outcome).ok_or(WireError::UnknownCode {
+            message: Self::MESSAGE,
+            field: "outcome",
+            index: 0,
+            code: self.outcome,
+        })?;
+        check_finite(Self::MESSAGE, "v/omega", 0, &[self.v, self.omega])?;
+        Ok((Command::new(self.v, self.omega), outcome))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn layouts_are_stable() {
+        assert_eq!(size_of::<WirePose>(), 24);
+        // Header 24 + 2 u32 + pose 24 + 2 f64.
+        assert_eq!(size_of::<RobotState>(), 72);
+        // Header 24 + 2 u32 + 21 poses × 24.
+        assert_eq!(size_of::<PlanMsg>(), 32 + 21 * 24);
+        assert_eq!(size_of::<PlanMsg>(), 536);
+        // Header 24 + 2 u32 + 2 f64.
+        assert_eq!(size_of::<CommandMsg>(), 48);
+        for align in [
+            align_of::<RobotState>(),
+            align_of::<PlanMsg>(),
+            align_of::<CommandMsg>(),
+        ] {
+            assert_eq!(align, 8);
+        }
+    }
+
+    #[test]
+    fn robot_state_round_trip() {
+        let h = Header::at(11, 0, 0);
+        let pose = Pose::new(1.5, -2.25, 0.5);
+        let msg = RobotState::new(h, 3, pose, Command::new(0.8, -0.125), true);
+        assert_eq!(msg.done, 1);
+        assert_eq!(msg.to_parts(), Ok((pose, Command::new(0.8, -0.125), true)));
+
+        let mut bad = msg;
+        bad.done = 7;
+        assert!(matches!(
+            bad.validate(),
+            Err(WireError::UnknownCode { code: 7, .. })
+        ));
+        let mut bad = msg;
+        bad.pose.theta = f64::NAN;
+        assert!(matches!(bad.validate(), Err(WireError::NonFinite { .. })));
+        let mut bad = msg;
+        bad.header.schema = 2;
+        assert!(matches!(
+            bad.validate(),
+            Err(WireError::SchemaMismatch { .. })
+        ));
+    }
+
+    #[test]
+    fn plan_round_trip() {
+        let states: Vec<Pose> = (0..SLOTS)
+            .map(|i| Pose::new(i as f64 * 0.25, 1.0, -0.5))
+            .collect();
+        let plan = Plan {
+            robot_id: 2,
+            states,
+        };
+        let msg = PlanMsg::from_plan(Header::at(1, 0, 0), &plan).unwrap();
+        assert_eq!(msg.n_states, 21);
+        assert_eq!(
+            msg.states[20],
+            WirePose {
+                x: 5.0,
+                y: 1.0,
+                theta: -0.5
+            }
+        );
+        let mut out = Plan {
+            robot_id: 0,
+            states: vec![Pose::default(); 40],
+        };
+        msg.to_plan(&mut out).unwrap();
+        assert_eq!(out, plan);
+
+        // A short plan keeps its length.
+        let short = Plan {
+            robot_id: 5,
+            states: vec![Pose::new(1.0, 2.0, 3.0)],
+        };
+        let msg = PlanMsg::from_plan(Header::at(1, 0, 0), &short).unwrap();
+        msg.to_plan(&mut out).unwrap();
+        assert_eq!(out, short);
+    }
+
+    #[test]
+    fn bad_plans_are_refused() {
+        let long = Plan {
+            robot_id: 1,
+            states: vec![Pose::default(); SLOTS + 1],
+        };
+        assert!(matches!(
+            PlanMsg::from_plan(Header::at(0, 0, 0), &long),
+            Err(WireError::OverCapacity { count: 22, .. })
+        ));
+        let good = PlanMsg::from_plan(
+            Header::at(0, 0, 0),
+            &Plan {
+                robot_id: 1,
+                states: vec![Pose::default(); 3],
+            },
+        )
+        .unwrap();
+        let mut m = good;
+        m.n_states = 30;
+        assert!(matches!(m.validate(), Err(WireError::OverCapacity { .. })));
+        let mut m = good;
+        m.states[2].y = f64::NEG_INFINITY;
+        let mut out = Plan::default();
+        assert!(matches!(
+            m.to_plan(&mut out),
+            Err(WireError::NonFinite { index: 2, .. })
+        ));
+        assert_eq!(out, Plan::default(), "untouched on error");
+        // Garbage beyond n_states is not part of the plan.
+        let mut m = good;
+        m.states[10].x = f64::NAN;
+        assert!(m.validate().is_ok());
+        let mut m = good;
+        m.header.schema = 0;
+        assert!(matches!(
+            m.validate(),
+            Err(WireError::SchemaMismatch { .. })
+        ));
+    }
+
+    #[test]
+    fn outcome_codes_round_trip() {
+        let all = [
+            Outcome::Solved,
+            Outcome::IterationLimit,
+            Outcome::DeadlineBestIterate,
+            Outcome::ShiftedPlan,
+            Outcome::Brake,
+        ];
+        for (i, o) in all.into_iter().enumerate() {
+            assert_eq!(outcome_code(o), i as u32);
+            assert_eq!(outcome_from_code(i as u32), Some(o));
+        }
+        assert_eq!(outcome_from_code(5), None);
+    }
+
+    #[test]
+    fn command_round_trip() {
+        let msg = CommandMsg::new(
+            Header::at(42, 0, 0),
+            4,
+            Command::new(0.5, 0.25),
+            Outcome::ShiftedPlan,
+        );
+        assert_eq!(msg.outcome, 3);
+        assert_eq!(msg.header.tick, 42);
+        assert_eq!(
+            msg.to_parts(),
+            Ok((Command::new(0.5, 0.25), Outcome::ShiftedPlan))
+        );
+        let mut bad = msg;
+        bad.outcome = 9;
+        assert!(matches!(
+            bad.validate(),
+            Err(WireError::UnknownCode { code: 9, .. })
+        ));
+        let mut bad = msg;
+        bad.v = f64::NAN;
+        assert!(matches!(bad.validate(), Err(WireError::NonFinite { .. })));
+        let mut bad = msg;
+        bad.header.schema = 0;
+        assert!(matches!(
+            bad.validate(),
+            Err(WireError::SchemaMismatch { .. })
+        ));
+    }
+}
