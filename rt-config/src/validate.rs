@@ -300,6 +300,12 @@ fn perception(c: &Check, cfg: &Config) -> Result<(), Error> {
         Interval::co(0.0, 1.0),
         "",
     )?;
+    c.real(
+        "predictor.standing_speed_m_s",
+        p.standing_speed_m_s,
+        Interval::cc(0.0, 1.0),
+        "m/s",
+    )?;
     c.count("predictor.intra_threads", p.intra_threads, 1, 64)
 }
 

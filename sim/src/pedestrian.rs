@@ -58,7 +58,8 @@ pub struct Pedestrian {
     pub position: DVec2,
     /// Heading of the last action, radians (0 at the start, as the authors').
     pub heading: f64,
-    /// Every position so far at tick spacing, oldest first (stops growing once frozen).
+    /// Every position so far at tick spacing, oldest first; a pedestrian whose route is done
+    /// keeps adding its standing position, so a tracker sees someone standing, not walking.
     pub history: Vec<DVec2>,
     coming: VecDeque<DVec2>,
     path: Option<Polyline>,
@@ -109,6 +110,9 @@ impl Pedestrian {
     pub fn step(&mut self, ts: f64, opponents: &[Opponent], rng: &mut impl Rng) {
         let force = self.social_force(ts, opponents);
         let Some(goal) = self.next_goal(ts, force != DVec2::ZERO) else {
+            // Done: stands still. Its history must say so, or every predictor would extrapolate
+            // the last walking steps into a phantom walking on (the authors' past_traj froze).
+            self.history.push(self.position);
             return;
         };
         // s = ±randint(0, 10)/10 · stagger, the same on both axes (§3.1).
@@ -234,11 +238,13 @@ mod tests {
             p.step(0.2, &[], &mut rng);
         }
         assert!(p.is_done());
-        // It stops within one step (0.3 m) of the last node and then freezes.
+        // It stops within one step (0.3 m) of the last node and then stands: the history goes
+        // on at tick spacing with the same position.
         assert!((p.position - DVec2::new(3.0, 3.0)).length() < 0.3);
-        let frozen = p.history.len();
+        let (frozen, at) = (p.history.len(), p.position);
         p.step(0.2, &[], &mut rng);
-        assert_eq!(p.history.len(), frozen);
+        assert_eq!(p.history.len(), frozen + 1);
+        assert_eq!((p.position, p.history[frozen]), (at, at));
     }
 
     #[test]

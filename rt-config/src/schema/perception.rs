@@ -61,6 +61,9 @@ pub struct PredictorConfig {
     pub input: PredictorInput,
     /// Map cells below this fraction of the maximum are ignored, [0, 1).
     pub threshold_ratio: f64,
+    /// A person slower than this over the whole history is predicted to stay where they are
+    /// by the learned predictor (its training data has no standing people), m/s, [0, 1].
+    pub standing_speed_m_s: f64,
     /// Threads used inside one inference, 1..=64.
     pub intra_threads: usize,
     /// Busy-wait instead of sleeping between requests.

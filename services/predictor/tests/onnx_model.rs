@@ -43,7 +43,7 @@ fn walker(id: u32, start: DVec2, step: DVec2) -> Track {
 
 #[test]
 fn a_trained_model_loads_and_predicts_every_person_in_one_batch() {
-    let mut p = EnergyPredictor::load(&model(), &cfg(), 20, map(), 7).unwrap();
+    let mut p = EnergyPredictor::load(&model(), &cfg(), 20, 0.2, map(), 7).unwrap();
     let tracks = [
         walker(1, DVec2::new(-4.0, 0.0), DVec2::new(0.25, 0.0)),
         walker(2, DVec2::new(0.0, 6.0), DVec2::new(0.0, -0.2)),
@@ -69,7 +69,7 @@ fn a_trained_model_loads_and_predicts_every_person_in_one_batch() {
     assert_eq!(p.failures(), 0);
 
     // Same seed, same samples; the maps themselves sum to one.
-    let mut again = EnergyPredictor::load(&model(), &cfg(), 20, map(), 7).unwrap();
+    let mut again = EnergyPredictor::load(&model(), &cfg(), 20, 0.2, map(), 7).unwrap();
     let mut out2 = Prediction::default();
     again.predict(&tracks, 20, &mut out2);
     assert_eq!(out, out2);
@@ -99,7 +99,7 @@ fn copy_with(name: &str, edit: impl FnOnce(&mut serde_json::Value)) -> PathBuf {
 }
 
 fn load_err(p: &Path) -> String {
-    let e = EnergyPredictor::load(p, &cfg(), 20, map(), 1).unwrap_err();
+    let e = EnergyPredictor::load(p, &cfg(), 20, 0.2, map(), 1).unwrap_err();
     e.to_string()
 }
 
@@ -117,7 +117,7 @@ fn metadata_that_contradicts_the_config_is_refused_by_name() {
 #[test]
 fn missing_and_truncated_models_are_clear_errors() {
     let gone = std::env::temp_dir().join("fonav-no-such-model.onnx");
-    let e = EnergyPredictor::load(&gone, &cfg(), 20, map(), 1).unwrap_err();
+    let e = EnergyPredictor::load(&gone, &cfg(), 20, 0.2, map(), 1).unwrap_err();
     assert!(matches!(e, Error::Read { .. }), "{e}");
     assert!(e.to_string().contains("fonav-no-such-model.json"), "{e}");
 
@@ -126,4 +126,16 @@ fn missing_and_truncated_models_are_clear_errors() {
     std::fs::write(&p, &bytes[..bytes.len() / 3]).unwrap();
     let msg = load_err(&p);
     assert!(msg.contains("cannot load the model") && msg.contains("m.onnx"), "{msg}");
+}
+
+#[test]
+fn a_standing_person_is_predicted_to_stay_put() {
+    let mut p = EnergyPredictor::load(&model(), &cfg(), 20, 0.2, map(), 7).unwrap();
+    // 5 positions within 4 cm: 0.05 m/s, below the default 0.1 m/s.
+    let still = walker(1, DVec2::new(-6.0, 5.0), DVec2::new(0.01, 0.0));
+    let mut out = Prediction::default();
+    p.predict(&[still], 20, &mut out);
+    let now = DVec2::new(-5.96, 5.0);
+    assert!(out.samples[0].iter().all(|s| s.len() == 100 && s.iter().all(|p| p.distance(now) < 1e-12)));
+    assert_eq!(p.inference_histogram().len(), 0, "no network call for nobody walking");
 }

@@ -24,6 +24,8 @@ pub struct EnergyPredictor {
     map: StaticMap,
     samples_per_map: usize,
     threshold_ratio: f64,
+    /// Metres per tick below which a history counts as standing.
+    standing_step_m: f64,
     rng: ChaCha8Rng,
     input: Vec<f32>,
     grids: Vec<Grid>,
@@ -45,12 +47,13 @@ impl std::fmt::Debug for EnergyPredictor {
 }
 
 impl EnergyPredictor {
-    /// Loads `onnx` for `map`, checked against `[predictor]` and a horizon of `horizon` steps;
-    /// samples are drawn from a ChaCha8 generator seeded with `seed`.
+    /// Loads `onnx` for `map`, checked against `[predictor]` and a horizon of `horizon` steps
+    /// of `tick_s` seconds; samples are drawn from a ChaCha8 generator seeded with `seed`.
     pub fn load(
         onnx: &Path,
         cfg: &PredictorConfig,
         horizon: usize,
+        tick_s: f64,
         map: StaticMap,
         seed: u64,
     ) -> Result<Self> {
@@ -62,6 +65,7 @@ impl EnergyPredictor {
             map,
             samples_per_map: cfg.samples_per_map,
             threshold_ratio: cfg.threshold_ratio,
+            standing_step_m: cfg.standing_speed_m_s * tick_s,
             rng: ChaCha8Rng::seed_from_u64(seed),
             input: Vec::new(),
             grids: Vec::new(),
@@ -165,6 +169,13 @@ impl EnergyPredictor {
     }
 }
 
+/// True when the last `n` positions moved less than `step_m` per tick on average.
+fn standing(h: &[DVec2], n: usize, step_m: f64) -> bool {
+    let recent = &h[h.len().saturating_sub(n)..];
+    recent.len() >= 2
+        && recent[0].distance(recent[recent.len() - 1]) < step_m * (recent.len() - 1) as f64
+}
+
 /// A person the network can be given: a non-empty, finite history whose current position lies
 /// on the map.
 fn usable(map: &StaticMap, h: &[DVec2]) -> bool {
@@ -189,6 +200,15 @@ impl Predictor for EnergyPredictor {
         for (i, t) in tracks.iter().enumerate() {
             if !usable(&self.map, &t.history) {
                 tracing::warn!(person = t.id, "dropped from prediction: position not finite or off the map");
+                continue;
+            }
+            if standing(&t.history, self.spec.history, self.standing_step_m) {
+                // Out of the network's training distribution (its walks never pause): its
+                // maps for a standing person spread along the aisles and block goals nearby.
+                // As many samples as a map gives: CGF weighs people by their sample counts.
+                let now = t.history[t.history.len() - 1];
+                let n = self.samples_per_map;
+                out.samples[i].iter_mut().for_each(|s| s.extend((0..n).map(|_| now)));
                 continue;
             }
             self.input.resize((self.fed.len() + 1) * len, 0.0);
