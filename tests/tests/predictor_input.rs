@@ -27,7 +27,9 @@ fn rust_and_python_input_tensors_agree_to_1e_6() {
             resolution: case["resolution_m_px"].as_f64().unwrap(),
             history: 5,
         };
-        let map = Map::builtin(case["map"].as_str().unwrap()).unwrap().geometry;
+        let map = Map::builtin(case["map"].as_str().unwrap())
+            .unwrap()
+            .geometry;
         let history: Vec<DVec2> = case["history"]
             .as_array()
             .unwrap()
@@ -48,7 +50,10 @@ fn rust_and_python_input_tensors_agree_to_1e_6() {
         // to (near obstacles / over the boundary), or the comparison proves little.
         let hw = spec.crop_px * spec.crop_px;
         let occupied = rust[5 * hw..].iter().filter(|v| **v == 0.0).count();
-        assert!(occupied > 0 && occupied < hw, "case {i}: scene all one value");
+        assert!(
+            occupied > 0 && occupied < hw,
+            "case {i}: scene all one value"
+        );
     }
     assert_eq!(at, golden.len(), "golden file has values no case uses");
 }

@@ -21,8 +21,12 @@ train() { # scene loss samples epochs
         grep --line-buffered -v -e '^W[0-9]' -e 'torch.onnx'
     rm -f "$out.ckpt"
 }
+# The models the evaluations need first: warehouse and hospital ENLL (S1–S4), then Table II's.
 train warehouse enll 6000 10
-for loss in enll nll kld bce; do train crossroad "$loss" 3000 5; done
-for loss in bce kld nll; do train warehouse "$loss" 3000 4; done
-for loss in enll kld bce; do train hospital "$loss" 2000 4; done
+train crossroad enll 3000 5
+train hospital enll 4000 6
+for loss in nll kld bce; do train crossroad "$loss" 3000 5; done
+for loss in bce kld; do train warehouse "$loss" 3000 4; done
+for loss in kld bce; do train hospital "$loss" 2000 4; done
+train warehouse nll 3000 4
 echo "train-all: done"

@@ -59,12 +59,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let config = b.build()?;
     let map = Map::builtin("warehouse")?.geometry;
-    let model = args.model.unwrap_or_else(|| {
-        fonav_predictor::energy::model_dir().join("warehouse-enll.onnx")
-    });
+    let model = args
+        .model
+        .unwrap_or_else(|| fonav_predictor::energy::model_dir().join("warehouse-enll.onnx"));
     let mut rows = Vec::new();
     for &k in &args.batches {
-        let mut p = EnergyPredictor::load(&model, &config.predictor, 20, map.clone(), 1)?;
+        let mut p = EnergyPredictor::load(&model, &config.predictor, 20, 0.2, map.clone(), 1)?;
         // People walking through the open aisle around (8, 0), each in a different direction.
         let tracks: Vec<Track> = (0..k)
             .map(|i| {
@@ -118,7 +118,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     println!(
         "{:>5} | {:>9} {:>9} {:>9} | {:>13} {:>13} | {:>8} {:>8} | budget",
-        "batch", "ort p50", "ort p99", "ort max", "predict p50", "predict p99", "cpu/call", "wall/call"
+        "batch",
+        "ort p50",
+        "ort p99",
+        "ort max",
+        "predict p50",
+        "predict p99",
+        "cpu/call",
+        "wall/call"
     );
     for r in &rows {
         let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
@@ -133,7 +140,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             f("predict_per_person_p99_ms"),
             f("cpu_per_call_ms"),
             f("wall_per_call_ms"),
-            if p99 <= 3.0 { "ok (≤ 3 ms p99)" } else { "OVER 3 ms p99" }
+            if p99 <= 3.0 {
+                "ok (≤ 3 ms p99)"
+            } else {
+                "OVER 3 ms p99"
+            }
         );
     }
     Ok(())

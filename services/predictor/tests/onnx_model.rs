@@ -107,7 +107,10 @@ fn load_err(p: &Path) -> String {
 fn metadata_that_contradicts_the_config_is_refused_by_name() {
     let p = copy_with("crop", |m| m["crop_px"] = 96.into());
     let msg = load_err(&p);
-    assert!(msg.contains("`crop_px` is 96") && msg.contains("predictor.crop_px = 64"), "{msg}");
+    assert!(
+        msg.contains("`crop_px` is 96") && msg.contains("predictor.crop_px = 64"),
+        "{msg}"
+    );
     let p = copy_with("horizon", |m| m["horizon"] = 10.into());
     assert!(load_err(&p).contains("`horizon` is 10"));
     let p = copy_with("loss", |m| m["loss"] = "mse".into());
@@ -125,7 +128,10 @@ fn missing_and_truncated_models_are_clear_errors() {
     let bytes = std::fs::read(&p).unwrap();
     std::fs::write(&p, &bytes[..bytes.len() / 3]).unwrap();
     let msg = load_err(&p);
-    assert!(msg.contains("cannot load the model") && msg.contains("m.onnx"), "{msg}");
+    assert!(
+        msg.contains("cannot load the model") && msg.contains("m.onnx"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -136,6 +142,14 @@ fn a_standing_person_is_predicted_to_stay_put() {
     let mut out = Prediction::default();
     p.predict(&[still], 20, &mut out);
     let now = DVec2::new(-5.96, 5.0);
-    assert!(out.samples[0].iter().all(|s| s.len() == 100 && s.iter().all(|p| p.distance(now) < 1e-12)));
-    assert_eq!(p.inference_histogram().len(), 0, "no network call for nobody walking");
+    assert!(
+        out.samples[0]
+            .iter()
+            .all(|s| s.len() == 100 && s.iter().all(|p| p.distance(now) < 1e-12))
+    );
+    assert_eq!(
+        p.inference_histogram().len(),
+        0,
+        "no network call for nobody walking"
+    );
 }

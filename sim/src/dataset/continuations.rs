@@ -92,7 +92,11 @@ mod tests {
             let end = |f: &[DVec2; FUTURE]| f[FUTURE - 1];
             let left = c.continuations.iter().filter(|f| end(f).x < 4.2).count();
             let right = c.continuations.iter().filter(|f| end(f).x > 5.8).count();
-            let ahead_n = c.continuations.iter().filter(|f| (end(f).x - 5.0).abs() < 0.6).count();
+            let ahead_n = c
+                .continuations
+                .iter()
+                .filter(|f| (end(f).x - 5.0).abs() < 0.6)
+                .count();
             assert_eq!(left + right + ahead_n, 300, "every future takes one exit");
             for n in [left, right, ahead_n] {
                 assert!((75..=125).contains(&n), "{left} / {ahead_n} / {right}");

@@ -85,7 +85,14 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
     ));
     let agents = |seed| {
         let model = args.model.as_deref();
-        harness::agents(&scenario, &config, args.controller, args.predictor, model, seed)
+        harness::agents(
+            &scenario,
+            &config,
+            args.controller,
+            args.predictor,
+            model,
+            seed,
+        )
     };
     // A bad model fails here, once, before any worker starts.
     drop(agents(0)?);

@@ -39,7 +39,12 @@ pub struct EvalPredictionArgs {
     #[arg(long, default_value = "crossroad")]
     pub scene: String,
     /// Predictors to compare (learned ones load `<model dir>/crossroad-<loss>.onnx`).
-    #[arg(long, value_enum, value_delimiter = ',', default_value = "bce,kld,nll,enll,cvm,ncvm")]
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "bce,kld,nll,enll,cvm,ncvm"
+    )]
     pub predictors: Vec<PredictorKind>,
     /// Histories evaluated (half stop 1 m, half 2 m before the junction).
     #[arg(long, default_value_t = 100)]
@@ -99,19 +104,29 @@ fn paper(model: &str) -> (Option<f64>, Option<f64>) {
     }
 }
 
+/// One predictor's output for one case, in the form the metrics take.
+struct Predicted {
+    /// The crop the maps are on.
+    grid: Grid,
+    /// Per step, the probability of each crop pixel.
+    densities: Vec<Vec<f64>>,
+    /// Per step, the samples for the SWD.
+    samples: Vec<Vec<DVec2>>,
+    /// 20 candidate futures (one position per step each) for minADE / minFDE.
+    candidates: Vec<Vec<DVec2>>,
+}
+
 /// Per-case metrics: (JSD, SWD, minADE, minFDE).
 type CaseMetrics = (f64, f64, f64, f64);
 
-/// Scores one case from its per-step sample sets and per-step densities on `grid`.
+/// Scores one case's prediction against its continuations.
 fn score(
     case: &ContinuationCase,
-    grid: &Grid,
-    densities: &[Vec<f64>],
-    samples: &[Vec<DVec2>],
-    candidates: &[Vec<DVec2>],
+    pred: &Predicted,
     args: &EvalPredictionArgs,
     seed: u64,
 ) -> CaseMetrics {
+    let (grid, densities, samples) = (&pred.grid, &pred.densities, &pred.samples);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let steps = densities.len();
     let (mut j, mut s) = (0.0, 0.0);
@@ -125,7 +140,7 @@ fn score(
         s += sliced_wasserstein(&samples[k], &truth_pts, args.projections, &mut rng);
     }
     let truth = &case.continuations[0];
-    let (ade, fde) = min_ade_fde(candidates, &truth[..steps]);
+    let (ade, fde) = min_ade_fde(&pred.candidates, &truth[..steps]);
     (j / steps as f64, s / steps as f64, ade, fde)
 }
 
@@ -184,22 +199,32 @@ pub fn run(args: &EvalPredictionArgs) -> Result<(), CliError> {
         values: sum_steps(&truth0),
     }];
     for &kind in &args.predictors {
-        let mut per_case: Vec<(Grid, Vec<Vec<f64>>, Vec<Vec<DVec2>>, Vec<Vec<DVec2>>)> =
-            Vec::with_capacity(cases.len());
+        let mut per_case: Vec<Predicted> = Vec::with_capacity(cases.len());
         let mut rng = ChaCha8Rng::seed_from_u64(args.seed);
         match kind {
             PredictorKind::Enll | PredictorKind::Nll | PredictorKind::Kld | PredictorKind::Bce => {
-                let suffix = if config.predictor.quantized { "-int8" } else { "" };
+                let suffix = if config.predictor.quantized {
+                    "-int8"
+                } else {
+                    ""
+                };
                 let path = dir.join(format!("crossroad-{}{suffix}.onnx", kind.name()));
-                let mut p =
-                    EnergyPredictor::load(&path, &config.predictor, steps, map.clone(), args.seed)?;
+                let tick_s = config.timing.tick_s.get();
+                let mut p = EnergyPredictor::load(
+                    &path,
+                    &config.predictor,
+                    steps,
+                    tick_s,
+                    map.clone(),
+                    args.seed,
+                )?;
                 let mut buf = Vec::new();
                 let mut cdf = Vec::new();
                 for case in &cases {
                     let grid = p.probability_maps(&[&case.history], steps, &mut buf)?[0];
                     let mut dens = Vec::with_capacity(steps);
                     let mut samples = Vec::with_capacity(steps);
-                    let mut cands = vec![Vec::with_capacity(steps); 20];
+                    let mut cands: Vec<Vec<DVec2>> = vec![Vec::new(); 20];
                     for k in 0..steps {
                         let m = &buf[k * hw..(k + 1) * hw];
                         dens.push(m.iter().map(|v| f64::from(*v)).collect());
@@ -212,14 +237,22 @@ pub fn run(args: &EvalPredictionArgs) -> Result<(), CliError> {
                             cand.push(p);
                         }
                     }
-                    per_case.push((grid, dens, samples, cands));
+                    per_case.push(Predicted {
+                        grid,
+                        densities: dens,
+                        samples,
+                        candidates: cands,
+                    });
                 }
             }
             PredictorKind::Cvm | PredictorKind::Ncvm => {
                 let mut p: Box<dyn Predictor> = if kind == PredictorKind::Cvm {
                     Box::new(ConstantVelocity)
                 } else {
-                    Box::new(NoisyConstantVelocity::from_config(&config.predictor, args.seed))
+                    Box::new(NoisyConstantVelocity::from_config(
+                        &config.predictor,
+                        args.seed,
+                    ))
                 };
                 let mut out = Prediction::default();
                 for case in &cases {
@@ -242,7 +275,12 @@ pub fn run(args: &EvalPredictionArgs) -> Result<(), CliError> {
                     let cands = (0..n)
                         .map(|j| samples.iter().map(|s| s[j]).collect())
                         .collect();
-                    per_case.push((grid, dens, samples, cands));
+                    per_case.push(Predicted {
+                        grid,
+                        densities: dens,
+                        samples,
+                        candidates: cands,
+                    });
                 }
             }
             PredictorKind::None => {
@@ -253,15 +291,13 @@ pub fn run(args: &EvalPredictionArgs) -> Result<(), CliError> {
         }
         panels.push(figure::Panel {
             title: kind.name().to_uppercase(),
-            values: sum_steps(&per_case[0].1),
+            values: sum_steps(&per_case[0].densities),
         });
         let scores: Vec<CaseMetrics> = cases
             .par_iter()
             .zip(&per_case)
             .enumerate()
-            .map(|(i, (case, (grid, dens, samples, cands)))| {
-                score(case, grid, dens, samples, cands, args, args.seed ^ i as u64)
-            })
+            .map(|(i, (case, pred))| score(case, pred, args, args.seed ^ i as u64))
             .collect();
         let n = scores.len() as f64;
         let mean = |f: fn(&CaseMetrics) -> f64| scores.iter().map(f).sum::<f64>() / n;
@@ -312,7 +348,13 @@ pub fn run(args: &EvalPredictionArgs) -> Result<(), CliError> {
     );
     say!(
         "{:<6} | {:>7} {:>7} | {:>9} {:>9} | {:>10} {:>14}",
-        "model", "JSD", "SWD m", "minADE m", "minFDE m", "paper JSD", "paper SWD e-5"
+        "model",
+        "JSD",
+        "SWD m",
+        "minADE m",
+        "minFDE m",
+        "paper JSD",
+        "paper SWD e-5"
     );
     for r in &rows {
         let opt = |v: Option<f64>, p: usize| v.map_or("-".into(), |v| format!("{v:.p$}"));

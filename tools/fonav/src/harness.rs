@@ -140,6 +140,7 @@ pub fn agents(
                 &path,
                 &config.predictor,
                 config.timing.horizon_steps,
+                config.timing.tick_s.get(),
                 scenario.map.geometry.clone(),
                 seed,
             )?)

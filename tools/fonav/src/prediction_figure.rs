@@ -49,7 +49,8 @@ pub fn write(
     let h = panel + title_h + gap;
     let err = |e: String| CliError::Run(format!("drawing {}: {e}", path.display()));
     if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(CliError::io(format!("creating {}", dir.display())))?;
+        std::fs::create_dir_all(dir)
+            .map_err(CliError::io(format!("creating {}", dir.display())))?;
     }
     let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;

@@ -74,7 +74,7 @@ pub fn sample(
         acc += f64::from(v);
         acc
     }));
-    if !(acc > 0.0) {
+    if acc.is_nan() || acc <= 0.0 {
         return;
     }
     for _ in 0..n {
@@ -127,14 +127,28 @@ mod tests {
         let grid = Grid::new(DVec2::ZERO, 1.0, 2, 2);
         let p = [0.0, 0.75, 0.25, 0.0];
         let (mut cdf, mut out) = (Vec::new(), Vec::new());
-        sample(&p, &grid, 4000, &mut ChaCha8Rng::seed_from_u64(1), &mut cdf, &mut out);
+        sample(
+            &p,
+            &grid,
+            4000,
+            &mut ChaCha8Rng::seed_from_u64(1),
+            &mut cdf,
+            &mut out,
+        );
         let top_right = out.iter().filter(|s| **s == DVec2::new(1.5, 1.5)).count();
         let bottom_left = out.iter().filter(|s| **s == DVec2::new(0.5, 0.5)).count();
         assert_eq!(top_right + bottom_left, 4000);
         // 3000 ± 3σ (σ ≈ 27).
         assert!((2918..=3082).contains(&top_right), "{top_right}");
         out.clear();
-        sample(&[0.0; 4], &grid, 5, &mut ChaCha8Rng::seed_from_u64(1), &mut cdf, &mut out);
+        sample(
+            &[0.0; 4],
+            &grid,
+            5,
+            &mut ChaCha8Rng::seed_from_u64(1),
+            &mut cdf,
+            &mut out,
+        );
         assert!(out.is_empty());
     }
 }

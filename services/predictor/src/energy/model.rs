@@ -105,7 +105,11 @@ pub fn read_metadata(onnx: &Path, cfg: &PredictorConfig, horizon: usize) -> Resu
         expected,
     };
     if meta.schema != SCHEMA {
-        return Err(mismatch("schema", meta.schema, format!("this build reads `{SCHEMA}`")));
+        return Err(mismatch(
+            "schema",
+            meta.schema,
+            format!("this build reads `{SCHEMA}`"),
+        ));
     }
     if cfg.input != PredictorInput::Crop {
         return Err(mismatch(
@@ -125,7 +129,10 @@ pub fn read_metadata(onnx: &Path, cfg: &PredictorConfig, horizon: usize) -> Resu
         return Err(mismatch(
             "resolution_m_px",
             meta.resolution_m_px.to_string(),
-            format!("the configuration has predictor.resolution_m_px = {}", cfg.resolution_m_px),
+            format!(
+                "the configuration has predictor.resolution_m_px = {}",
+                cfg.resolution_m_px
+            ),
         ));
     }
     if meta.history != cfg.history {
@@ -178,13 +185,17 @@ impl Model {
         };
         // ORT_ENABLE_ALL (NCHWc layout) is 1.3–1.7× faster here than level 2; spinning threads
         // steal the MPC's core (ARCHITECTURE, "How to make the predictor fast here").
+        let option = |e: ort::Error<ort::session::builder::SessionBuilder>| read_err(e.into());
         let session = Session::builder(env)
             .map_err(read_err)?
             .with_optimization_level(GraphOptimizationLevel::All)
-            .and_then(|b| b.with_intra_threads(cfg.intra_threads))
-            .and_then(|b| b.with_intra_op_spinning(cfg.spinning))
-            .and_then(|b| b.with_inter_threads(1))
-            .map_err(|e| read_err(e.into()))?
+            .map_err(option)?
+            .with_intra_threads(cfg.intra_threads)
+            .map_err(option)?
+            .with_intra_op_spinning(cfg.spinning)
+            .map_err(option)?
+            .with_inter_threads(1)
+            .map_err(option)?
             .commit_from_file(onnx)
             .map_err(read_err)?;
         let model = Self {
@@ -208,16 +219,20 @@ impl Model {
                 &m.input_name,
                 [-1, (m.history + 1) as i64, c, c],
             ),
-            (self.session.outputs(), &m.output_name, [-1, m.horizon as i64, c, c]),
+            (
+                self.session.outputs(),
+                &m.output_name,
+                [-1, m.horizon as i64, c, c],
+            ),
         ];
         for (outlets, name, dims) in expect {
             let shape = outlets
                 .iter()
                 .find(|o| o.name() == name.as_str())
                 .and_then(|o| o.dtype().tensor_shape().map(|s| s.to_vec()));
-            let ok = shape.as_ref().is_some_and(|s| {
-                s.len() == 4 && s[1..] == dims[1..] && (s[0] == -1 || s[0] > 0)
-            });
+            let ok = shape
+                .as_ref()
+                .is_some_and(|s| s.len() == 4 && s[1..] == dims[1..] && (s[0] == -1 || s[0] > 0));
             if !ok {
                 return Err(Error::Mismatch {
                     path: self.path.clone(),

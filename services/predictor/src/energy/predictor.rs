@@ -136,11 +136,9 @@ impl EnergyPredictor {
         let (c, n) = (self.spec.channels(), self.spec.crop_px);
         let hw = n * n;
         let t0 = Instant::now();
-        let input = ort::value::TensorRef::from_array_view((
-            [k, c, n, n],
-            &self.input[..k * c * hw],
-        ))
-        .map_err(|e| Error::Inference(e.to_string()))?;
+        let input =
+            ort::value::TensorRef::from_array_view(([k, c, n, n], &self.input[..k * c * hw]))
+                .map_err(|e| Error::Inference(e.to_string()))?;
         let m = &mut self.model;
         let outputs = m
             .session
@@ -199,7 +197,10 @@ impl Predictor for EnergyPredictor {
         let len = self.spec.len();
         for (i, t) in tracks.iter().enumerate() {
             if !usable(&self.map, &t.history) {
-                tracing::warn!(person = t.id, "dropped from prediction: position not finite or off the map");
+                tracing::warn!(
+                    person = t.id,
+                    "dropped from prediction: position not finite or off the map"
+                );
                 continue;
             }
             if standing(&t.history, self.spec.history, self.standing_step_m) {
@@ -208,12 +209,16 @@ impl Predictor for EnergyPredictor {
                 // As many samples as a map gives: CGF weighs people by their sample counts.
                 let now = t.history[t.history.len() - 1];
                 let n = self.samples_per_map;
-                out.samples[i].iter_mut().for_each(|s| s.extend((0..n).map(|_| now)));
+                out.samples[i]
+                    .iter_mut()
+                    .for_each(|s| s.extend((0..n).map(|_| now)));
                 continue;
             }
             self.input.resize((self.fed.len() + 1) * len, 0.0);
             let at = self.fed.len() * len;
-            let grid = self.spec.write(&self.map, &t.history, &mut self.input[at..at + len]);
+            let grid = self
+                .spec
+                .write(&self.map, &t.history, &mut self.input[at..at + len]);
             if let Some(grid) = grid {
                 if self.grids.len() <= self.fed.len() {
                     self.grids.push(grid);
@@ -240,7 +245,11 @@ impl Predictor for EnergyPredictor {
             for &i in &self.fed {
                 let h = &tracks[i].history;
                 let now = h[h.len() - 1];
-                let d = if h.len() > 1 { now - h[h.len() - 2] } else { DVec2::ZERO };
+                let d = if h.len() > 1 {
+                    now - h[h.len() - 2]
+                } else {
+                    DVec2::ZERO
+                };
                 for (k, s) in out.samples[i].iter_mut().enumerate() {
                     s.clear();
                     s.push(now + (k as f64 + 1.0) * d);

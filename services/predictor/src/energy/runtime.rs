@@ -23,7 +23,8 @@ pub fn environment() -> Result<&'static Environment> {
             .build()
             .map_err(|e| format!("{}: {e}", lib.display()))
     });
-    env.as_ref().map_err(|message| Error::Runtime(message.clone()))
+    env.as_ref()
+        .map_err(|message| Error::Runtime(message.clone()))
 }
 
 /// The library to load: `ORT_DYLIB_PATH` if set, else the newest `libonnxruntime.so*` of the
@@ -72,9 +73,7 @@ fn in_venv(venv: &Path) -> Option<PathBuf> {
     let mut found: Vec<PathBuf> = lib
         .flatten()
         .filter(|e| e.file_name().to_string_lossy().starts_with("python3"))
-        .filter_map(|e| {
-            std::fs::read_dir(e.path().join("site-packages/onnxruntime/capi")).ok()
-        })
+        .filter_map(|e| std::fs::read_dir(e.path().join("site-packages/onnxruntime/capi")).ok())
         .flat_map(|d| d.flatten().map(|e| e.path()))
         .filter(|p| {
             p.file_name()
