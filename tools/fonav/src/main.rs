@@ -20,6 +20,7 @@ mod harness;
 mod paper;
 mod prediction_figure;
 mod render;
+mod report;
 
 use clap::{Parser, Subcommand};
 
@@ -41,6 +42,8 @@ enum Command {
     Dataset(dataset::DatasetArgs),
     /// Compare predicted distributions with simulated ground truth (the paper's Table II).
     EvalPrediction(eval_prediction::EvalPredictionArgs),
+    /// Per-stage latency of a run (p50…max against each budget) and its percentile plot.
+    Report(report::ReportArgs),
 }
 
 fn main() {
@@ -58,6 +61,7 @@ fn main() {
         Command::Render(a) => render::run(a),
         Command::Dataset(a) => dataset::run(a),
         Command::EvalPrediction(a) => eval_prediction::run(a),
+        Command::Report(a) => report::run(a),
     };
     if let Err(e) = result {
         eprintln!("fonav: {e}");

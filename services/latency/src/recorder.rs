@@ -1,0 +1,486 @@
+//! The recorder: a cheap, never-blocking `record` on the hot path and a writer thread that owns
+//! the histograms and the log file.
+
+use crate::{
+    DEFAULT_CAPACITY, DEFAULT_FLUSH_INTERVAL, HIGHEST_TRACKABLE_NS, LOG_EXTENSION, LatencyError,
+    NS_PER_MS, SIGNIFICANT_DIGITS, check_name,
+};
+use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TrySendError};
+use hdrhistogram::Histogram;
+use hdrhistogram::serialization::V2DeflateSerializer;
+use hdrhistogram::serialization::interval_log::{IntervalLogWriterBuilder, Tag};
+use std::fs::{File, OpenOptions};
+use std::io::{self, LineWriter, Read, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant, SystemTime};
+
+/// A stage of one recorder, from [`LatencyRecorder::stage_id`]; stages are numbered in the
+/// order they were declared.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct StageId(u32);
+
+/// One declared stage.
+#[derive(Debug, Clone)]
+struct Stage {
+    name: String,
+    budget_ms: f64,
+}
+
+/// Declares the stages of a [`LatencyRecorder`]; start with [`LatencyRecorder::builder`].
+#[derive(Debug, Clone)]
+pub struct LatencyRecorderBuilder {
+    stages: Vec<Stage>,
+    capacity: usize,
+    flush_interval: Duration,
+    paused: bool,
+}
+
+/// What a thread sends to the writer thread.
+enum Msg {
+    /// One value of one stage.
+    Sample { stage: u32, nanos: u64 },
+    /// Write the current interval now and answer when it is written.
+    Flush(Sender<Result<(), String>>),
+}
+
+/// Records per-stage latencies of one process into `<dir>/<process>.hlog` without ever blocking
+/// the caller. Finish it with [`finish`](Self::finish) to learn about write errors; dropping it
+/// also writes the last interval (and only logs an error).
+#[derive(Debug)]
+pub struct LatencyRecorder {
+    /// `None` once finished: dropping the sender is what tells the thread to stop.
+    tx: Option<Sender<Msg>>,
+    /// Values dropped per stage because the channel was full (or the thread gone).
+    drops: Arc<[AtomicU64]>,
+    stages: Vec<Stage>,
+    /// Held while paused; dropping it lets the writer thread start draining.
+    gate: Option<Sender<()>>,
+    thread: Option<JoinHandle<Result<(), LatencyError>>>,
+    path: PathBuf,
+    process: String,
+}
+
+/// What [`LatencyRecorder::finish`] reports.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Finished {
+    /// The log that was written.
+    pub path: PathBuf,
+    /// Values dropped because the channel was full, over all stages.
+    pub dropped: u64,
+}
+
+impl LatencyRecorder {
+    /// Starts declaring stages: `LatencyRecorder::builder().stage("solve", 20.0).spawn(dir,
+    /// "mpc")`.
+    pub fn builder() -> LatencyRecorderBuilder {
+        LatencyRecorderBuilder {
+            stages: Vec::new(),
+            capacity: DEFAULT_CAPACITY,
+            flush_interval: DEFAULT_FLUSH_INTERVAL,
+            paused: false,
+        }
+    }
+
+    /// The id of a declared stage, to look up once at start-up and pass to `record`.
+    pub fn stage_id(&self, name: &str) -> Option<StageId> {
+        let i = self.stages.iter().position(|s| s.name == name)?;
+        Some(StageId(i as u32))
+    }
+
+    /// Records one value in nanoseconds. Never blocks and never allocates: when the channel is
+    /// full the value is counted as dropped (see [`dropped`](Self::dropped)).
+    #[inline]
+    pub fn record(&self, stage: StageId, nanos: u64) {
+        let sent = match &self.tx {
+            Some(tx) => match tx.try_send(Msg::Sample {
+                stage: stage.0,
+                nanos,
+            }) {
+                Ok(()) => true,
+                Err(TrySendError::Full(_) | TrySendError::Disconnected(_)) => false,
+            },
+            None => false,
+        };
+        if !sent && let Some(d) = self.drops.get(stage.0 as usize) {
+            d.fetch_add(1, Ordering::Relaxed);
+        }
+    }
+
+    /// Records a [`Duration`] (saturating at `u64::MAX` ns, which is clamped to 10 s anyway).
+    #[inline]
+    pub fn record_duration(&self, stage: StageId, d: Duration) {
+        self.record(stage, u64::try_from(d.as_nanos()).unwrap_or(u64::MAX));
+    }
+
+    /// Records the time since `start`.
+    #[inline]
+    pub fn record_since(&self, stage: StageId, start: Instant) {
+        self.record_duration(stage, start.elapsed());
+    }
+
+    /// Values dropped so far because the channel was full, over all stages.
+    pub fn dropped(&self) -> u64 {
+        self.drops.iter().map(|d| d.load(Ordering::Relaxed)).sum()
+    }
+
+    /// Values dropped so far for one stage.
+    pub fn dropped_of(&self, stage: StageId) -> u64 {
+        self.drops
+            .get(stage.0 as usize)
+            .map_or(0, |d| d.load(Ordering::Relaxed))
+    }
+
+    /// The log this recorder writes.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Lets a recorder built with [`LatencyRecorderBuilder::paused`] start draining. Idempotent.
+    pub fn resume(&mut self) {
+        self.gate = None;
+    }
+
+    /// Writes the current interval now and waits until it is in the file. Blocks: for an
+    /// orderly checkpoint, never for the hot path. Resumes a paused recorder first.
+    pub fn flush(&mut self) -> Result<(), LatencyError> {
+        self.resume();
+        let (ack_tx, ack_rx) = crossbeam_channel::bounded(1);
+        let gone = || LatencyError::WriterPanicked(self.process.clone());
+        let tx = self.tx.as_ref().ok_or_else(gone)?;
+        tx.send(Msg::Flush(ack_tx)).map_err(|_| gone())?;
+        match ack_rx.recv() {
+            Ok(Ok(())) => Ok(()),
+            Ok(Err(what)) => Err(LatencyError::Io {
+                action: "writing",
+                path: self.path.clone(),
+                source: io::Error::other(what),
+            }),
+            Err(_) => Err(gone()),
+        }
+    }
+
+    /// Drains what is queued, writes the last interval, closes the log and reports drops, or
+    /// the first write error of the writer thread.
+    pub fn finish(mut self) -> Result<Finished, LatencyError> {
+        self.shut_down()
+    }
+
+    fn shut_down(&mut self) -> Result<Finished, LatencyError> {
+        self.gate = None;
+        // The only sender: dropping it ends the thread's loop once the queue is empty.
+        self.tx = None;
+        let result = match self.thread.take() {
+            Some(t) => t
+                .join()
+                .unwrap_or_else(|_| Err(LatencyError::WriterPanicked(self.process.clone()))),
+            None => Ok(()),
+        };
+        result.map(|()| Finished {
+            path: self.path.clone(),
+            dropped: self.dropped(),
+        })
+    }
+}
+
+impl Drop for LatencyRecorder {
+    fn drop(&mut self) {
+        if self.thread.is_some()
+            && let Err(e) = self.shut_down()
+        {
+            tracing::warn!("latency log of {}: {e}", self.process);
+        }
+    }
+}
+
+impl LatencyRecorderBuilder {
+    /// Declares a stage and its budget in milliseconds (checked when spawning).
+    pub fn stage(mut self, name: &str, budget_ms: f64) -> Self {
+        self.stages.push(Stage {
+            name: name.to_string(),
+            budget_ms,
+        });
+        self
+    }
+
+    /// Values the channel holds before `record` drops ([`DEFAULT_CAPACITY`]); at least 1.
+    pub fn capacity(mut self, capacity: usize) -> Self {
+        self.capacity = capacity.max(1);
+        self
+    }
+
+    /// How often the interval histograms are appended ([`DEFAULT_FLUSH_INTERVAL`]); this is
+    /// what a SIGKILL can lose at most.
+    pub fn flush_interval(mut self, interval: Duration) -> Self {
+        self.flush_interval = interval.max(Duration::from_millis(1));
+        self
+    }
+
+    /// Starts the writer thread paused: it drains nothing until [`LatencyRecorder::resume`]
+    /// (or `flush` / `finish`), so tests can fill the channel deterministically.
+    pub fn paused(mut self) -> Self {
+        self.paused = true;
+        self
+    }
+
+    /// Checks the stages, opens `<dir>/<process>.hlog` for appending (creating `dir`), writes
+    /// the header and starts the writer thread.
+    pub fn spawn(
+        self,
+        dir: impl AsRef<Path>,
+        process: &str,
+    ) -> Result<LatencyRecorder, LatencyError> {
+        check_name("process", process)?;
+        if self.stages.is_empty() {
+            return Err(LatencyError::NoStages);
+        }
+        for (i, s) in self.stages.iter().enumerate() {
+            check_name("stage", &s.name)?;
+            if !(s.budget_ms.is_finite() && s.budget_ms > 0.0) {
+                return Err(LatencyError::InvalidBudget {
+                    stage: s.name.clone(),
+                    budget_ms: s.budget_ms,
+                });
+            }
+            if self.stages[..i].iter().any(|t| t.name == s.name) {
+                return Err(LatencyError::DuplicateStage(s.name.clone()));
+            }
+        }
+        let dir = dir.as_ref();
+        let io_err = |action, path: &Path| {
+            let path = path.to_path_buf();
+            move |source| LatencyError::Io {
+                action,
+                path,
+                source,
+            }
+        };
+        std::fs::create_dir_all(dir).map_err(io_err("creating", dir))?;
+        let path = dir.join(format!("{process}.{LOG_EXTENSION}"));
+        let file = open_for_append(&path).map_err(io_err("opening", &path))?;
+
+        let (tx, rx) = crossbeam_channel::bounded(self.capacity);
+        let (gate, gate_rx) = crossbeam_channel::bounded::<()>(0);
+        let drops: Arc<[AtomicU64]> = self.stages.iter().map(|_| AtomicU64::new(0)).collect();
+        let writer = Writer {
+            file: LineWriter::with_capacity(64 * 1024, file),
+            path: path.clone(),
+            process: process.to_string(),
+            histograms: self.stages.iter().map(|_| new_histogram()).collect(),
+            written_drops: vec![0; self.stages.len()],
+            drops: Arc::clone(&drops),
+            stages: self.stages.clone(),
+            error: None,
+        };
+        let interval = self.flush_interval;
+        let gate_rx = self.paused.then_some(gate_rx);
+        let thread = std::thread::Builder::new()
+            .name(format!("latency-{process}"))
+            .spawn(move || writer.run(rx, gate_rx, interval))
+            .map_err(io_err("starting the writer thread for", &path))?;
+        Ok(LatencyRecorder {
+            tx: Some(tx),
+            drops,
+            stages: self.stages,
+            gate: self.paused.then_some(gate),
+            thread: Some(thread),
+            path,
+            process: process.to_string(),
+        })
+    }
+}
+
+/// A stage histogram: nanoseconds, 1 ns ..= 10 s, 3 significant digits.
+fn new_histogram() -> Histogram<u64> {
+    Histogram::new_with_bounds(1, HIGHEST_TRACKABLE_NS, SIGNIFICANT_DIGITS)
+        .expect("constant bounds are valid")
+}
+
+/// Opens a log for appending. A previous instance killed mid-line left a torn last line; cut it
+/// off, or the new section would be glued to it and the whole rest of the file would not parse.
+fn open_for_append(path: &Path) -> io::Result<File> {
+    let mut file = OpenOptions::new()
+        .read(true)
+        .append(true)
+        .create(true)
+        .open(path)?;
+    let len = file.metadata()?.len();
+    if len > 0 {
+        // Only the tail can be torn: read back far enough to find the last complete line.
+        let mut keep = 0;
+        let mut end = len;
+        while end > 0 {
+            let start = end.saturating_sub(64 * 1024);
+            let mut chunk = vec![0; (end - start) as usize];
+            file.seek(SeekFrom::Start(start))?;
+            file.read_exact(&mut chunk)?;
+            if let Some(i) = chunk.iter().rposition(|&b| b == b'\n') {
+                keep = start + i as u64 + 1;
+                break;
+            }
+            end = start;
+        }
+        if keep < len {
+            file.set_len(keep)?;
+        }
+    }
+    Ok(file)
+}
+
+/// The writer thread's state.
+struct Writer {
+    file: LineWriter<File>,
+    path: PathBuf,
+    process: String,
+    stages: Vec<Stage>,
+    /// The current interval, one per stage.
+    histograms: Vec<Histogram<u64>>,
+    drops: Arc<[AtomicU64]>,
+    /// Drop totals last written per stage, so unchanged totals are not repeated.
+    written_drops: Vec<u64>,
+    /// The first write error; after it nothing more is written (a half-written line may be in
+    /// the buffer) but values are still drained so the hot path never notices.
+    error: Option<io::Error>,
+}
+
+impl Writer {
+    fn run(
+        mut self,
+        rx: Receiver<Msg>,
+        gate: Option<Receiver<()>>,
+        interval: Duration,
+    ) -> Result<(), LatencyError> {
+        let base = Instant::now();
+        let mut serializer = V2DeflateSerializer::new();
+        let header = self.header(SystemTime::now());
+        let mut log = match header.begin_log_with(&mut self.file, &mut serializer) {
+            Ok(log) => Some(log),
+            Err(e) => {
+                self.error = Some(e);
+                None
+            }
+        };
+        if let Some(gate) = gate {
+            // Paused: wait until the recorder resumes (drops the gate's sender).
+            let _ = gate.recv();
+        }
+        let mut interval_start = Instant::now();
+        let mut next_flush = interval_start + interval;
+        loop {
+            let mut ack = None;
+            let mut last = false;
+            match rx.recv_deadline(next_flush) {
+                Ok(Msg::Sample { stage, nanos }) => {
+                    if let Some(h) = self.histograms.get_mut(stage as usize) {
+                        h.saturating_record(nanos);
+                    }
+                }
+                Ok(Msg::Flush(reply)) => ack = Some(reply),
+                Err(RecvTimeoutError::Timeout) => {}
+                Err(RecvTimeoutError::Disconnected) => last = true,
+            }
+            // Checked after every value, not only on timeouts: under steady load
+            // `recv_deadline` keeps returning values and would never time out.
+            let now = Instant::now();
+            if ack.is_some() || last || now >= next_flush {
+                let (start, length) = (interval_start - base, now - interval_start);
+                if let Some(log) = log.as_mut()
+                    && self.error.is_none()
+                    && let Err(e) = write_interval(
+                        log,
+                        &self.stages,
+                        &mut self.histograms,
+                        &self.drops,
+                        &mut self.written_drops,
+                        start,
+                        length,
+                    )
+                {
+                    self.error = Some(e);
+                }
+                for h in &mut self.histograms {
+                    h.reset();
+                }
+                interval_start = now;
+                next_flush = now + interval;
+                if let Some(reply) = ack {
+                    let _ = reply.send(self.error.as_ref().map_or(Ok(()), |e| Err(e.to_string())));
+                }
+            }
+            if last {
+                break;
+            }
+        }
+        drop(log);
+        let flushed = self.file.flush();
+        match self.error.take().map_or(flushed, Err) {
+            Ok(()) => Ok(()),
+            Err(source) => Err(LatencyError::Io {
+                action: "writing",
+                path: self.path,
+                source,
+            }),
+        }
+    }
+
+    /// The header of this process instance's section (see the crate documentation).
+    fn header(&self, now: SystemTime) -> IntervalLogWriterBuilder {
+        let mut b = IntervalLogWriterBuilder::new();
+        b.add_comment("[Histogram log format version 1.3]");
+        b.add_comment(&format!(
+            "fonav-latency v1 process={} unit=ns",
+            self.process
+        ));
+        for s in &self.stages {
+            b.add_comment(&format!(
+                "fonav-stage name={} budget_ms={}",
+                s.name, s.budget_ms
+            ));
+        }
+        b.with_start_time(now)
+            .with_base_time(now)
+            .with_max_value_divisor(NS_PER_MS);
+        b
+    }
+}
+
+/// Appends one interval: a line per stage that recorded something, then the drop totals that
+/// grew. The line writer hands each finished line to the kernel, so a kill loses no more.
+fn write_interval<W: Write>(
+    log: &mut hdrhistogram::serialization::interval_log::IntervalLogWriter<
+        '_,
+        '_,
+        W,
+        V2DeflateSerializer,
+    >,
+    stages: &[Stage],
+    histograms: &mut [Histogram<u64>],
+    drops: &[AtomicU64],
+    written_drops: &mut [u64],
+    start: Duration,
+    length: Duration,
+) -> io::Result<()> {
+    use hdrhistogram::serialization::interval_log::IntervalLogWriterError as E;
+    for (s, h) in stages.iter().zip(histograms.iter()) {
+        if h.is_empty() {
+            continue;
+        }
+        // Names were checked at spawn, so the tag is always valid.
+        let tag = Tag::new(&s.name);
+        log.write_histogram(h, start, length, tag)
+            .map_err(|e| match e {
+                E::IoError(e) => e,
+                E::SerializeError(e) => io::Error::other(format!("serializing {}: {e:?}", s.name)),
+            })?;
+    }
+    for ((s, d), written) in stages.iter().zip(drops).zip(written_drops.iter_mut()) {
+        let total = d.load(Ordering::Relaxed);
+        if total != *written {
+            log.write_comment(&format!("fonav-dropped name={} total={total}", s.name))?;
+            *written = total;
+        }
+    }
+    Ok(())
+}
