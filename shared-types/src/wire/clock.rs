@@ -1,8 +1,8 @@
 //! The publish timestamp: `CLOCK_MONOTONIC`, shared by every process on the machine.
 //!
 //! `std::time::Instant` reads the same clock on Linux but cannot be turned into a number that
-//! another process understands, so the header needs the raw value. The call goes straight to the
-//! C library that std already links, rather than adding a `libc` dependency for one function.
+//! another process understands, so the header needs the raw value. It comes from `libc`'s
+//! `clock_gettime` (libc is already in the build through iceoryx2).
 
 /// Nanoseconds of `CLOCK_MONOTONIC` (Linux): the same time base in every process on this
 /// machine, unaffected by wall-clock changes. Publishers stamp [`Header::stamp_ns`] with it and
@@ -11,27 +11,12 @@
 /// [`Header::stamp_ns`]: super::Header::stamp_ns
 #[cfg(target_os = "linux")]
 pub fn monotonic_ns() -> u64 {
-    use core::ffi::{c_int, c_long};
-
-    /// `struct timespec` on Linux: `time_t` and the nanoseconds are both `long`.
-    #[repr(C)]
-    struct Timespec {
-        tv_sec: c_long,
-        tv_nsec: c_long,
-    }
-
-    unsafe extern "C" {
-        fn clock_gettime(clock_id: c_int, tp: *mut Timespec) -> c_int;
-    }
-    /// `CLOCK_MONOTONIC` from `<time.h>` on every Linux architecture.
-    const CLOCK_MONOTONIC: c_int = 1;
-
-    let mut ts = Timespec {
+    let mut ts = libc::timespec {
         tv_sec: 0,
         tv_nsec: 0,
     };
     // SAFETY: `ts` is a valid, writable `struct timespec`; clock_gettime writes only into it.
-    let rc = unsafe { clock_gettime(CLOCK_MONOTONIC, &mut ts) };
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
     // CLOCK_MONOTONIC always exists on Linux, so rc != 0 cannot happen; 0 keeps it panic-free.
     if rc != 0 {
         return 0;
@@ -41,8 +26,6 @@ pub fn monotonic_ns() -> u64 {
         .wrapping_add(ts.tv_nsec as u64)
 }
 
-/// Fallback off Linux: nanoseconds since this process first asked. It is monotonic but **not**
-/// comparable between processes, so cross-process ages are meaningless there.
 #[cfg(not(target_os = "linux"))]
 pub fn monotonic_ns() -> u64 {
     use std::sync::OnceLock;
