@@ -158,13 +158,7 @@ pub fn run(args: &EvalPredictionArgs) -> Result<(), CliError> {
             "--cases, --continuations and --samples must be at least 1".into(),
         ));
     }
-    let mut b = Config::builder();
-    for s in &args.sets {
-        let (k, v) = s
-            .split_once('=')
-            .ok_or_else(|| CliError::Usage(format!("--set `{s}`: expected KEY=VALUE")))?;
-        b = b.set(k.trim(), v.trim());
-    }
+    let b = crate::harness::apply_sets(Config::builder(), &args.sets)?;
     let config = b.build()?;
     let steps = config.timing.horizon_steps;
     let map = Map::builtin("crossroad")?.geometry;

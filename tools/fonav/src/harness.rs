@@ -96,14 +96,23 @@ impl ConfigArgs {
         for f in &self.configs {
             b = b.file(f);
         }
-        for s in &self.sets {
-            let (k, v) = s.split_once('=').ok_or_else(|| {
-                CliError::Usage(format!("--set `{s}`: expected KEY=VALUE, e.g. mpc.q_rpd=3"))
-            })?;
-            b = b.set(k.trim(), v.trim());
-        }
+        b = apply_sets(b, &self.sets)?;
         Ok(b.build()?)
     }
+}
+
+/// Applies `--set KEY=VALUE` overrides, in order, to a configuration builder.
+pub fn apply_sets(
+    mut b: fonav_rt_config::ConfigBuilder,
+    sets: &[String],
+) -> Result<fonav_rt_config::ConfigBuilder, CliError> {
+    for s in sets {
+        let (k, v) = s.split_once('=').ok_or_else(|| {
+            CliError::Usage(format!("--set `{s}`: expected KEY=VALUE, e.g. mpc.q_rpd=3"))
+        })?;
+        b = b.set(k.trim(), v.trim());
+    }
+    Ok(b)
 }
 
 /// Fresh algorithms for one episode; `seed` drives the predictor's sampling. A learned
