@@ -236,6 +236,17 @@ impl StaticMap {
         })
     }
 
+    /// The serialisable form of this map (vertices as built: counter-clockwise);
+    /// [`from_spec`](Self::from_spec) of it gives this map back.
+    pub fn to_spec(&self) -> MapSpec {
+        let ring = |p: &Polygon| p.vertices().iter().map(|v| v.to_array()).collect();
+        MapSpec {
+            name: self.name.clone(),
+            boundary: ring(&self.boundary),
+            obstacles: self.obstacles.iter().map(ring).collect(),
+        }
+    }
+
     /// The same map with every obstacle grown by `margin` (the boundary is left as it is).
     pub fn inflated(&self, margin: f64) -> Self {
         Self {

@@ -6,6 +6,7 @@
 pub mod domain;
 pub mod geometry;
 pub mod limits;
+pub mod mission;
 pub mod raster;
 pub mod reference;
 pub mod traits;

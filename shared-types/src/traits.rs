@@ -15,7 +15,7 @@ pub trait Predictor: Send {
 }
 
 /// A point on a robot's base reference path.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ReferenceSample {
     /// Position, world metres.
     pub position: DVec2,
@@ -26,7 +26,7 @@ pub struct ReferenceSample {
 }
 
 /// What a robot is asked to do: follow a base reference path to its goal.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RobotTask {
     /// Robot identity.
     pub robot_id: u32,

@@ -94,6 +94,110 @@ pub struct Agents<'a> {
     pub grouper: Option<Box<dyn Grouper + 'a>>,
 }
 
+/// The world side of an episode, one tick at a time: hands out what the algorithms see and
+/// books what they answer into the record. [`run_episode`] drives it in-process; the world
+/// service drives the same stepper from shared memory, which is why the two give identical
+/// records for the same (config, scenario, seed).
+pub struct Stepper {
+    world: World,
+    tasks: Vec<RobotTask>,
+    run: u32,
+    seed: u64,
+    history: usize,
+    traces: Vec<RobotTrace>,
+    people: Vec<Vec<[f64; 2]>>,
+    was_done: Vec<bool>,
+}
+
+impl Stepper {
+    /// A new episode of `scenario` under `config`, its random draws seeded with `seed`.
+    pub fn new(scenario: &Scenario, config: &Config, run: u32, seed: u64) -> Self {
+        let world = World::new(scenario, config, seed);
+        let tasks = world.tasks();
+        let n = world.robot_count();
+        let traces = (0..n)
+            .map(|i| RobotTrace {
+                poses: vec![world.robot_pose(i)],
+                commands: Vec::new(),
+                completed_at: None,
+                outcomes: BTreeMap::new(),
+            })
+            .collect();
+        let people = vec![world.people_positions().map(|p| p.to_array()).collect()];
+        Self {
+            world,
+            tasks,
+            run,
+            seed,
+            history: config.predictor.history.max(2),
+            traces,
+            people,
+            was_done: Vec::with_capacity(n),
+        }
+    }
+
+    /// The simulated world (read-only: it advances only through [`step`](Self::step)).
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The tasks the robots were given, by robot id.
+    pub fn tasks(&self) -> &[RobotTask] {
+        &self.tasks
+    }
+
+    /// True once the episode has ended (all robots done, a collision or the time limit).
+    pub fn finished(&self) -> bool {
+        self.world.end().is_some()
+    }
+
+    /// The tracker's output now: every person with the configured history length.
+    pub fn tracks(&self, out: &mut Vec<Track>) {
+        self.world.tracks(self.history, out);
+    }
+
+    /// Applies one command per robot (ignored for robots already done) and books it, with the
+    /// controller's outcome where there is one, into the record.
+    pub fn step(&mut self, commands: &[Command], outcomes: &[Option<Outcome>]) {
+        let n = self.world.robot_count();
+        for (trace, outcome) in self.traces.iter_mut().zip(outcomes) {
+            if let Some(o) = outcome {
+                *trace.outcomes.entry(*o).or_default() += 1;
+            }
+        }
+        self.was_done.clear();
+        self.was_done.extend((0..n).map(|i| self.world.is_done(i)));
+        let applied = self.world.step(commands);
+        for i in 0..n {
+            if self.was_done[i] {
+                continue;
+            }
+            self.traces[i].commands.push(applied[i]);
+            self.traces[i].poses.push(self.world.robot_pose(i));
+            if self.world.is_done(i) {
+                self.traces[i].completed_at = Some(self.world.tick());
+            }
+        }
+        self.people
+            .push(self.world.people_positions().map(|p| p.to_array()).collect());
+    }
+
+    /// The record of the episode so far (its end reason is a timeout while it still runs).
+    pub fn finish(self) -> (EpisodeRecord, Vec<RobotTask>) {
+        let (end, collision) = self.world.end().unwrap_or((EndReason::Timeout, None));
+        let record = EpisodeRecord {
+            run: self.run,
+            seed: self.seed,
+            end,
+            collision,
+            ticks: self.world.tick(),
+            robots: self.traces,
+            people: self.people,
+        };
+        (record, self.tasks)
+    }
+}
+
 /// Runs one episode to its end. `observer` is called after every tick.
 pub fn run_episode(
     scenario: &Scenario,
@@ -103,29 +207,13 @@ pub fn run_episode(
     agents: &mut Agents<'_>,
     mut observer: Option<&mut dyn FnMut(&Frame<'_>)>,
 ) -> Episode {
-    let mut world = World::new(scenario, config, seed);
-    let tasks = world.tasks();
-    for (c, t) in agents.controllers.iter_mut().zip(&tasks) {
-        c.reset(t, world.map());
+    let mut stepper = Stepper::new(scenario, config, run, seed);
+    for (c, t) in agents.controllers.iter_mut().zip(stepper.tasks()) {
+        c.reset(t, stepper.world().map());
     }
     let horizon = config.timing.horizon_steps;
-    let history = config.predictor.history.max(2);
     let person_radius = config.pedestrian.radius_m.get();
-    let n = world.robot_count();
-    let mut traces: Vec<RobotTrace> = (0..n)
-        .map(|i| RobotTrace {
-            poses: vec![world.robot_pose(i)],
-            commands: Vec::new(),
-            completed_at: None,
-            outcomes: BTreeMap::new(),
-        })
-        .collect();
-    let mut people = vec![
-        world
-            .people_positions()
-            .map(|p| p.to_array())
-            .collect::<Vec<_>>(),
-    ];
+    let n = stepper.world().robot_count();
     let mut timing = EpisodeTiming::default();
     let (mut tracks, mut prediction, mut forecast) = (
         Vec::<Track>::new(),
@@ -135,9 +223,9 @@ pub fn run_episode(
     let mut plans: Vec<Plan> = Vec::new();
     let mut next_plans: Vec<Plan> = Vec::new();
     let mut commands = vec![Command::default(); n];
-    let mut was_done: Vec<bool> = Vec::with_capacity(n);
-    while world.end().is_none() {
-        world.tracks(history, &mut tracks);
+    let mut outcomes = vec![None; n];
+    while !stepper.finished() {
+        stepper.tracks(&mut tracks);
         let t0 = Instant::now();
         agents.predictor.predict(&tracks, horizon, &mut prediction);
         if !tracks.is_empty() {
@@ -150,8 +238,10 @@ pub fn run_episode(
         }
         timing.predict_s.push(t0.elapsed().as_secs_f64());
         next_plans.clear();
+        let world = stepper.world();
         for i in 0..n {
             commands[i] = Command::default();
+            outcomes[i] = None;
             if world.is_done(i) {
                 continue;
             }
@@ -167,28 +257,16 @@ pub fn run_episode(
             let t0 = Instant::now();
             let out = agents.controllers[i].control(&obs);
             timing.solve_s.push(t0.elapsed().as_secs_f64());
-            *traces[i].outcomes.entry(out.outcome).or_default() += 1;
+            outcomes[i] = Some(out.outcome);
             commands[i] = out.command;
             if let Some(p) = out.plan {
                 next_plans.push(p);
             }
         }
-        was_done.clear();
-        was_done.extend((0..n).map(|i| world.is_done(i)));
-        let applied = world.step(&commands);
-        for i in 0..n {
-            if was_done[i] {
-                continue;
-            }
-            traces[i].commands.push(applied[i]);
-            traces[i].poses.push(world.robot_pose(i));
-            if world.is_done(i) {
-                traces[i].completed_at = Some(world.tick());
-            }
-        }
-        people.push(world.people_positions().map(|p| p.to_array()).collect());
+        stepper.step(&commands, &outcomes);
         std::mem::swap(&mut plans, &mut next_plans);
         if let Some(obs) = observer.as_mut() {
+            let world = stepper.world();
             obs(&Frame {
                 tick: world.tick(),
                 robots: (0..n).map(|i| world.robot_pose(i)).collect(),
@@ -198,24 +276,16 @@ pub fn run_episode(
             });
         }
     }
-    let (end, collision) = world.end().unwrap_or((EndReason::Timeout, None));
+    let (record, tasks) = stepper.finish();
     Episode {
-        record: EpisodeRecord {
-            run,
-            seed,
-            end,
-            collision,
-            ticks: world.tick(),
-            robots: traces,
-            people,
-        },
+        record,
         timing,
         tasks,
     }
 }
 
 /// The forecast without a predictor: one slot with each person now, as the authors do.
-fn current_positions_only(tracks: &[Track], radius: f64, out: &mut ObstacleForecast) {
+pub fn current_positions_only(tracks: &[Track], radius: f64, out: &mut ObstacleForecast) {
     out.slots.resize_with(1, Vec::new);
     out.slots[0].clear();
     out.slots[0].extend(tracks.iter().filter_map(|t| t.current()).map(|c| Ellipse {

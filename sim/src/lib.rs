@@ -19,7 +19,10 @@ pub mod robot;
 pub mod scenario;
 pub mod world;
 
-pub use episode::{Agents, Episode, EpisodeRecord, EpisodeTiming, Frame, run_episode, run_seed};
+pub use episode::{
+    Agents, Episode, EpisodeRecord, EpisodeTiming, Frame, Stepper, current_positions_only,
+    run_episode, run_seed,
+};
 pub use error::SimError;
 pub use map::{Graph, Map, MapFile};
 pub use scenario::Scenario;

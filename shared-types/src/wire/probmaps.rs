@@ -46,7 +46,23 @@ pub struct ProbMapStackHeader {
     /// Geometry per person. All used entries share `width` and `height`, so the slice is a
     /// dense K×N×H×W tensor.
     pub people: [CropGeometry; MAX_PEOPLE],
+    /// Tracks the stack answers (the [`Tracks`](super::Tracks) of the same tick, in order).
+    pub n_tracks: u32,
+    /// Per track, what the predictor did with it: one of the `TRACK_*` codes. The
+    /// [`TRACK_MAPPED`] tracks own `people[..n_people]`, in order.
+    pub track_status: [u32; MAX_PEOPLE],
+    /// Always 0 (keeps the size a multiple of 8 without compiler-chosen padding).
+    pub _pad: u32,
 }
+
+/// Track status: not predicted (a non-finite or off-map position).
+pub const TRACK_DROPPED: u32 = 0;
+/// Track status: standing still, predicted to stay put (no maps).
+pub const TRACK_STANDING: u32 = 1;
+/// Track status: has maps in the stack.
+pub const TRACK_MAPPED: u32 = 2;
+/// Track status: the network failed this tick; extrapolate at constant velocity.
+pub const TRACK_CONSTANT_VELOCITY: u32 = 3;
 
 impl ProbMapStackHeader {
     /// Elements (not bytes) of a stack of `people × maps × height × width`, or `None` on
@@ -130,6 +146,24 @@ impl ProbMapStackHeader {
                 });
             }
         }
+        check_capacity(MESSAGE, "number of tracks", self.n_tracks as usize, MAX_PEOPLE)?;
+        let statuses = &self.track_status[..self.n_tracks as usize];
+        if let Some((i, &code)) = statuses
+            .iter()
+            .enumerate()
+            .find(|(_, c)| **c > TRACK_CONSTANT_VELOCITY)
+        {
+            return Err(out_of_range("track_status", i, f64::from(code), "0..=3"));
+        }
+        let mapped = statuses.iter().filter(|c| **c == TRACK_MAPPED).count();
+        if mapped != self.n_people as usize {
+            return Err(out_of_range(
+                "n_people",
+                0,
+                f64::from(self.n_people),
+                "the number of tracks with status TRACK_MAPPED",
+            ));
+        }
         let people = self.used_people().len();
         if people > 0 && self.maps_per_person == 0 {
             return Err(out_of_range("maps_per_person", 0, 0.0, "> 0"));
@@ -203,6 +237,8 @@ mod tests {
             maps_per_person: 20,
             ..Default::default()
         };
+        h.n_tracks = 3;
+        h.track_status[..3].copy_from_slice(&[TRACK_MAPPED, TRACK_STANDING, TRACK_MAPPED]);
         h.people[0] = crop(3, -6.4, 0.0);
         h.people[1] = crop(8, 10.0, 2.5);
         h
@@ -211,9 +247,9 @@ mod tests {
     #[test]
     fn layout_is_stable() {
         assert_eq!(size_of::<CropGeometry>(), 40);
-        // Header 24 + 2 u32 + 16 × 40.
-        assert_eq!(size_of::<ProbMapStackHeader>(), 24 + 8 + 16 * 40);
-        assert_eq!(size_of::<ProbMapStackHeader>(), 672);
+        // Header 24 + 2 u32 + 16 × 40 + n_tracks + 16 statuses + padding.
+        assert_eq!(size_of::<ProbMapStackHeader>(), 24 + 8 + 16 * 40 + 4 + 16 * 4 + 4);
+        assert_eq!(size_of::<ProbMapStackHeader>(), 744);
         assert_eq!(align_of::<ProbMapStackHeader>(), 8);
     }
 
@@ -291,6 +327,21 @@ mod tests {
         assert!(matches!(
             h.validate(),
             Err(WireError::DuplicateId { id: 3, .. })
+        ));
+
+        // Two stacks of maps but only one track that owns maps.
+        let mut h = two_people();
+        h.track_status[2] = TRACK_DROPPED;
+        assert!(matches!(
+            h.validate(),
+            Err(WireError::OutOfRange { field: "n_people", .. })
+        ));
+
+        let mut h = two_people();
+        h.track_status[1] = 4;
+        assert!(matches!(
+            h.validate(),
+            Err(WireError::OutOfRange { field: "track_status", index: 1, .. })
         ));
 
         let mut h = two_people();

@@ -286,7 +286,7 @@ mod tests {
         bad.pose.theta = f64::NAN;
         assert!(matches!(bad.validate(), Err(WireError::NonFinite { .. })));
         let mut bad = msg;
-        bad.header.schema = 2;
+        bad.header.schema = super::super::SCHEMA_VERSION + 1;
         assert!(matches!(
             bad.validate(),
             Err(WireError::SchemaMismatch { .. })

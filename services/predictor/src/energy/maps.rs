@@ -9,11 +9,10 @@ use fonav_shared_types::raster::Grid;
 use glam::DVec2;
 use rand::Rng;
 
-/// Writes the probability map of one output map `e` into `p` (same length); it sums to 1.
-/// A map with no usable cell (all NaN, say) becomes all zero, which samples nothing.
-pub fn to_probability(kind: OutputKind, e: &[f32], p: &mut [f32], threshold_ratio: f64) {
-    debug_assert_eq!(e.len(), p.len());
-    let (lo, hi) = e
+/// Turns one output map `p` into its probability map in place; it then sums to 1. A map with no
+/// usable cell (all NaN, say) becomes all zero, which samples nothing.
+pub fn to_probability_in_place(kind: OutputKind, p: &mut [f32], threshold_ratio: f64) {
+    let (lo, hi) = p
         .iter()
         .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| {
             (lo.min(v), hi.max(v))
@@ -22,13 +21,13 @@ pub fn to_probability(kind: OutputKind, e: &[f32], p: &mut [f32], threshold_rati
     match kind {
         OutputKind::Pelu => {
             let thr = ratio * hi;
-            for (p, &v) in p.iter_mut().zip(e) {
-                *p = if v >= thr { v } else { 0.0 };
+            for v in p.iter_mut() {
+                *v = if *v >= thr { *v } else { 0.0 };
             }
         }
         OutputKind::Logits => {
-            for (p, &v) in p.iter_mut().zip(e) {
-                *p = 1.0 / (1.0 + (-v).exp());
+            for v in p.iter_mut() {
+                *v = 1.0 / (1.0 + (-*v).exp());
             }
         }
         OutputKind::Energy | OutputKind::ScaledEnergy => {
@@ -40,9 +39,9 @@ pub fn to_probability(kind: OutputKind, e: &[f32], p: &mut [f32], threshold_rati
             } else {
                 1.0
             };
-            for (p, &v) in p.iter_mut().zip(e) {
-                *p = if v <= thr {
-                    (-(v - lo) * scale).exp()
+            for v in p.iter_mut() {
+                *v = if *v <= thr {
+                    (-(*v - lo) * scale).exp()
                 } else {
                     0.0
                 };
@@ -56,6 +55,14 @@ pub fn to_probability(kind: OutputKind, e: &[f32], p: &mut [f32], threshold_rati
     } else {
         p.fill(0.0);
     }
+}
+
+/// Writes the probability map of one output map `e` into `p` (same length); see
+/// [`to_probability_in_place`].
+pub fn to_probability(kind: OutputKind, e: &[f32], p: &mut [f32], threshold_ratio: f64) {
+    debug_assert_eq!(e.len(), p.len());
+    p.copy_from_slice(e);
+    to_probability_in_place(kind, p, threshold_ratio);
 }
 
 /// Draws `n` pixel-centre samples from `p` on `grid` (with replacement, like the authors'
