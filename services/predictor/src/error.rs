@@ -42,5 +42,13 @@ pub enum Error {
     Inference(String),
 }
 
+impl Error {
+    /// True for errors in what was given (a missing, unreadable or mismatched model) rather than
+    /// in running it: callers map these to "bad input" exit codes.
+    pub fn is_bad_input(&self) -> bool {
+        !matches!(self, Self::Inference(_) | Self::Runtime(_))
+    }
+}
+
 /// The crate's result type.
 pub type Result<T> = std::result::Result<T, Error>;

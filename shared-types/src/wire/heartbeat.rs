@@ -8,7 +8,7 @@ const MESSAGE: &str = "Heartbeat";
 
 /// The kinds of fonav process. The codes are part of the schema: append, never renumber
 /// (0 is kept free so that a zeroed message is recognisably invalid).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum ProcessKind {
     /// The simulated world (or the tracker on a real robot).
     World,

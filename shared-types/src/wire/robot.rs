@@ -61,6 +61,13 @@ pub struct RobotState {
     pub v: f64,
     /// Measured angular speed, rad/s.
     pub omega: f64,
+    /// Episode number within the run (a long run chains episodes; a new number means "new
+    /// task: reset"). The header's tick counts across episodes.
+    pub episode: u32,
+    /// Always 0.
+    pub _pad: u32,
+    /// Tick within the episode (what an in-process controller is told).
+    pub episode_tick: u64,
 }
 
 impl RobotState {
@@ -75,7 +82,17 @@ impl RobotState {
             pose: pose.into(),
             v: velocity.v,
             omega: velocity.omega,
+            episode: 0,
+            _pad: 0,
+            episode_tick: header.tick,
         }
+    }
+
+    /// The same state, placed in episode `episode` at its tick `tick`.
+    pub fn in_episode(mut self, episode: u32, tick: u64) -> Self {
+        self.episode = episode;
+        self.episode_tick = tick;
+        self
     }
 
     /// Checks schema, the done flag and finiteness.
@@ -253,7 +270,7 @@ mod tests {
     fn layouts_are_stable() {
         assert_eq!(size_of::<WirePose>(), 24);
         // Header 24 + 2 u32 + pose 24 + 2 f64.
-        assert_eq!(size_of::<RobotState>(), 72);
+        assert_eq!(size_of::<RobotState>(), 88);
         // Header 24 + 2 u32 + 21 poses × 24.
         assert_eq!(size_of::<PlanMsg>(), 32 + 21 * 24);
         assert_eq!(size_of::<PlanMsg>(), 536);

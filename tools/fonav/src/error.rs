@@ -34,10 +34,8 @@ impl CliError {
     pub fn exit_code(&self) -> i32 {
         match self {
             Self::Usage(_) | Self::Config(_) | Self::Sim(_) => 2,
-            Self::Predictor(e) => match e {
-                fonav_predictor::Error::Inference(_) | fonav_predictor::Error::Runtime(_) => 1,
-                _ => 2,
-            },
+            Self::Predictor(e) if e.is_bad_input() => 2,
+            Self::Predictor(_) => 1,
             Self::Io { .. } | Self::Run(_) => 1,
         }
     }

@@ -17,6 +17,7 @@ use hdrhistogram::Histogram;
 use ort::memory::{AllocationDevice, AllocatorType, MemoryInfo, MemoryType};
 use ort::session::IoBinding;
 use ort::value::{Shape, TensorRefMut};
+use std::mem::MaybeUninit;
 use std::path::Path;
 use std::time::Instant;
 
@@ -34,6 +35,7 @@ pub struct MapInference {
     /// People fed to the network this tick.
     fed: usize,
     inference_us: Histogram<u64>,
+    last_us: u64,
 }
 
 impl std::fmt::Debug for MapInference {
@@ -75,6 +77,7 @@ impl MapInference {
             fed: 0,
             // 1 µs to 10 s, 3 significant digits.
             inference_us: Histogram::new_with_bounds(1, 10_000_000, 3).expect("valid bounds"),
+            last_us: 0,
         })
     }
 
@@ -96,6 +99,11 @@ impl MapInference {
     /// ONNX Runtime time per person per call, microseconds (the 3 ms budget's figure).
     pub fn inference_histogram(&self) -> &Histogram<u64> {
         &self.inference_us
+    }
+
+    /// ONNX Runtime time per person of the latest call, microseconds.
+    pub fn last_per_person_us(&self) -> u64 {
+        self.last_us
     }
 
     /// Decides for every track what the network does with it and writes the input tensors of
@@ -164,6 +172,17 @@ impl MapInference {
     /// [`output_len`](Self::output_len) long), and turns the first `horizon` maps of each person
     /// into probability maps in place. On error `out` holds no usable maps.
     pub fn run_into(&mut self, horizon: usize, threshold_ratio: f64, out: &mut [f32]) -> Result<()> {
+        // SAFETY: `[f32]` and `[MaybeUninit<f32>]` have the same layout, and `infer` only writes.
+        let uninit = unsafe { &mut *(std::ptr::from_mut(out) as *mut [MaybeUninit<f32>]) };
+        self.infer(uninit)?;
+        self.to_probabilities(horizon, threshold_ratio, out);
+        Ok(())
+    }
+
+    /// Runs the network for the prepared people with ORT writing its output straight into `out`
+    /// (exactly [`output_len`](Self::output_len) long; typically a loaned shared-memory sample).
+    /// When it returns `Ok`, every element of `out` has been written.
+    pub fn infer(&mut self, out: &mut [MaybeUninit<f32>]) -> Result<()> {
         let k = self.fed;
         if k == 0 {
             return Ok(());
@@ -176,7 +195,6 @@ impl MapInference {
             )));
         }
         let (c, n, steps) = (self.spec.channels(), self.spec.crop_px, self.maps_per_person());
-        let hw = n * n;
         let ort_err = |e: ort::Error| Error::Inference(e.to_string());
         let t0 = Instant::now();
         let in_shape = Shape::new([k as i64, c as i64, n as i64, n as i64]);
@@ -206,13 +224,20 @@ impl MapInference {
         m.session.run_binding(&self.binding).map_err(ort_err)?;
         let per_person = t0.elapsed().as_micros() as u64 / k as u64;
         let _ = self.inference_us.record(per_person.max(1));
-        for person in 0..k {
-            for step in 0..horizon {
+        self.last_us = per_person;
+        Ok(())
+    }
+
+    /// Turns the first `horizon` output maps of each prepared person in `out` (as written by
+    /// [`infer`](Self::infer)) into probability maps, in place.
+    pub fn to_probabilities(&self, horizon: usize, threshold_ratio: f64, out: &mut [f32]) {
+        let (steps, hw) = (self.maps_per_person(), self.map_len());
+        for person in 0..self.fed {
+            for step in 0..horizon.min(steps) {
                 let at = (person * steps + step) * hw;
-                to_probability_in_place(m.kind, &mut out[at..at + hw], threshold_ratio);
+                to_probability_in_place(self.model.kind, &mut out[at..at + hw], threshold_ratio);
             }
         }
-        Ok(())
     }
 }
 

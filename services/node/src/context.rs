@@ -1,0 +1,181 @@
+//! What every service process has: its arguments, the run's configuration and mission, an
+//! iceoryx2 node, a shutdown flag set by SIGTERM/SIGINT, heartbeats, and the wait loop.
+
+use crate::error::{NodeError, Result};
+use crate::ports::{self, Ipc};
+use fonav_rt_config::Config;
+use fonav_shared_types::StaticMap;
+use fonav_shared_types::mission::Mission;
+use fonav_shared_types::wire::{Header, Heartbeat, ProcessKind, ServicePrefix, monotonic_ns};
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::prelude::*;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+/// Arguments every service takes (the supervisor passes them).
+#[derive(Debug, Clone, clap::Args)]
+pub struct NodeArgs {
+    /// The run's service prefix (isolates it from every other run on the machine).
+    #[arg(long)]
+    pub prefix: String,
+    /// The run directory: holds `config.toml` and `mission.json`; latency logs go here.
+    #[arg(long)]
+    pub run_dir: PathBuf,
+    /// Lockstep: the world advances once every command of the tick has arrived, and nobody
+    /// gives up waiting on a peer (for runs that must equal `fonav eval`).
+    #[arg(long)]
+    pub lockstep: bool,
+    /// Pin this process (and the threads it starts) to this CPU core.
+    #[arg(long)]
+    pub core: Option<usize>,
+    /// Seed of the run's random draws (the world's and the map sampler's).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+/// A running service's shared state (see the module docs).
+pub struct NodeContext {
+    /// The iceoryx2 node.
+    pub node: Node<Ipc>,
+    /// The run's prefix.
+    pub prefix: ServicePrefix,
+    /// The run's configuration.
+    pub config: Config,
+    /// The map and tasks.
+    pub mission: Mission,
+    /// The mission's map, built.
+    pub map: StaticMap,
+    /// The arguments.
+    pub args: NodeArgs,
+    kind: ProcessKind,
+    source: u32,
+    shutdown: Arc<AtomicBool>,
+    heartbeat: Publisher<Ipc, Heartbeat, ()>,
+    beats: u64,
+    last_beat_ns: u64,
+}
+
+impl NodeContext {
+    /// Pins the process, installs the signal flag, reads the run directory and joins the run.
+    pub fn start(kind: ProcessKind, instance: u16, args: &NodeArgs) -> Result<Self> {
+        if let Some(core) = args.core {
+            let ids = core_affinity::get_core_ids().unwrap_or_default();
+            match ids.into_iter().find(|c| c.id == core) {
+                Some(id) if core_affinity::set_for_current(id) => {}
+                _ => tracing::warn!("cannot pin to core {core}; running unpinned"),
+            }
+        }
+        let shutdown = Arc::new(AtomicBool::new(false));
+        for sig in [signal_hook::consts::SIGTERM, signal_hook::consts::SIGINT] {
+            signal_hook::flag::register(sig, Arc::clone(&shutdown))
+                .map_err(|e| NodeError::Usage(format!("installing a signal handler: {e}")))?;
+        }
+        let prefix = ServicePrefix::new(&args.prefix)
+            .map_err(|e| NodeError::Usage(format!("--prefix: {e}")))?;
+        let config = Config::builder()
+            .file(args.run_dir.join("config.toml"))
+            .build()?;
+        let (mission, map) = Mission::load(&args.run_dir.join("mission.json"))?;
+        let name = format!("{}-{instance}", kind_name(kind));
+        let node = ports::make_node(&prefix, &name)?;
+        let heartbeat = ports::heartbeat(&node, &prefix)?.publisher()?;
+        Ok(Self {
+            node,
+            prefix,
+            config,
+            mission,
+            map,
+            args: args.clone(),
+            kind,
+            source: kind.source_id(instance),
+            shutdown,
+            heartbeat,
+            beats: 0,
+            last_beat_ns: 0,
+        })
+    }
+
+    /// This process's source id for message headers.
+    pub fn source(&self) -> u32 {
+        self.source
+    }
+
+    /// A header for `tick`, stamped now.
+    pub fn header(&self, tick: u64) -> Header {
+        Header::now(tick, self.source)
+    }
+
+    /// False once SIGTERM or SIGINT arrived.
+    pub fn running(&self) -> bool {
+        !self.shutdown.load(Ordering::Relaxed)
+    }
+
+    /// Publishes a heartbeat (at most every 50 ms); `tick` is the last tick handled.
+    pub fn beat(&mut self, tick: u64) {
+        let now = monotonic_ns();
+        if self.beats > 0 && now.saturating_sub(self.last_beat_ns) < 50_000_000 {
+            return;
+        }
+        self.beats += 1;
+        self.last_beat_ns = now;
+        let hb = Heartbeat::new(Header::at(tick, now, self.source), self.kind, self.beats);
+        if let Err(e) = self.heartbeat.send_copy(hb) {
+            tracing::warn!("heartbeat not sent: {e}");
+        }
+    }
+}
+
+/// The short name of a process kind (node names, log files).
+pub fn kind_name(kind: ProcessKind) -> &'static str {
+    match kind {
+        ProcessKind::World => "world",
+        ProcessKind::Predictor => "predictor",
+        ProcessKind::Grouper => "grouper",
+        ProcessKind::Mpc => "mpc",
+        ProcessKind::Supervisor => "supervisor",
+        ProcessKind::Tool => "tool",
+    }
+}
+
+/// A WaitSet with iceoryx2's signal handling off. Attach the listeners once, then call
+/// [`wait_once`] every loop.
+pub fn waitset() -> Result<WaitSet<Ipc>> {
+    WaitSetBuilder::new()
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<Ipc>()
+        .map_err(|e| NodeError::Ipc {
+            what: "creating a WaitSet".into(),
+            message: e.to_string(),
+        })
+}
+
+/// Waits until an attached listener fires or `timeout` passes. An interrupted wait (a signal)
+/// returns normally: the caller checks [`NodeContext::running`].
+pub fn wait_once(ws: &WaitSet<Ipc>, timeout: Duration) {
+    if let Err(e) = ws.wait_and_process_once_with_timeout(|_| CallbackProgression::Stop, timeout) {
+        tracing::debug!("wait: {e}");
+    }
+}
+
+/// Drains a listener: an undrained one stays readable and every later wait would return at
+/// once.
+pub fn drain(listener: &Listener<Ipc>) {
+    if let Err(e) = listener.try_wait(|_| {}) {
+        tracing::warn!("draining a listener: {e}");
+    }
+}
+
+/// Attaches `listener` to `ws`.
+pub fn attach<'a>(
+    ws: &'a WaitSet<Ipc>,
+    listener: &'a Listener<Ipc>,
+) -> Result<WaitSetGuard<'a, 'a, Ipc>> {
+    ws.attach_notification(listener)
+        .map_err(|e| NodeError::Ipc {
+            what: "attaching a listener".into(),
+            message: e.to_string(),
+        })
+}

@@ -1,0 +1,197 @@
+//! One robot's MPC service: its state and the grouper's ellipses in, its command (to the base)
+//! and its plan (to the other robots) out. The plan goes out before the command, so that once
+//! the world has every command of tick k, every plan of tick k is in the other MPCs' queues —
+//! the fleet they see at tick k+1 is exactly the in-process one.
+
+use crate::context::{NodeArgs, NodeContext, attach, drain, wait_once, waitset};
+use crate::error::{NodeError, Result};
+use crate::ports;
+use fonav_latency::LatencyRecorder;
+use fonav_mpc::{Mpc, MpcParams};
+use fonav_shared_types::wire::{CommandMsg, PlanMsg, ProcessKind, monotonic_ns};
+use fonav_shared_types::{Controller, ObstacleForecast, Observation, Plan, Prediction, Track};
+use std::time::{Duration, Instant};
+
+/// Arguments of an MPC service.
+#[derive(Debug, Clone, clap::Args)]
+pub struct MpcArgs {
+    /// Which robot of the mission this MPC drives.
+    #[arg(long)]
+    pub robot_id: u32,
+    /// Real-time mode only: how long after its state arrives the MPC waits for the ellipses of
+    /// the same tick before it plans with the latest it has, ms.
+    #[arg(long, default_value_t = 40)]
+    pub ellipse_wait_ms: u64,
+    /// Common service arguments.
+    #[command(flatten)]
+    pub node: NodeArgs,
+}
+
+/// Runs one robot's MPC until SIGTERM.
+pub fn run(args: &MpcArgs) -> Result<()> {
+    let me = args.robot_id;
+    let mut ctx = NodeContext::start(ProcessKind::Mpc, me as u16, &args.node)?;
+    let robots = ctx.mission.tasks.len() as u32;
+    let task = ctx
+        .mission
+        .tasks
+        .get(me as usize)
+        .cloned()
+        .ok_or_else(|| {
+            NodeError::Usage(format!(
+                "--robot-id {me}: the mission has {robots} robots (ids 0..{robots})"
+            ))
+        })?;
+    let mut mpc = Mpc::new(MpcParams::from_config(&ctx.config));
+    mpc.reset(&task, &ctx.map);
+    let ipc = |what: &str, e: &dyn std::fmt::Display| NodeError::Ipc {
+        what: what.into(),
+        message: e.to_string(),
+    };
+    let (node, prefix) = (&ctx.node, &ctx.prefix);
+    let state_ch = ports::robot_state(node, prefix, me)?;
+    let state_sub = state_ch.subscriber()?;
+    let state_l = state_ch.listener()?;
+    let ell_ch = ports::ellipses(node, prefix)?;
+    let ell_sub = ell_ch.subscriber()?;
+    let ell_l = ell_ch.listener()?;
+    let cmd_ch = ports::robot_command(node, prefix, me)?;
+    let cmd_pub = cmd_ch.publisher()?;
+    let cmd_n = cmd_ch.notifier()?;
+    let plan_pub = ports::robot_plan(node, prefix, me)?.publisher()?;
+    let plan_subs = (0..robots)
+        .map(|j| ports::robot_plan(node, prefix, j).and_then(|c| c.subscriber()))
+        .collect::<Result<Vec<_>>>()?;
+    let process = format!("mpc-{me}");
+    let rec = LatencyRecorder::builder()
+        .stage("mpc_tick", 100.0)
+        .stage("hop_state", 1.0)
+        .stage("hop_ellipses", 1.0)
+        .spawn(&args.node.run_dir, &process)?;
+    let (s_mpc, s_hop_state, s_hop_ell) = (
+        rec.stage_id("mpc_tick"),
+        rec.stage_id("hop_state"),
+        rec.stage_id("hop_ellipses"),
+    );
+    let ws = waitset()?;
+    let _g1 = attach(&ws, &state_l)?;
+    let _g2 = attach(&ws, &ell_l)?;
+
+    let (mut forecast, mut forecast_tick) = (ObstacleForecast::default(), None::<u64>);
+    // Latest plan per robot with its tick.
+    let mut plans: Vec<(Option<u64>, Plan)> = (0..robots)
+        .map(|j| {
+            (
+                None,
+                Plan {
+                    robot_id: j,
+                    states: Vec::new(),
+                },
+            )
+        })
+        .collect();
+    let mut fleet: Vec<Plan> = Vec::with_capacity(robots as usize);
+    let (people, prediction) = (Vec::<Track>::new(), Prediction::default());
+    // The state waiting for an answer: (tick, episode tick, the episode's first tick, pose,
+    // last command, arrival).
+    let mut todo = None;
+    let mut answered = None::<u64>;
+    let mut episode = None::<u32>;
+    ctx.beat(0);
+    while ctx.running() {
+        wait_once(&ws, Duration::from_millis(20));
+        drain(&state_l);
+        drain(&ell_l);
+        let now = monotonic_ns();
+        while let Some(s) = state_sub.receive().map_err(|e| ipc("receiving state", &e))? {
+            if let Some(id) = s_hop_state {
+                rec.record(id, s.header.age_ns(now));
+            }
+            match s.to_parts() {
+                Ok((pose, last, done)) => {
+                    let tick = s.header.tick;
+                    if episode != Some(s.episode) {
+                        // A new episode: a new task, and no plans from the last one.
+                        episode = Some(s.episode);
+                        mpc.reset(&task, &ctx.map);
+                    }
+                    let start = tick - s.episode_tick.min(tick);
+                    if !done && answered.is_none_or(|a| tick > a) {
+                        todo = Some((tick, s.episode_tick, start, pose, last, Instant::now()));
+                    }
+                }
+                Err(e) => tracing::warn!("state refused: {e}"),
+            }
+        }
+        while let Some(s) = ell_sub.receive().map_err(|e| ipc("receiving ellipses", &e))? {
+            if let Some(id) = s_hop_ell {
+                rec.record(id, s.header.age_ns(now));
+            }
+            match s.to_forecast(&mut forecast) {
+                Ok(()) => forecast_tick = Some(s.header.tick),
+                Err(e) => tracing::warn!("ellipses refused: {e}"),
+            }
+        }
+        for (sub, slot) in plan_subs.iter().zip(plans.iter_mut()) {
+            while let Some(s) = sub.receive().map_err(|e| ipc("receiving plans", &e))? {
+                match s.to_plan(&mut slot.1) {
+                    Ok(()) => slot.0 = Some(s.header.tick),
+                    Err(e) => tracing::warn!("plan refused: {e}"),
+                }
+            }
+        }
+        let Some((tick, episode_tick, start, pose, last, arrived)) = todo else {
+            ctx.beat(answered.unwrap_or(0));
+            continue;
+        };
+        let fresh = forecast_tick == Some(tick);
+        let waited_out = !args.node.lockstep
+            && arrived.elapsed() >= Duration::from_millis(args.ellipse_wait_ms);
+        if !fresh && !waited_out {
+            continue;
+        }
+        let t0 = Instant::now();
+        // The fleet as in-process: every plan made at the previous tick, by robot id.
+        fleet.clear();
+        fleet.extend(
+            plans
+                .iter()
+                .filter(|(t, _)| tick > start && *t == Some(tick - 1))
+                .map(|(_, p)| p.clone()),
+        );
+        let obs = Observation {
+            tick: episode_tick,
+            pose,
+            last_command: last,
+            people: &people,
+            obstacles: &forecast,
+            prediction: &prediction,
+            fleet: &fleet,
+        };
+        let out = mpc.control(&obs);
+        let header = ctx.header(tick);
+        if let Some(plan) = &out.plan {
+            match PlanMsg::from_plan(header, plan) {
+                Ok(msg) => {
+                    if let Err(e) = plan_pub.send_copy(msg) {
+                        tracing::warn!("plan not sent: {e}");
+                    }
+                }
+                Err(e) => tracing::warn!("plan not sent: {e}"),
+            }
+        }
+        cmd_pub
+            .send_copy(CommandMsg::new(header, me, out.command, out.outcome))
+            .map_err(|e| ipc("sending the command", &e))?;
+        if let Err(e) = cmd_n.notify() {
+            tracing::warn!("notifying the world: {e}");
+        }
+        if let Some(id) = s_mpc {
+            rec.record_since(id, t0);
+        }
+        answered = Some(tick);
+        todo = None;
+        ctx.beat(tick);
+    }
+    Ok(())
+}

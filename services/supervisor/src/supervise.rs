@@ -1,0 +1,362 @@
+//! [`Supervisor`]: starts the processes of a [`LaunchSpec`], restarts what dies, detects hangs,
+//! cleans up after dead iceoryx2 nodes, and stops everything (SIGTERM, then SIGKILL after the
+//! grace period).
+//!
+//! Health comes from two sources: the child's exit status (the supervisor is the parent, so it
+//! sees a SIGKILL at once) and heartbeats (a process alive but silent for `hang_timeout_s` is
+//! killed and restarted). Every service exists before the first child starts (notes §3.6).
+
+use crate::launch::{LaunchSpec, ProcessSpec};
+use fonav_node::ports::{self, AllServices, Ipc};
+use fonav_node::{NodeError, Result};
+use fonav_shared_types::wire::{Heartbeat, ServicePrefix};
+use iceoryx2::node::NodeState;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// Where a supervised process stands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ProcState {
+    /// Started, no heartbeat yet.
+    Starting,
+    /// Heartbeating.
+    Running,
+    /// Dead, restart scheduled.
+    Restarting,
+    /// Exited and not restarted (a main process that finished, or after stop).
+    Exited,
+}
+
+/// One supervised process.
+#[derive(Debug)]
+pub struct Proc {
+    /// Its launch entry.
+    pub spec: ProcessSpec,
+    /// State now.
+    pub state: ProcState,
+    /// Times restarted.
+    pub restarts: u32,
+    /// Latest tick its heartbeat reported.
+    pub tick: u64,
+    /// Exit code of the last instance, if it exited normally.
+    pub last_exit: Option<i32>,
+    child: Option<Child>,
+    pid: u32,
+    started: Instant,
+    last_beat: Option<Instant>,
+    restart_at: Option<Instant>,
+    died_at: Option<Instant>,
+    consecutive: usize,
+}
+
+/// Something that happened during [`Supervisor::poll`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum Event {
+    /// A process died (exit code, or None when killed by a signal).
+    Died {
+        /// Its name.
+        name: String,
+        /// Exit code.
+        code: Option<i32>,
+    },
+    /// A restarted process sent its first heartbeat, `recovery_s` after it died.
+    Recovered {
+        /// Its name.
+        name: String,
+        /// Death → first heartbeat of the new instance, seconds.
+        recovery_s: f64,
+    },
+    /// Alive but silent: killed.
+    Hung {
+        /// Its name.
+        name: String,
+    },
+    /// The main process exited: the run is over.
+    MainExited {
+        /// Exit code.
+        code: Option<i32>,
+    },
+}
+
+/// See the module docs.
+pub struct Supervisor {
+    spec: LaunchSpec,
+    /// The processes, in launch order.
+    pub procs: Vec<Proc>,
+    node: Node<Ipc>,
+    _services: AllServices,
+    heartbeats: Subscriber<Ipc, Heartbeat, ()>,
+    cfg: iceoryx2::config::Config,
+    last_janitor: Instant,
+}
+
+impl Supervisor {
+    /// Creates every service of the run, then starts every process.
+    pub fn start(spec: LaunchSpec) -> Result<Self> {
+        let prefix = ServicePrefix::new(&spec.prefix)
+            .map_err(|e| NodeError::Usage(format!("prefix: {e}")))?;
+        std::fs::create_dir_all(&spec.run_dir).map_err(|e| {
+            NodeError::Usage(format!("creating {}: {e}", spec.run_dir.display()))
+        })?;
+        let node = ports::make_node(&prefix, "supervisor")?;
+        let services = AllServices::open(&node, &prefix, spec.robots)?;
+        let heartbeats = ports::heartbeat(&node, &prefix)?.subscriber()?;
+        let procs = spec
+            .processes
+            .iter()
+            .map(|p| Proc {
+                spec: p.clone(),
+                state: ProcState::Starting,
+                restarts: 0,
+                tick: 0,
+                last_exit: None,
+                child: None,
+                pid: 0,
+                started: Instant::now(),
+                last_beat: None,
+                restart_at: None,
+                died_at: None,
+                consecutive: 0,
+            })
+            .collect();
+        let mut sup = Self {
+            cfg: prefix.iceoryx_config(),
+            spec,
+            procs,
+            node,
+            _services: services,
+            heartbeats,
+            last_janitor: Instant::now(),
+        };
+        for i in 0..sup.procs.len() {
+            sup.spawn(i)?;
+        }
+        Ok(sup)
+    }
+
+    /// The launch spec.
+    pub fn spec(&self) -> &LaunchSpec {
+        &self.spec
+    }
+
+    fn program(p: &ProcessSpec) -> PathBuf {
+        if p.program.components().count() == 1 {
+            if let Some(dir) = std::env::current_exe().ok().and_then(|e| e.parent().map(PathBuf::from)) {
+                let beside = dir.join(&p.program);
+                if beside.is_file() {
+                    return beside;
+                }
+            }
+        }
+        p.program.clone()
+    }
+
+    fn spawn(&mut self, i: usize) -> Result<()> {
+        let p = &mut self.procs[i];
+        let log_path = self.spec.run_dir.join(format!("{}.log", p.spec.name));
+        let log = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&log_path)
+            .map_err(|e| NodeError::Usage(format!("{}: {e}", log_path.display())))?;
+        let err_log = log
+            .try_clone()
+            .map_err(|e| NodeError::Usage(format!("{}: {e}", log_path.display())))?;
+        let mut cmd = Command::new(Self::program(&p.spec));
+        cmd.args(&p.spec.args)
+            .stdin(Stdio::null())
+            .stdout(log)
+            .stderr(err_log);
+        if let Some(core) = p.spec.core {
+            cmd.arg("--core").arg(core.to_string());
+        }
+        let child = cmd.spawn().map_err(|e| {
+            NodeError::Usage(format!(
+                "starting {} ({}): {e}",
+                p.spec.name,
+                p.spec.program.display()
+            ))
+        })?;
+        p.pid = child.id();
+        p.child = Some(child);
+        p.state = ProcState::Starting;
+        p.started = Instant::now();
+        p.last_beat = None;
+        p.restart_at = None;
+        Ok(())
+    }
+
+    /// Sends SIGKILL to process `name` now (fault injection); it is restarted like any death.
+    pub fn kill(&mut self, name: &str) -> bool {
+        match self.procs.iter().find(|p| p.spec.name == name) {
+            Some(p) if p.child.is_some() => {
+                // SAFETY: kill(2) on a pid this process spawned and has not reaped yet.
+                unsafe { libc::kill(p.pid as libc::pid_t, libc::SIGKILL) == 0 }
+            }
+            _ => false,
+        }
+    }
+
+    /// One round of supervision: reaps, restarts, reads heartbeats, detects hangs, runs the
+    /// janitor. Call it every few tens of milliseconds.
+    pub fn poll(&mut self) -> Result<Vec<Event>> {
+        let mut events = Vec::new();
+        let now = Instant::now();
+        // Heartbeats, by pid: a restarted process has a new one.
+        while let Some(s) = self.heartbeats.receive().map_err(|e| NodeError::Ipc {
+            what: "receiving heartbeats".into(),
+            message: e.to_string(),
+        })? {
+            let pid = s.pid;
+            if let Some(p) = self.procs.iter_mut().find(|p| p.pid == pid && p.child.is_some()) {
+                p.last_beat = Some(now);
+                p.tick = s.header.tick;
+                if p.state == ProcState::Starting {
+                    p.state = ProcState::Running;
+                    if let Some(died) = p.died_at.take() {
+                        events.push(Event::Recovered {
+                            name: p.spec.name.clone(),
+                            recovery_s: now.duration_since(died).as_secs_f64(),
+                        });
+                    }
+                }
+            }
+        }
+        for i in 0..self.procs.len() {
+            let hang = self.spec.hang_timeout_s;
+            let p = &mut self.procs[i];
+            if let Some(child) = p.child.as_mut() {
+                match child.try_wait() {
+                    Ok(Some(status)) => {
+                        p.child = None;
+                        p.last_exit = status.code();
+                        events.push(Event::Died {
+                            name: p.spec.name.clone(),
+                            code: status.code(),
+                        });
+                        if p.spec.main {
+                            p.state = ProcState::Exited;
+                            events.push(Event::MainExited {
+                                code: status.code(),
+                            });
+                            continue;
+                        }
+                        // A process that ran well for a while starts its backoff afresh.
+                        if p.started.elapsed() > Duration::from_secs(10) {
+                            p.consecutive = 0;
+                        }
+                        let b = &self.spec.backoff_s;
+                        let wait = b[p.consecutive.min(b.len() - 1)];
+                        p.consecutive += 1;
+                        p.died_at.get_or_insert(now);
+                        p.restart_at = Some(now + Duration::from_secs_f64(wait));
+                        p.state = ProcState::Restarting;
+                    }
+                    Ok(None) => {
+                        let silent = p.last_beat.map_or(p.started, |b| b).elapsed();
+                        // Start-up (model loading) gets a longer allowance than a running tick.
+                        let allowed = if p.last_beat.is_some() { hang } else { hang.max(30.0) };
+                        if silent.as_secs_f64() > allowed {
+                            tracing::warn!("{} silent for {silent:?}: killing it", p.spec.name);
+                            // SAFETY: kill(2) on our own unreaped child.
+                            unsafe { libc::kill(p.pid as libc::pid_t, libc::SIGKILL) };
+                            events.push(Event::Hung {
+                                name: p.spec.name.clone(),
+                            });
+                        }
+                    }
+                    Err(e) => tracing::warn!("waiting for {}: {e}", p.spec.name),
+                }
+            } else if p.state == ProcState::Restarting && p.restart_at.is_some_and(|t| now >= t) {
+                p.restarts += 1;
+                self.janitor();
+                self.spawn(i)?;
+            }
+        }
+        if self.last_janitor.elapsed() > Duration::from_millis(500) {
+            self.janitor();
+        }
+        Ok(events)
+    }
+
+    /// Removes what dead nodes left behind (nothing is freed until someone does, notes §3.8).
+    pub fn janitor(&mut self) {
+        self.last_janitor = Instant::now();
+        let mut dead = Vec::new();
+        let _ = Node::<Ipc>::list(&self.cfg, |state| {
+            if let NodeState::Dead(v) = state {
+                dead.push(v);
+            }
+            CallbackProgression::Continue
+        });
+        for v in dead {
+            let _ = v.try_remove_stale_resources();
+        }
+        let _ = self.node.try_cleanup_dead_nodes();
+    }
+
+    /// True while the main process (if any) runs.
+    pub fn main_running(&self) -> bool {
+        self.procs
+            .iter()
+            .filter(|p| p.spec.main)
+            .all(|p| p.child.is_some())
+    }
+
+    /// Stops every process: SIGTERM, then SIGKILL for those still alive after the grace period.
+    pub fn stop_all(&mut self) {
+        for p in &mut self.procs {
+            if p.child.is_some() {
+                // SAFETY: kill(2) on our own unreaped child.
+                unsafe { libc::kill(p.pid as libc::pid_t, libc::SIGTERM) };
+            }
+            p.restart_at = None;
+        }
+        let t0 = Instant::now();
+        let grace = Duration::from_secs_f64(self.spec.grace_s);
+        loop {
+            let mut alive = false;
+            for p in &mut self.procs {
+                if let Some(c) = p.child.as_mut() {
+                    match c.try_wait() {
+                        Ok(Some(status)) => {
+                            p.last_exit = status.code();
+                            p.child = None;
+                            p.state = ProcState::Exited;
+                        }
+                        _ => alive = true,
+                    }
+                } else {
+                    p.state = ProcState::Exited;
+                }
+            }
+            if !alive {
+                break;
+            }
+            if t0.elapsed() > grace {
+                for p in &mut self.procs {
+                    if let Some(mut c) = p.child.take() {
+                        tracing::warn!("{} ignored SIGTERM for {grace:?}: SIGKILL", p.spec.name);
+                        let _ = c.kill();
+                        let _ = c.wait();
+                        p.state = ProcState::Exited;
+                    }
+                }
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        self.janitor();
+    }
+}
+
+impl Drop for Supervisor {
+    fn drop(&mut self) {
+        if self.procs.iter().any(|p| p.child.is_some()) {
+            self.stop_all();
+        }
+    }
+}

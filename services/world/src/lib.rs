@@ -1,0 +1,254 @@
+//! The world service: runs the simulated warehouse and stands in for the tracker (it publishes
+//! tracks) and for every robot base (it publishes states and applies commands).
+//!
+//! - **Lockstep** (`--lockstep`): tick k is published, then the world waits until every robot
+//!   still driving has answered tick k, then steps. The run equals `fonav eval`'s run for the same
+//!   seed, bit for bit.
+//! - **Real time**: a tick every `timing.tick_s` of wall-clock time. At tick k+1 the world steps
+//!   with the commands of tick k that have arrived; a robot without one is counted as a missed
+//!   command and brakes (a zero command, clamped by the base's acceleration limits).
+//!
+//! Episodes chain until `--episodes` or `--duration` is reached; each is appended to
+//! `<run dir>/records.jsonl`, and `<run dir>/world.json` gets the run's totals.
+
+#![warn(missing_docs)]
+
+mod ready;
+
+use fonav_latency::LatencyRecorder;
+use fonav_node::context::{attach, drain, wait_once, waitset};
+use fonav_node::{NodeArgs, NodeContext, NodeError, Result, ports};
+use fonav_shared_types::wire::{ProcessKind, RobotState, monotonic_ns};
+use fonav_shared_types::{Command, Outcome, Track};
+use fonav_sim::{Scenario, Stepper, run_seed};
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::time::Duration;
+
+/// Arguments of the world service.
+#[derive(Debug, Clone, clap::Args)]
+pub struct WorldArgs {
+    /// Scenario: a built-in name or a TOML file.
+    #[arg(long)]
+    pub scenario: String,
+    /// Stop after this many episodes (default: 1, or as many as `--duration` allows).
+    #[arg(long)]
+    pub episodes: Option<u32>,
+    /// Stop after this much wall-clock (real time) or simulated (lockstep) time, seconds;
+    /// episodes chain until then.
+    #[arg(long)]
+    pub duration_s: Option<f64>,
+    /// How long to wait for every service's first heartbeat, seconds.
+    #[arg(long, default_value_t = 60.0)]
+    pub ready_timeout_s: f64,
+    /// Common service arguments.
+    #[command(flatten)]
+    pub node: NodeArgs,
+}
+
+/// Totals of a world run (`world.json`).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct WorldTotals {
+    /// Episodes completed.
+    pub episodes: u32,
+    /// Ticks stepped, all episodes.
+    pub ticks: u64,
+    /// Robot-ticks for which no command of that tick had arrived in time.
+    pub missed_commands: u64,
+    /// Commands that arrived after their tick was stepped.
+    pub late_commands: u64,
+    /// True when lockstep.
+    pub lockstep: bool,
+}
+
+/// Runs the world until its episodes are done (or SIGTERM); returns the totals.
+pub fn run(args: &WorldArgs) -> Result<WorldTotals> {
+    let mut ctx = NodeContext::start(ProcessKind::World, 0, &args.node)?;
+    let scenario = Scenario::load(&args.scenario)
+        .map_err(|e| NodeError::Usage(format!("--scenario {}: {e}", args.scenario)))?;
+    let config = ctx.config.clone();
+    let n = scenario.file.robots.len();
+    if n != ctx.mission.tasks.len() {
+        return Err(NodeError::Usage(format!(
+            "scenario {} has {n} robots, the mission {}",
+            args.scenario,
+            ctx.mission.tasks.len()
+        )));
+    }
+    let (node, prefix) = (&ctx.node, &ctx.prefix);
+    let ipc = |what: &str, e: &dyn std::fmt::Display| NodeError::Ipc {
+        what: what.into(),
+        message: e.to_string(),
+    };
+    let tracks_ch = ports::tracks(node, prefix)?;
+    let tracks_pub = tracks_ch.publisher()?;
+    let tracks_n = tracks_ch.notifier()?;
+    let mut states = Vec::with_capacity(n);
+    let mut commands_in = Vec::with_capacity(n);
+    for id in 0..n as u32 {
+        let s = ports::robot_state(node, prefix, id)?;
+        states.push((s.publisher()?, s.notifier()?));
+        let c = ports::robot_command(node, prefix, id)?;
+        commands_in.push((c.subscriber()?, c.listener()?));
+    }
+    let hb_sub = ports::heartbeat(node, prefix)?.subscriber()?;
+    let rec = LatencyRecorder::builder()
+        .stage("tracks_to_command", 30.0)
+        .stage("hop_command", 1.0)
+        .stage("tick_jitter", 10.0)
+        .spawn(&args.node.run_dir, "world")?;
+    let (s_e2e, s_hop, s_jitter) = (
+        rec.stage_id("tracks_to_command"),
+        rec.stage_id("hop_command"),
+        rec.stage_id("tick_jitter"),
+    );
+    ready::wait_for_peers(&mut ctx, &hb_sub, n, args.ready_timeout_s)?;
+
+    let ws = waitset()?;
+    let _guards = commands_in
+        .iter()
+        .map(|(_, l)| attach(&ws, l))
+        .collect::<Result<Vec<_>>>()?;
+    let lockstep = args.node.lockstep;
+    let tick_ns = (config.timing.tick_s.get() * 1e9) as u64;
+    let max_episodes = args
+        .episodes
+        .unwrap_or(if args.duration_s.is_some() { u32::MAX } else { 1 });
+    let limit_ticks = args
+        .duration_s
+        .map(|d| (d / config.timing.tick_s.get()).round() as u64);
+    let records_path = args.node.run_dir.join("records.jsonl");
+    let mut records = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&records_path)
+        .map_err(|e| NodeError::Usage(format!("{}: {e}", records_path.display())))?;
+    let mut totals = WorldTotals {
+        lockstep,
+        ..Default::default()
+    };
+    let mut tracks = Vec::<Track>::new();
+    let mut cmd = vec![Command::default(); n];
+    let mut outcome: Vec<Option<Outcome>> = vec![None; n];
+    let mut got = vec![false; n];
+    let mut global: u64 = 0;
+    let start_ns = monotonic_ns();
+    let out_of_time = |g: u64| limit_ticks.is_some_and(|l| g >= l);
+    'episodes: for ep in 0..max_episodes {
+        let mut stepper = Stepper::new(&scenario, &config, ep, run_seed(args.node.seed, ep));
+        while !stepper.finished() && ctx.running() {
+            let world = stepper.world();
+            let scheduled = start_ns + global * tick_ns;
+            if !lockstep {
+                // Sleep to the tick boundary, taking in late commands meanwhile.
+                while monotonic_ns() < scheduled && ctx.running() {
+                    let left = scheduled.saturating_sub(monotonic_ns());
+                    wait_once(&ws, Duration::from_nanos(left));
+                    for (sub, l) in &commands_in {
+                        drain(l);
+                        while let Some(s) = sub.receive().map_err(|e| ipc("commands", &e))? {
+                            let _ = s;
+                            totals.late_commands += 1;
+                        }
+                    }
+                }
+                if let Some(id) = s_jitter {
+                    rec.record(id, monotonic_ns().saturating_sub(scheduled));
+                }
+            }
+            stepper.tracks(&mut tracks);
+            let mut msg = tracks_pub.loan().map_err(|e| ipc("loaning tracks", &e))?;
+            let header = ctx.header(global);
+            let stamp = header.stamp_ns;
+            if let Err(e) = msg.payload_mut().fill_from_tracks(header, &tracks) {
+                return Err(NodeError::Usage(format!("tracks of tick {global}: {e}")));
+            }
+            msg.send().map_err(|e| ipc("sending tracks", &e))?;
+            let _ = tracks_n.notify();
+            for (i, (p, notifier)) in states.iter().enumerate() {
+                let s = RobotState::new(
+                    ctx.header(global),
+                    i as u32,
+                    world.robot_pose(i),
+                    world.last_command(i),
+                    world.is_done(i),
+                )
+                .in_episode(ep, world.tick());
+                p.send_copy(s).map_err(|e| ipc("sending a state", &e))?;
+                let _ = notifier.notify();
+            }
+            for i in 0..n {
+                got[i] = world.is_done(i);
+                cmd[i] = Command::default();
+                outcome[i] = None;
+            }
+            let deadline = scheduled + tick_ns;
+            let waited_since = monotonic_ns();
+            while got.iter().any(|g| !g) && ctx.running() {
+                let now = monotonic_ns();
+                if !lockstep && now >= deadline {
+                    break;
+                }
+                if lockstep && now - waited_since > 60_000_000_000 {
+                    return Err(NodeError::Timeout(format!(
+                        "no command for tick {global} from robots {:?} within 60 s",
+                        (0..n).filter(|&i| !got[i]).collect::<Vec<_>>()
+                    )));
+                }
+                let timeout = if lockstep {
+                    Duration::from_millis(100)
+                } else {
+                    Duration::from_nanos(deadline - now)
+                };
+                wait_once(&ws, timeout);
+                for (i, (sub, l)) in commands_in.iter().enumerate() {
+                    drain(l);
+                    while let Some(s) = sub.receive().map_err(|e| ipc("commands", &e))? {
+                        let now = monotonic_ns();
+                        if let Some(id) = s_hop {
+                            rec.record(id, s.header.age_ns(now));
+                        }
+                        if s.header.tick != global {
+                            totals.late_commands += 1;
+                            continue;
+                        }
+                        match s.to_parts() {
+                            Ok((c, o)) if !got[i] => {
+                                (cmd[i], outcome[i], got[i]) = (c, Some(o), true);
+                                if let Some(id) = s_e2e {
+                                    rec.record(id, now.saturating_sub(stamp));
+                                }
+                            }
+                            Ok(_) => {}
+                            Err(e) => tracing::warn!("command of robot {i} refused: {e}"),
+                        }
+                    }
+                }
+            }
+            if !ctx.running() {
+                break 'episodes;
+            }
+            // A robot with no command brakes: zero, clamped by the base's limits.
+            totals.missed_commands += got.iter().filter(|g| !**g).count() as u64;
+            stepper.step(&cmd, &outcome);
+            global += 1;
+            totals.ticks += 1;
+            ctx.beat(global);
+            if out_of_time(global) {
+                break;
+            }
+        }
+        let (record, _) = stepper.finish();
+        let line = serde_json::to_string(&record).unwrap_or_default();
+        writeln!(records, "{line}")
+            .map_err(|e| NodeError::Usage(format!("{}: {e}", records_path.display())))?;
+        totals.episodes += 1;
+        if out_of_time(global) || !ctx.running() {
+            break;
+        }
+    }
+    let path = args.node.run_dir.join("world.json");
+    let text = serde_json::to_string_pretty(&totals).unwrap_or_default();
+    std::fs::write(&path, text).map_err(|e| NodeError::Usage(format!("{}: {e}", path.display())))?;
+    Ok(totals)
+}
