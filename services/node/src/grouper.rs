@@ -61,7 +61,10 @@ pub fn run(args: &NodeArgs) -> Result<()> {
         wait_once(&ws, Duration::from_millis(100));
         drain(&tracks_l);
         drain(&maps_l);
-        while let Some(s) = tracks_sub.receive().map_err(|e| ipc("receiving tracks", &e))? {
+        while let Some(s) = tracks_sub
+            .receive()
+            .map_err(|e| ipc("receiving tracks", &e))?
+        {
             let slot = &mut tracks[(s.header.tick % 2) as usize];
             match s.to_tracks(&mut slot.1) {
                 Ok(()) => slot.0 = Some(s.header.tick),
@@ -142,7 +145,10 @@ pub fn run(args: &NodeArgs) -> Result<()> {
             drop(sample);
             cgf.group(tr, &prediction, &mut forecast);
             let mut out = ell_pub.loan().map_err(|e| ipc("loaning ellipses", &e))?;
-            if let Err(e) = out.payload_mut().fill_from_forecast(ctx.header(tick), &forecast) {
+            if let Err(e) = out
+                .payload_mut()
+                .fill_from_forecast(ctx.header(tick), &forecast)
+            {
                 // Never drop an obstacle silently: the MPCs see this tick's set as missing.
                 tracing::error!("ellipses of tick {tick} not sent: {e}");
                 continue;

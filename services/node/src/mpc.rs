@@ -9,7 +9,7 @@ use crate::ports;
 use fonav_latency::LatencyRecorder;
 use fonav_mpc::{Mpc, MpcParams};
 use fonav_shared_types::wire::{CommandMsg, PlanMsg, ProcessKind, monotonic_ns};
-use fonav_shared_types::{Controller, ObstacleForecast, Observation, Plan, Prediction, Track};
+use fonav_shared_types::{Controller, Observation, ObstacleForecast, Plan, Prediction, Track};
 use std::time::{Duration, Instant};
 
 /// Arguments of an MPC service.
@@ -32,16 +32,11 @@ pub fn run(args: &MpcArgs) -> Result<()> {
     let me = args.robot_id;
     let mut ctx = NodeContext::start(ProcessKind::Mpc, me as u16, &args.node)?;
     let robots = ctx.mission.tasks.len() as u32;
-    let task = ctx
-        .mission
-        .tasks
-        .get(me as usize)
-        .cloned()
-        .ok_or_else(|| {
-            NodeError::Usage(format!(
-                "--robot-id {me}: the mission has {robots} robots (ids 0..{robots})"
-            ))
-        })?;
+    let task = ctx.mission.tasks.get(me as usize).cloned().ok_or_else(|| {
+        NodeError::Usage(format!(
+            "--robot-id {me}: the mission has {robots} robots (ids 0..{robots})"
+        ))
+    })?;
     let mut mpc = Mpc::new(MpcParams::from_config(&ctx.config));
     mpc.reset(&task, &ctx.map);
     let ipc = |what: &str, e: &dyn std::fmt::Display| NodeError::Ipc {
@@ -78,17 +73,14 @@ pub fn run(args: &MpcArgs) -> Result<()> {
     let _g2 = attach(&ws, &ell_l)?;
 
     let (mut forecast, mut forecast_tick) = (ObstacleForecast::default(), None::<u64>);
-    // Latest plan per robot with its tick.
-    let mut plans: Vec<(Option<u64>, Plan)> = (0..robots)
-        .map(|j| {
-            (
-                None,
-                Plan {
-                    robot_id: j,
-                    states: Vec::new(),
-                },
-            )
-        })
+    // The two latest plans per robot, by tick parity: another robot may already have planned
+    // tick k (and overwritten a single slot) when this one reads the fleet of tick k−1.
+    let empty = |j| Plan {
+        robot_id: j,
+        states: Vec::new(),
+    };
+    let mut plans: Vec<[(Option<u64>, Plan); 2]> = (0..robots)
+        .map(|j| [(None, empty(j)), (None, empty(j))])
         .collect();
     let mut fleet: Vec<Plan> = Vec::with_capacity(robots as usize);
     let (people, prediction) = (Vec::<Track>::new(), Prediction::default());
@@ -103,7 +95,10 @@ pub fn run(args: &MpcArgs) -> Result<()> {
         drain(&state_l);
         drain(&ell_l);
         let now = monotonic_ns();
-        while let Some(s) = state_sub.receive().map_err(|e| ipc("receiving state", &e))? {
+        while let Some(s) = state_sub
+            .receive()
+            .map_err(|e| ipc("receiving state", &e))?
+        {
             if let Some(id) = s_hop_state {
                 rec.record(id, s.header.age_ns(now));
             }
@@ -123,7 +118,10 @@ pub fn run(args: &MpcArgs) -> Result<()> {
                 Err(e) => tracing::warn!("state refused: {e}"),
             }
         }
-        while let Some(s) = ell_sub.receive().map_err(|e| ipc("receiving ellipses", &e))? {
+        while let Some(s) = ell_sub
+            .receive()
+            .map_err(|e| ipc("receiving ellipses", &e))?
+        {
             if let Some(id) = s_hop_ell {
                 rec.record(id, s.header.age_ns(now));
             }
@@ -132,11 +130,15 @@ pub fn run(args: &MpcArgs) -> Result<()> {
                 Err(e) => tracing::warn!("ellipses refused: {e}"),
             }
         }
-        for (sub, slot) in plan_subs.iter().zip(plans.iter_mut()) {
+        for (sub, slots) in plan_subs.iter().zip(plans.iter_mut()) {
             while let Some(s) = sub.receive().map_err(|e| ipc("receiving plans", &e))? {
+                let slot = &mut slots[(s.header.tick % 2) as usize];
                 match s.to_plan(&mut slot.1) {
                     Ok(()) => slot.0 = Some(s.header.tick),
-                    Err(e) => tracing::warn!("plan refused: {e}"),
+                    Err(e) => {
+                        slot.0 = None;
+                        tracing::warn!("plan refused: {e}");
+                    }
                 }
             }
         }
@@ -145,20 +147,27 @@ pub fn run(args: &MpcArgs) -> Result<()> {
             continue;
         };
         let fresh = forecast_tick == Some(tick);
-        let waited_out = !args.node.lockstep
-            && arrived.elapsed() >= Duration::from_millis(args.ellipse_wait_ms);
+        let waited_out =
+            !args.node.lockstep && arrived.elapsed() >= Duration::from_millis(args.ellipse_wait_ms);
         if !fresh && !waited_out {
             continue;
         }
         let t0 = Instant::now();
         // The fleet as in-process: every plan made at the previous tick, by robot id.
-        fleet.clear();
-        fleet.extend(
-            plans
-                .iter()
-                .filter(|(t, _)| tick > start && *t == Some(tick - 1))
-                .map(|(_, p)| p.clone()),
-        );
+        // `clone_from` into last tick's entries keeps their allocations.
+        let mut used = 0;
+        for slots in plans.iter().filter(|_| tick > start) {
+            let (t, p) = &slots[((tick - 1) % 2) as usize];
+            if *t != Some(tick - 1) {
+                continue;
+            }
+            match fleet.get_mut(used) {
+                Some(f) => f.clone_from(p),
+                None => fleet.push(p.clone()),
+            }
+            used += 1;
+        }
+        fleet.truncate(used);
         let obs = Observation {
             tick: episode_tick,
             pose,

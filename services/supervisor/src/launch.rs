@@ -151,12 +151,16 @@ impl LaunchSpec {
         if self.processes.iter().filter(|p| p.main).count() > 1 {
             return Err(bad("more than one process has main = true".into()));
         }
-        for (key, v) in [("grace_s", self.grace_s), ("hang_timeout_s", self.hang_timeout_s)] {
+        for (key, v) in [
+            ("grace_s", self.grace_s),
+            ("hang_timeout_s", self.hang_timeout_s),
+        ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(bad(format!("{key} = {v}: must be > 0 s")));
             }
         }
-        if self.backoff_s.is_empty() || self.backoff_s.iter().any(|b| !(b.is_finite() && *b >= 0.0)) {
+        if self.backoff_s.is_empty() || self.backoff_s.iter().any(|b| !(b.is_finite() && *b >= 0.0))
+        {
             return Err(bad(format!(
                 "backoff_s = {:?}: needs at least one value, each ≥ 0 s",
                 self.backoff_s
@@ -199,8 +203,13 @@ core = 1
     #[test]
     fn refuses_bad_files_with_the_field() {
         let twice = GOOD.replace("mpc-0", "world");
-        let e = LaunchSpec::from_toml("f.toml", &twice).unwrap_err().to_string();
-        assert!(e.contains("f.toml") && e.contains("`world` is used twice"), "{e}");
+        let e = LaunchSpec::from_toml("f.toml", &twice)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("f.toml") && e.contains("`world` is used twice"),
+            "{e}"
+        );
         let e = LaunchSpec::from_toml("f.toml", &format!("grace_s = -1.0\n{GOOD}"))
             .unwrap_err()
             .to_string();

@@ -16,7 +16,11 @@ pub use supervise::{Event, ProcState, Supervisor};
 pub fn remove_shm_leftovers(prefix: &str) -> usize {
     let start = format!("fonav_{prefix}_");
     let mut others = 0;
-    for entry in std::fs::read_dir("/dev/shm").into_iter().flatten().flatten() {
+    for entry in std::fs::read_dir("/dev/shm")
+        .into_iter()
+        .flatten()
+        .flatten()
+    {
         let name = entry.file_name().to_string_lossy().into_owned();
         if name.starts_with(&start) {
             if !name.ends_with("global_mgmt") {

@@ -98,9 +98,8 @@ impl Supervisor {
     pub fn start(spec: LaunchSpec) -> Result<Self> {
         let prefix = ServicePrefix::new(&spec.prefix)
             .map_err(|e| NodeError::Usage(format!("prefix: {e}")))?;
-        std::fs::create_dir_all(&spec.run_dir).map_err(|e| {
-            NodeError::Usage(format!("creating {}: {e}", spec.run_dir.display()))
-        })?;
+        std::fs::create_dir_all(&spec.run_dir)
+            .map_err(|e| NodeError::Usage(format!("creating {}: {e}", spec.run_dir.display())))?;
         let node = ports::make_node(&prefix, "supervisor")?;
         let services = AllServices::open(&node, &prefix, spec.robots)?;
         let heartbeats = ports::heartbeat(&node, &prefix)?.subscriber()?;
@@ -144,7 +143,10 @@ impl Supervisor {
 
     fn program(p: &ProcessSpec) -> PathBuf {
         if p.program.components().count() == 1 {
-            if let Some(dir) = std::env::current_exe().ok().and_then(|e| e.parent().map(PathBuf::from)) {
+            if let Some(dir) = std::env::current_exe()
+                .ok()
+                .and_then(|e| e.parent().map(PathBuf::from))
+            {
                 let beside = dir.join(&p.program);
                 if beside.is_file() {
                     return beside;
@@ -211,7 +213,11 @@ impl Supervisor {
             message: e.to_string(),
         })? {
             let pid = s.pid;
-            if let Some(p) = self.procs.iter_mut().find(|p| p.pid == pid && p.child.is_some()) {
+            if let Some(p) = self
+                .procs
+                .iter_mut()
+                .find(|p| p.pid == pid && p.child.is_some())
+            {
                 p.last_beat = Some(now);
                 p.tick = s.header.tick;
                 if p.state == ProcState::Starting {
@@ -258,7 +264,11 @@ impl Supervisor {
                     Ok(None) => {
                         let silent = p.last_beat.map_or(p.started, |b| b).elapsed();
                         // Start-up (model loading) gets a longer allowance than a running tick.
-                        let allowed = if p.last_beat.is_some() { hang } else { hang.max(30.0) };
+                        let allowed = if p.last_beat.is_some() {
+                            hang
+                        } else {
+                            hang.max(30.0)
+                        };
                         if silent.as_secs_f64() > allowed {
                             tracing::warn!("{} silent for {silent:?}: killing it", p.spec.name);
                             // SAFETY: kill(2) on our own unreaped child.

@@ -111,9 +111,11 @@ pub fn run(args: &WorldArgs) -> Result<WorldTotals> {
         .collect::<Result<Vec<_>>>()?;
     let lockstep = args.node.lockstep;
     let tick_ns = (config.timing.tick_s.get() * 1e9) as u64;
-    let max_episodes = args
-        .episodes
-        .unwrap_or(if args.duration_s.is_some() { u32::MAX } else { 1 });
+    let max_episodes = args.episodes.unwrap_or(if args.duration_s.is_some() {
+        u32::MAX
+    } else {
+        1
+    });
     let limit_ticks = args
         .duration_s
         .map(|d| (d / config.timing.tick_s.get()).round() as u64);
@@ -201,6 +203,7 @@ pub fn run(args: &WorldArgs) -> Result<WorldTotals> {
                     Duration::from_nanos(deadline - now)
                 };
                 wait_once(&ws, timeout);
+                ctx.beat(global);
                 for (i, (sub, l)) in commands_in.iter().enumerate() {
                     drain(l);
                     while let Some(s) = sub.receive().map_err(|e| ipc("commands", &e))? {
@@ -249,6 +252,7 @@ pub fn run(args: &WorldArgs) -> Result<WorldTotals> {
     }
     let path = args.node.run_dir.join("world.json");
     let text = serde_json::to_string_pretty(&totals).unwrap_or_default();
-    std::fs::write(&path, text).map_err(|e| NodeError::Usage(format!("{}: {e}", path.display())))?;
+    std::fs::write(&path, text)
+        .map_err(|e| NodeError::Usage(format!("{}: {e}", path.display())))?;
     Ok(totals)
 }

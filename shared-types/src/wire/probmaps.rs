@@ -146,7 +146,12 @@ impl ProbMapStackHeader {
                 });
             }
         }
-        check_capacity(MESSAGE, "number of tracks", self.n_tracks as usize, MAX_PEOPLE)?;
+        check_capacity(
+            MESSAGE,
+            "number of tracks",
+            self.n_tracks as usize,
+            MAX_PEOPLE,
+        )?;
         let statuses = &self.track_status[..self.n_tracks as usize];
         if let Some((i, &code)) = statuses
             .iter()
@@ -248,7 +253,10 @@ mod tests {
     fn layout_is_stable() {
         assert_eq!(size_of::<CropGeometry>(), 40);
         // Header 24 + 2 u32 + 16 × 40 + n_tracks + 16 statuses + padding.
-        assert_eq!(size_of::<ProbMapStackHeader>(), 24 + 8 + 16 * 40 + 4 + 16 * 4 + 4);
+        assert_eq!(
+            size_of::<ProbMapStackHeader>(),
+            24 + 8 + 16 * 40 + 4 + 16 * 4 + 4
+        );
         assert_eq!(size_of::<ProbMapStackHeader>(), 744);
         assert_eq!(align_of::<ProbMapStackHeader>(), 8);
     }
@@ -334,14 +342,21 @@ mod tests {
         h.track_status[2] = TRACK_DROPPED;
         assert!(matches!(
             h.validate(),
-            Err(WireError::OutOfRange { field: "n_people", .. })
+            Err(WireError::OutOfRange {
+                field: "n_people",
+                ..
+            })
         ));
 
         let mut h = two_people();
         h.track_status[1] = 4;
         assert!(matches!(
             h.validate(),
-            Err(WireError::OutOfRange { field: "track_status", index: 1, .. })
+            Err(WireError::OutOfRange {
+                field: "track_status",
+                index: 1,
+                ..
+            })
         ));
 
         let mut h = two_people();

@@ -16,6 +16,9 @@ pub enum CliError {
     /// The learned predictor could not start.
     #[error("predictor: {0}")]
     Predictor(#[from] fonav_predictor::Error),
+    /// A pipeline service failed.
+    #[error("{0}")]
+    Node(#[from] fonav_node::NodeError),
     /// A file could not be written or read.
     #[error("{context}: {source}")]
     Io {
@@ -36,6 +39,7 @@ impl CliError {
             Self::Usage(_) | Self::Config(_) | Self::Sim(_) => 2,
             Self::Predictor(e) if e.is_bad_input() => 2,
             Self::Predictor(_) => 1,
+            Self::Node(e) => e.exit_code(),
             Self::Io { .. } | Self::Run(_) => 1,
         }
     }

@@ -1,4 +1,5 @@
-//! `fonav`: evaluate, render and generate datasets for future-oriented navigation.
+//! `fonav`: run the pipeline, evaluate, render and generate datasets for future-oriented
+//! navigation.
 //!
 //! Exit codes: 0 success; 1 a failure while running (I/O…); 2 bad input (usage, configuration,
 //! scenario or map).
@@ -17,10 +18,12 @@ mod error;
 mod eval;
 mod eval_prediction;
 mod harness;
+mod node;
 mod paper;
 mod prediction_figure;
 mod render;
 mod report;
+mod run;
 
 use clap::{Parser, Subcommand};
 
@@ -34,6 +37,9 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Run the whole pipeline as separate processes (world, predictor, grouper, one MPC per
+    /// robot) over shared memory, in real time or lockstep; report metrics and latency.
+    Run(run::RunArgs),
     /// Run many seeded episodes of a scenario in-process and print the paper's Table I row.
     Eval(eval::EvalArgs),
     /// Run one episode and write it as an animated GIF.
@@ -44,6 +50,9 @@ enum Command {
     EvalPrediction(eval_prediction::EvalPredictionArgs),
     /// Per-stage latency of a run (p50…max against each budget) and its percentile plot.
     Report(report::ReportArgs),
+    /// Run one pipeline service in this process (what `fonav run`'s supervisor starts).
+    #[command(subcommand, hide = true)]
+    Node(node::NodeCommand),
 }
 
 fn main() {
@@ -62,6 +71,8 @@ fn main() {
         Command::Dataset(a) => dataset::run(a),
         Command::EvalPrediction(a) => eval_prediction::run(a),
         Command::Report(a) => report::run(a),
+        Command::Run(a) => run::run(a),
+        Command::Node(a) => node::run(a),
     };
     if let Err(e) = result {
         eprintln!("fonav: {e}");

@@ -3,12 +3,13 @@
 
 use crate::error::CliError;
 use crate::harness::{self, ConfigArgs, ControllerKind, PredictorKind};
-use fonav_shared_types::{Ellipse, Plan, Pose};
-use fonav_sim::{Frame, Scenario, run_episode, run_seed};
+use fonav_rt_config::Config;
+use fonav_shared_types::{Ellipse, Plan, Pose, RobotTask};
+use fonav_sim::{EpisodeRecord, Frame, Scenario, run_episode, run_seed};
 use glam::DVec2;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `fonav render`.
 #[derive(Debug, Clone, clap::Args)]
@@ -109,110 +110,181 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
         Some(&mut record),
     );
     let start: Vec<Pose> = ep.record.robots.iter().map(|r| r.poses[0]).collect();
-    let (min, max) = scenario.map.geometry.boundary.bounds();
-    let size = ((max - min) * args.scale).ceil();
-    let (w, h) = (size.x as u32, size.y as u32);
     let delay_ms = (config.timing.tick_s.get() * 1000.0 * every as f64) as u32;
-    let root = BitMapBackend::gif(&args.out, (w, h), delay_ms)
-        .map_err(|e| CliError::Run(format!("{}: {e}", args.out.display())))?
-        .into_drawing_area();
-    let draw_err = |e: DrawingAreaErrorKind<_>| {
-        CliError::Run(format!("drawing {}: {e:?}", args.out.display()))
+    let gif = Gif {
+        path: &args.out,
+        scenario: &scenario,
+        config: &config,
+        tasks: &ep.tasks,
+        scale: args.scale,
+        delay_ms,
     };
-    let mut trails: Vec<Vec<(f64, f64)>> = start.iter().map(|p| vec![(p.x, p.y)]).collect();
-    let mut people_trails: Vec<Vec<(f64, f64)>> = Vec::new();
-    for snap in &frames {
-        root.fill(&WHITE).map_err(draw_err)?;
-        let chart = root.apply_coord_spec(Cartesian2d::<RangedCoordf64, RangedCoordf64>::new(
-            min.x..max.x,
-            max.y..min.y,
-            (0..w as i32, 0..h as i32),
-        ));
-        // The y range is given top-down because pixel rows grow downwards.
-        for o in &scenario.map.geometry.obstacles {
-            let pts: Vec<(f64, f64)> = o.vertices().iter().map(|v| (v.x, v.y)).collect();
-            chart
-                .draw(&Polygon::new(pts, WALL.filled()))
-                .map_err(draw_err)?;
-        }
-        for (i, task) in ep.tasks.iter().enumerate() {
-            let c = ROBOT_COLOURS[i % ROBOT_COLOURS.len()].mix(0.35);
-            let pts: Vec<(f64, f64)> = task
-                .reference
-                .iter()
-                .map(|r| (r.position.x, r.position.y))
-                .collect();
-            chart
-                .draw(&PathElement::new(pts, c.stroke_width(1)))
-                .map_err(draw_err)?;
-        }
-        for &(k, e) in &snap.ellipses {
-            let alpha = if k == 0 {
-                0.6
-            } else {
-                0.25 * (1.0 - k as f64 / 21.0).max(0.1)
-            };
-            chart
-                .draw(&Polygon::new(
-                    ellipse_outline(&e),
-                    PERSON.mix(alpha * e.weight.clamp(0.2, 1.0)).filled(),
-                ))
-                .map_err(draw_err)?;
-        }
-        people_trails.resize_with(snap.people.len(), Vec::new);
-        for (t, p) in people_trails.iter_mut().zip(&snap.people) {
-            t.push((p.x, p.y));
-            chart
-                .draw(&PathElement::new(
-                    t.clone(),
-                    PERSON.mix(0.5).stroke_width(1),
-                ))
-                .map_err(draw_err)?;
-            chart
-                .draw(&Circle::new(
-                    (p.x, p.y),
-                    metres(config.pedestrian.radius_m.get(), args.scale),
-                    PERSON.filled(),
-                ))
-                .map_err(draw_err)?;
-        }
-        for plan in &snap.plans {
-            let c = ROBOT_COLOURS[plan.robot_id as usize % ROBOT_COLOURS.len()];
-            let pts: Vec<(f64, f64)> = plan.states.iter().map(|s| (s.x, s.y)).collect();
-            chart
-                .draw(&PathElement::new(pts, c.stroke_width(2)))
-                .map_err(draw_err)?;
-        }
-        for (i, (p, trail)) in snap.robots.iter().zip(trails.iter_mut()).enumerate() {
-            let c = ROBOT_COLOURS[i % ROBOT_COLOURS.len()];
-            trail.push((p.x, p.y));
-            chart
-                .draw(&PathElement::new(trail.clone(), c.stroke_width(2)))
-                .map_err(draw_err)?;
-            let r = config.robot.radius_m.get();
-            chart
-                .draw(&Circle::new((p.x, p.y), metres(r, args.scale), c.filled()))
-                .map_err(draw_err)?;
-            let nose = (p.x + 2.0 * r * p.theta.cos(), p.y + 2.0 * r * p.theta.sin());
-            chart
-                .draw(&PathElement::new(
-                    vec![(p.x, p.y), nose],
-                    BLACK.stroke_width(2),
-                ))
-                .map_err(draw_err)?;
-        }
-        root.present().map_err(draw_err)?;
-    }
+    gif.write(&start, &frames)?;
     eprintln!(
-        "{}: {} frames, {}×{} px, episode ended {:?} after {} ticks",
+        "{}: {} frames, episode ended {:?} after {} ticks",
         args.out.display(),
         frames.len(),
-        w,
-        h,
         ep.record.end,
         ep.record.ticks
     );
     Ok(())
+}
+
+/// Writes an episode's GIF from its record alone (robots and people; no plans or ellipses,
+/// which a record does not keep): what `fonav run` draws after a pipeline run.
+pub fn gif_from_record(
+    path: &Path,
+    scenario: &Scenario,
+    config: &Config,
+    tasks: &[RobotTask],
+    record: &EpisodeRecord,
+    every: u64,
+) -> Result<(), CliError> {
+    let every = every.max(1);
+    let start: Vec<Pose> = record.robots.iter().map(|r| r.poses[0]).collect();
+    let frames: Vec<Snapshot> = (0..=record.ticks)
+        .step_by(every as usize)
+        .map(|t| Snapshot {
+            robots: record
+                .robots
+                .iter()
+                .map(|r| r.poses[(t as usize).min(r.poses.len() - 1)])
+                .collect(),
+            people: record
+                .people
+                .get(t as usize)
+                .map(|ps| ps.iter().map(|p| DVec2::new(p[0], p[1])).collect())
+                .unwrap_or_default(),
+            plans: Vec::new(),
+            ellipses: Vec::new(),
+        })
+        .collect();
+    let gif = Gif {
+        path,
+        scenario,
+        config,
+        tasks,
+        scale: 16.0,
+        delay_ms: (config.timing.tick_s.get() * 1000.0 * every as f64) as u32,
+    };
+    gif.write(&start, &frames)
+}
+
+/// What a GIF is drawn from besides its frames.
+struct Gif<'a> {
+    path: &'a Path,
+    scenario: &'a Scenario,
+    config: &'a Config,
+    tasks: &'a [RobotTask],
+    scale: f64,
+    delay_ms: u32,
+}
+
+impl Gif<'_> {
+    fn write(&self, start: &[Pose], frames: &[Snapshot]) -> Result<(), CliError> {
+        let Self {
+            path,
+            scenario,
+            config,
+            tasks,
+            scale,
+            delay_ms,
+        } = *self;
+        let (min, max) = scenario.map.geometry.boundary.bounds();
+        let size = ((max - min) * scale).ceil();
+        let (w, h) = (size.x as u32, size.y as u32);
+        let root = BitMapBackend::gif(path, (w, h), delay_ms)
+            .map_err(|e| CliError::Run(format!("{}: {e}", path.display())))?
+            .into_drawing_area();
+        let draw_err = |e: DrawingAreaErrorKind<_>| {
+            CliError::Run(format!("drawing {}: {e:?}", path.display()))
+        };
+        let mut trails: Vec<Vec<(f64, f64)>> = start.iter().map(|p| vec![(p.x, p.y)]).collect();
+        let mut people_trails: Vec<Vec<(f64, f64)>> = Vec::new();
+        for snap in frames {
+            root.fill(&WHITE).map_err(draw_err)?;
+            let chart = root.apply_coord_spec(Cartesian2d::<RangedCoordf64, RangedCoordf64>::new(
+                min.x..max.x,
+                max.y..min.y,
+                (0..w as i32, 0..h as i32),
+            ));
+            // The y range is given top-down because pixel rows grow downwards.
+            for o in &scenario.map.geometry.obstacles {
+                let pts: Vec<(f64, f64)> = o.vertices().iter().map(|v| (v.x, v.y)).collect();
+                chart
+                    .draw(&Polygon::new(pts, WALL.filled()))
+                    .map_err(draw_err)?;
+            }
+            for (i, task) in tasks.iter().enumerate() {
+                let c = ROBOT_COLOURS[i % ROBOT_COLOURS.len()].mix(0.35);
+                let pts: Vec<(f64, f64)> = task
+                    .reference
+                    .iter()
+                    .map(|r| (r.position.x, r.position.y))
+                    .collect();
+                chart
+                    .draw(&PathElement::new(pts, c.stroke_width(1)))
+                    .map_err(draw_err)?;
+            }
+            for &(k, e) in &snap.ellipses {
+                let alpha = if k == 0 {
+                    0.6
+                } else {
+                    0.25 * (1.0 - k as f64 / 21.0).max(0.1)
+                };
+                chart
+                    .draw(&Polygon::new(
+                        ellipse_outline(&e),
+                        PERSON.mix(alpha * e.weight.clamp(0.2, 1.0)).filled(),
+                    ))
+                    .map_err(draw_err)?;
+            }
+            people_trails.resize_with(snap.people.len(), Vec::new);
+            for (t, p) in people_trails.iter_mut().zip(&snap.people) {
+                t.push((p.x, p.y));
+                chart
+                    .draw(&PathElement::new(
+                        t.clone(),
+                        PERSON.mix(0.5).stroke_width(1),
+                    ))
+                    .map_err(draw_err)?;
+                chart
+                    .draw(&Circle::new(
+                        (p.x, p.y),
+                        metres(config.pedestrian.radius_m.get(), scale),
+                        PERSON.filled(),
+                    ))
+                    .map_err(draw_err)?;
+            }
+            for plan in &snap.plans {
+                let c = ROBOT_COLOURS[plan.robot_id as usize % ROBOT_COLOURS.len()];
+                let pts: Vec<(f64, f64)> = plan.states.iter().map(|s| (s.x, s.y)).collect();
+                chart
+                    .draw(&PathElement::new(pts, c.stroke_width(2)))
+                    .map_err(draw_err)?;
+            }
+            for (i, (p, trail)) in snap.robots.iter().zip(trails.iter_mut()).enumerate() {
+                let c = ROBOT_COLOURS[i % ROBOT_COLOURS.len()];
+                trail.push((p.x, p.y));
+                chart
+                    .draw(&PathElement::new(trail.clone(), c.stroke_width(2)))
+                    .map_err(draw_err)?;
+                let r = config.robot.radius_m.get();
+                chart
+                    .draw(&Circle::new((p.x, p.y), metres(r, scale), c.filled()))
+                    .map_err(draw_err)?;
+                let nose = (p.x + 2.0 * r * p.theta.cos(), p.y + 2.0 * r * p.theta.sin());
+                chart
+                    .draw(&PathElement::new(
+                        vec![(p.x, p.y), nose],
+                        BLACK.stroke_width(2),
+                    ))
+                    .map_err(draw_err)?;
+            }
+            root.present().map_err(draw_err)?;
+        }
+        Ok(())
+    }
 }
 
 fn metres(m: f64, scale: f64) -> i32 {

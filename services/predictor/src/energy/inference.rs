@@ -16,7 +16,7 @@ use glam::DVec2;
 use hdrhistogram::Histogram;
 use ort::memory::{AllocationDevice, AllocatorType, MemoryInfo, MemoryType};
 use ort::session::IoBinding;
-use ort::value::{Shape, TensorRefMut};
+use ort::value::{Shape, Tensor, TensorRefMut};
 use std::mem::MaybeUninit;
 use std::path::Path;
 use std::time::Instant;
@@ -32,6 +32,8 @@ pub struct MapInference {
     /// Metres per tick below which a history counts as standing.
     standing_step_m: f64,
     input: Vec<f32>,
+    /// ONNX Runtime input tensors by batch size (made on first use, then reused).
+    inputs: Vec<Option<Tensor<f32>>>,
     /// People fed to the network this tick.
     fed: usize,
     inference_us: Histogram<u64>,
@@ -74,6 +76,7 @@ impl MapInference {
             map,
             standing_step_m: cfg.standing_speed_m_s * tick_s,
             input: Vec::new(),
+            inputs: Vec::new(),
             fed: 0,
             // 1 µs to 10 s, 3 significant digits.
             inference_us: Histogram::new_with_bounds(1, 10_000_000, 3).expect("valid bounds"),
@@ -171,7 +174,12 @@ impl MapInference {
     /// Runs the network for the prepared people, ORT writing into `out` (exactly
     /// [`output_len`](Self::output_len) long), and turns the first `horizon` maps of each person
     /// into probability maps in place. On error `out` holds no usable maps.
-    pub fn run_into(&mut self, horizon: usize, threshold_ratio: f64, out: &mut [f32]) -> Result<()> {
+    pub fn run_into(
+        &mut self,
+        horizon: usize,
+        threshold_ratio: f64,
+        out: &mut [f32],
+    ) -> Result<()> {
         // SAFETY: `[f32]` and `[MaybeUninit<f32>]` have the same layout, and `infer` only writes.
         let uninit = unsafe { &mut *(std::ptr::from_mut(out) as *mut [MaybeUninit<f32>]) };
         self.infer(uninit)?;
@@ -194,29 +202,39 @@ impl MapInference {
                 self.output_len()
             )));
         }
-        let (c, n, steps) = (self.spec.channels(), self.spec.crop_px, self.maps_per_person());
+        let (c, n, steps) = (
+            self.spec.channels(),
+            self.spec.crop_px,
+            self.maps_per_person(),
+        );
         let ort_err = |e: ort::Error| Error::Inference(e.to_string());
         let t0 = Instant::now();
         let in_shape = Shape::new([k as i64, c as i64, n as i64, n as i64]);
         let out_shape = Shape::new([k as i64, steps as i64, n as i64, n as i64]);
-        // SAFETY: both tensors view memory that outlives the call below and has exactly the
-        // shapes' element counts (input: resized in `prepare`; output: checked above). The input
-        // is only read; the output is written by ORT and by nobody else during the call.
-        let (input, output) = unsafe {
-            (
-                TensorRefMut::<f32>::from_raw(
-                    self.cpu.clone(),
-                    self.input.as_mut_ptr().cast(),
-                    in_shape,
-                )
-                .map_err(ort_err)?,
-                TensorRefMut::<f32>::from_raw(self.cpu.clone(), out.as_mut_ptr().cast(), out_shape)
-                    .map_err(ort_err)?,
-            )
+        // The input is an owned tensor per batch size, made once: ort 2.0.0-rc.15 deadlocks
+        // binding a borrowed input (its aliasing guard re-enters its own lock).
+        if self.inputs.len() <= k {
+            self.inputs.resize_with(k + 1, || None);
+        }
+        let len = k * c * n * n;
+        if self.inputs[k].is_none() {
+            let t = Tensor::from_array((in_shape, vec![0.0f32; len])).map_err(ort_err)?;
+            self.inputs[k] = Some(t);
+        }
+        let input = self.inputs[k].as_mut().expect("made above");
+        input
+            .extract_tensor_mut()
+            .1
+            .copy_from_slice(&self.input[..len]);
+        // SAFETY: the output tensor views `out`, which outlives the call below and has exactly
+        // the shape's element count (checked above); ORT is its only writer during the call.
+        let output = unsafe {
+            TensorRefMut::<f32>::from_raw(self.cpu.clone(), out.as_mut_ptr().cast(), out_shape)
+                .map_err(ort_err)?
         };
         let m = &mut self.model;
         self.binding
-            .bind_input(m.meta.input_name.as_str(), &input)
+            .bind_input(m.meta.input_name.as_str(), input)
             .map_err(ort_err)?;
         self.binding
             .bind_output(m.meta.output_name.as_str(), output)

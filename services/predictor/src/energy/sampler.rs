@@ -76,7 +76,14 @@ impl MapSampler {
                     for (k, s) in steps.iter_mut().enumerate() {
                         let at = (slot * maps_per_person + k) * map_len;
                         let p = &maps[at..at + map_len];
-                        sample(p, grid, self.samples_per_map, &mut self.rng, &mut self.cdf, s);
+                        sample(
+                            p,
+                            grid,
+                            self.samples_per_map,
+                            &mut self.rng,
+                            &mut self.cdf,
+                            s,
+                        );
                     }
                     slot += 1;
                 }

@@ -1,0 +1,31 @@
+//! `fonav node <service>`: runs one service of the pipeline in this process. The supervisor of
+//! `fonav run` starts its children this way, so that one `fonav` executable is all a run needs;
+//! the `fonav-world` and `fonav-node` binaries run the same code for deployments.
+
+use crate::error::CliError;
+use fonav_node::{grouper, mpc, predictor};
+
+/// The services.
+#[derive(Debug, Clone, clap::Subcommand)]
+pub enum NodeCommand {
+    /// The simulated world (tracker and robot bases).
+    World(fonav_world::WorldArgs),
+    /// Tracks → probability-map stacks (ONNX Runtime).
+    Predictor(predictor::PredictorArgs),
+    /// Map stacks → ellipse sets.
+    Grouper(fonav_node::NodeArgs),
+    /// One robot's MPC.
+    Mpc(mpc::MpcArgs),
+}
+
+/// Runs the service until it is done or stopped.
+pub fn run(cmd: &NodeCommand) -> Result<(), CliError> {
+    iceoryx2::prelude::set_log_level(iceoryx2::prelude::LogLevel::Error);
+    let result = match cmd {
+        NodeCommand::World(a) => fonav_world::run(a).map(|_| ()),
+        NodeCommand::Predictor(a) => predictor::run(a),
+        NodeCommand::Grouper(a) => grouper::run(a),
+        NodeCommand::Mpc(a) => mpc::run(a),
+    };
+    result.map_err(CliError::from)
+}

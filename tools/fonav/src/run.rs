@@ -1,0 +1,387 @@
+//! `fonav run`: the whole pipeline as separate processes over iceoryx2 — world, predictor,
+//! grouper and one MPC per robot under the supervisor — in real time (default) or lockstep. At
+//! the end: the metrics, the latency report and a GIF.
+
+use crate::error::CliError;
+use crate::harness::{ConfigArgs, PredictorKind};
+use crate::{render, report};
+use fonav_shared_types::mission::Mission;
+use fonav_sim::metrics::{self, Summary};
+use fonav_sim::{EpisodeRecord, Scenario, Stepper, run_seed};
+use fonav_supervisor::{Event, LaunchSpec, ProcState, ProcessSpec, Supervisor};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// Arguments of `fonav run`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct RunArgs {
+    /// Scenario: a built-in name (s1, s2, s3, group-vs-individual, long-term) or a TOML file.
+    #[arg(long, default_value = "s2")]
+    pub scenario: String,
+    /// Run for this long (e.g. `90s`, `10m`), chaining episodes; default: one episode.
+    #[arg(long, value_parser = parse_duration)]
+    pub duration: Option<f64>,
+    /// Lockstep: the world waits for every command of a tick (equals `fonav eval` bit for bit).
+    #[arg(long)]
+    pub lockstep: bool,
+    /// The learned predictor (the pipeline runs the network; cvm/ncvm/none are `fonav eval`'s).
+    #[arg(long, value_enum, default_value = "enll")]
+    pub predictor: PredictorKind,
+    /// ONNX model (default: the shipped `<map>-<loss>.onnx`).
+    #[arg(long, value_name = "FILE")]
+    pub model: Option<PathBuf>,
+    /// Seed: episode e draws from the seed of run e of `fonav eval --seed`.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Where the run directory goes.
+    #[arg(long, default_value = "runs")]
+    pub out: PathBuf,
+    /// Skip the GIF.
+    #[arg(long)]
+    pub no_gif: bool,
+    /// Print one JSON object (the eval summary keys plus `ticks`, `missed_commands`,
+    /// `run_dir`) instead of the report.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    /// Configuration.
+    pub config: ConfigArgs,
+}
+
+/// `10m`, `90s`, `1.5h` or plain seconds.
+fn parse_duration(s: &str) -> Result<f64, String> {
+    let (num, unit) = match s.find(|c: char| c.is_ascii_alphabetic()) {
+        Some(i) => s.split_at(i),
+        None => (s, "s"),
+    };
+    let v: f64 = num
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}`: expected e.g. 90s, 10m or 1h"))?;
+    let scale = match unit {
+        "s" => 1.0,
+        "m" | "min" => 60.0,
+        "h" => 3600.0,
+        _ => return Err(format!("`{s}`: unit must be s, m or h")),
+    };
+    if !(v.is_finite() && v > 0.0) {
+        return Err(format!("`{s}`: must be > 0"));
+    }
+    Ok(v * scale)
+}
+
+#[derive(Debug, Serialize)]
+struct JsonReport {
+    scenario: String,
+    seed: u64,
+    lockstep: bool,
+    #[serde(flatten)]
+    summary: Summary,
+    ticks: u64,
+    missed_commands: u64,
+    episodes: u32,
+    restarts: u32,
+    run_dir: String,
+}
+
+/// Runs the pipeline and prints its report.
+pub fn run(args: &RunArgs) -> Result<(), CliError> {
+    if matches!(
+        args.predictor,
+        PredictorKind::None | PredictorKind::Cvm | PredictorKind::Ncvm
+    ) {
+        return Err(CliError::Usage(
+            "--predictor: the pipeline runs a learned model (enll, nll, kld or bce)".into(),
+        ));
+    }
+    let scenario = Scenario::load(&args.scenario)?;
+    let config = args.config.build(&scenario)?;
+    let mode = if args.lockstep { "lockstep" } else { "rt" };
+    let dir = args.out.join(format!(
+        "run-{}-{mode}-seed{}",
+        scenario.file.name, args.seed
+    ));
+    if dir.exists() {
+        std::fs::remove_dir_all(&dir)
+            .map_err(CliError::io(format!("clearing {}", dir.display())))?;
+    }
+    std::fs::create_dir_all(&dir).map_err(CliError::io(format!("creating {}", dir.display())))?;
+    let dir = dir
+        .canonicalize()
+        .map_err(CliError::io("resolving the run directory"))?;
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).map_err(CliError::io(format!("writing {}", p.display())))
+    };
+    write("config.toml", &config.to_toml())?;
+    let first = Stepper::new(&scenario, &config, 0, run_seed(args.seed, 0));
+    let tasks = first.tasks().to_vec();
+    Mission::new(first.world().map(), &tasks)
+        .save(&dir.join("mission.json"))
+        .map_err(|e| CliError::Run(e.to_string()))?;
+    let model = args.model.clone().unwrap_or_else(|| {
+        args.predictor
+            .shipped_model(&scenario.file.map, config.predictor.quantized)
+    });
+    let spec = launch_spec(args, &scenario, &dir, &model, tasks.len())?;
+    write("launch.toml", &spec.to_toml())?;
+    let prefix = spec.prefix.clone();
+
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        let _ = signal_hook::flag::register(sig, Arc::clone(&stop));
+    }
+    let t0 = Instant::now();
+    let mut sup = Supervisor::start(spec).map_err(|e| CliError::Run(e.to_string()))?;
+    let bar = ProgressBar::new_spinner().with_style(
+        ProgressStyle::with_template("{spinner} {elapsed} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+    );
+    if args.json {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    let mut main_code = None;
+    let mut died = Vec::new();
+    while !stop.load(Ordering::Relaxed) {
+        let events = sup.poll().map_err(|e| CliError::Run(e.to_string()))?;
+        for e in events {
+            match e {
+                Event::MainExited { code } => main_code = Some(code),
+                Event::Died { name, code } => died.push(format!("{name} ({code:?})")),
+                _ => {}
+            }
+        }
+        if main_code.is_some() {
+            break;
+        }
+        bar.set_message(status_line(&sup));
+        bar.tick();
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    sup.stop_all();
+    let restarts: u32 = sup.procs.iter().map(|p| p.restarts).sum();
+    drop(sup);
+    bar.finish_and_clear();
+    let leftovers = fonav_supervisor::remove_shm_leftovers(&prefix);
+    if leftovers > 0 {
+        tracing::warn!("{leftovers} shared-memory objects of run {prefix} were left and removed");
+    }
+    match main_code {
+        Some(Some(0)) => {}
+        Some(code) => {
+            return Err(CliError::Run(format!(
+                "the world exited with {code:?}; see {}/world.log",
+                dir.display()
+            )));
+        }
+        None => {
+            eprintln!(
+                "fonav run: interrupted after {:.1} s",
+                t0.elapsed().as_secs_f64()
+            );
+        }
+    }
+    let records = read_records(&dir.join("records.jsonl"))?;
+    let totals: fonav_world::WorldTotals = read_json(&dir.join("world.json"))?;
+    let summary = summarise(&records, &tasks, &scenario, &config);
+    if !args.no_gif
+        && let Some(r) = records.first()
+    {
+        let gif = dir.join("run.gif");
+        render::gif_from_record(&gif, &scenario, &config, &tasks, r, 2)?;
+    }
+    if args.json {
+        let out = JsonReport {
+            scenario: scenario.file.name.clone(),
+            seed: args.seed,
+            lockstep: args.lockstep,
+            summary,
+            ticks: totals.ticks,
+            missed_commands: totals.missed_commands,
+            episodes: totals.episodes,
+            restarts,
+            run_dir: dir.display().to_string(),
+        };
+        let text = serde_json::to_string_pretty(&out).map_err(|e| CliError::Run(e.to_string()))?;
+        say!("{text}");
+        return Ok(());
+    }
+    say!(
+        "{} ({mode}): {} episodes, {} ticks in {:.1} s; success {:.0} %, collision {:.0} %, \
+         timeout {:.0} %; missed commands {}, late {}, restarts {restarts}",
+        scenario.file.name,
+        totals.episodes,
+        totals.ticks,
+        t0.elapsed().as_secs_f64(),
+        summary.success_pct,
+        summary.collision_pct,
+        summary.timeout_pct,
+        totals.missed_commands,
+        totals.late_commands,
+    );
+    if !died.is_empty() {
+        say!("exits seen: {}", died.join(", "));
+    }
+    report::run(&report::ReportArgs {
+        run_dir: dir.clone(),
+        json: false,
+    })?;
+    if !args.no_gif {
+        say!("animation: {}", dir.join("run.gif").display());
+    }
+    Ok(())
+}
+
+fn status_line(sup: &Supervisor) -> String {
+    sup.procs
+        .iter()
+        .map(|p| {
+            let s = match p.state {
+                ProcState::Starting => "starting",
+                ProcState::Running => "ok",
+                ProcState::Restarting => "RESTART",
+                ProcState::Exited => "exited",
+            };
+            let r = if p.restarts > 0 {
+                format!("/r{}", p.restarts)
+            } else {
+                String::new()
+            };
+            format!("{} {s} t{}{r}", p.spec.name, p.tick)
+        })
+        .collect::<Vec<_>>()
+        .join(" | ")
+}
+
+/// The processes of a run: world, predictor and grouper on core 0, the MPCs on core 1 (on a
+/// machine with at least two cores).
+fn launch_spec(
+    args: &RunArgs,
+    scenario: &Scenario,
+    dir: &Path,
+    model: &Path,
+    robots: usize,
+) -> Result<LaunchSpec, CliError> {
+    static RUNS: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+    let prefix = format!(
+        "run{}_{}",
+        std::process::id(),
+        RUNS.fetch_add(1, Ordering::Relaxed)
+    );
+    let exe = std::env::current_exe().map_err(CliError::io("finding the fonav executable"))?;
+    let two = std::thread::available_parallelism().is_ok_and(|n| n.get() >= 2);
+    let core = |c: usize| two.then_some(c);
+    let mut common = vec![
+        "--prefix".to_string(),
+        prefix.clone(),
+        "--run-dir".into(),
+        dir.display().to_string(),
+    ];
+    if args.lockstep {
+        common.push("--lockstep".into());
+    }
+    let proc = |name: &str, mut a: Vec<String>, c: Option<usize>, main: bool| {
+        a.extend(common.iter().cloned());
+        ProcessSpec {
+            name: name.into(),
+            program: exe.clone(),
+            args: a,
+            core: c,
+            main,
+        }
+    };
+    let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
+    let mut world = s(&["node", "world", "--scenario", &args.scenario, "--seed"]);
+    world.push(args.seed.to_string());
+    if let Some(d) = args.duration {
+        world.push("--duration-s".into());
+        world.push(d.to_string());
+    }
+    let mut processes = vec![
+        proc("world", world, core(0), true),
+        proc(
+            "predictor",
+            s(&["node", "predictor", "--model", &model.display().to_string()]),
+            core(0),
+            false,
+        ),
+        proc(
+            "grouper",
+            s(&[
+                "node",
+                "grouper",
+                "--seed",
+                &run_seed(args.seed, 0).to_string(),
+            ]),
+            core(0),
+            false,
+        ),
+    ];
+    for i in 0..robots {
+        processes.push(proc(
+            &format!("mpc-{i}"),
+            s(&["node", "mpc", "--robot-id", &i.to_string()]),
+            core(1),
+            false,
+        ));
+    }
+    let _ = scenario;
+    Ok(LaunchSpec {
+        prefix,
+        run_dir: dir.to_path_buf(),
+        robots,
+        grace_s: 2.0,
+        // Lockstep waits on the slowest peer by design (a debug build's MPC takes seconds).
+        hang_timeout_s: if args.lockstep { 60.0 } else { 2.0 },
+        backoff_s: vec![0.05, 0.2, 1.0],
+        processes,
+    })
+}
+
+fn read_records(path: &Path) -> Result<Vec<EpisodeRecord>, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(CliError::io(format!("reading {}", path.display())))?;
+    text.lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            serde_json::from_str(l).map_err(|e| CliError::Run(format!("{}: {e}", path.display())))
+        })
+        .collect()
+}
+
+fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(CliError::io(format!("reading {}", path.display())))?;
+    serde_json::from_str(&text).map_err(|e| CliError::Run(format!("{}: {e}", path.display())))
+}
+
+/// The eval summary of the run's episodes (solve times are in the latency report instead).
+fn summarise(
+    records: &[EpisodeRecord],
+    tasks: &[fonav_shared_types::RobotTask],
+    scenario: &Scenario,
+    config: &fonav_rt_config::Config,
+) -> Summary {
+    let clearance_map = scenario.map.geometry.inflated(config.robot.radius_m.get());
+    let ts = config.timing.tick_s.get();
+    let stop = config.eval.stop_speed_m_s.get();
+    let per_run: Vec<Vec<_>> = records
+        .iter()
+        .map(|r| {
+            (0..tasks.len())
+                .map(|i| metrics::robot_metrics(r, i, &tasks[i], &clearance_map, ts, stop))
+                .collect()
+        })
+        .collect();
+    metrics::summarise(
+        records,
+        &per_run,
+        &[],
+        tasks.len(),
+        config.eval.warmup_ticks,
+    )
+}

@@ -1,0 +1,102 @@
+//! Lockstep equivalence: the pipeline as separate processes over iceoryx2 (`fonav run
+//! --lockstep`) gives run records bit-identical to in-process `fonav eval` for the same seed.
+//!
+//! Both runs get a 1 s solver deadline: the SCP loop stops at its deadline, so a solve that
+//! overran 0.1 s in one run (a loaded CI machine, an unoptimised build) and not in the other would
+//! make them differ for reasons of wall-clock time, not of the pipeline.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn fonav(args: &[&str]) -> std::process::Output {
+    let out = Command::new(env!("CARGO_BIN_EXE_fonav"))
+        .args(args)
+        .output()
+        .expect("fonav runs");
+    assert!(
+        out.status.success(),
+        "fonav {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn first_record(path: &Path) -> Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut v: Value = serde_json::from_str(text.lines().next().expect("one record")).unwrap();
+    // `fonav eval` adds its metrics to each line; the record itself is the rest.
+    v.as_object_mut().unwrap().remove("metrics");
+    v
+}
+
+fn check(scenario: &str) {
+    let dir: PathBuf =
+        std::env::temp_dir().join(format!("fonav-lockstep-{}-{scenario}", std::process::id()));
+    let out = dir.to_str().unwrap();
+    let common = ["--seed", "3", "--set", "mpc.deadline_s=1.0"];
+    let mut eval = vec![
+        "eval",
+        "--scenario",
+        scenario,
+        "--controller",
+        "mpc",
+        "--predictor",
+        "enll",
+        "--runs",
+        "1",
+        "--threads",
+        "1",
+        "--out",
+        out,
+    ];
+    eval.extend(common);
+    fonav(&eval);
+    let mut run = vec![
+        "run",
+        "--scenario",
+        scenario,
+        "--lockstep",
+        "--no-gif",
+        "--json",
+        "--out",
+        out,
+    ];
+    run.extend(common);
+    let report: Value = serde_json::from_slice(&fonav(&run).stdout).unwrap();
+    assert_eq!(report["missed_commands"], 0, "{report}");
+
+    let in_process = first_record(&dir.join(format!("{scenario}-mpc-enll-seed3-n1/records.jsonl")));
+    let pipeline = first_record(&dir.join(format!("run-{scenario}-lockstep-seed3/records.jsonl")));
+    assert!(
+        in_process["ticks"].as_u64().unwrap() > 20,
+        "{}",
+        in_process["ticks"]
+    );
+    assert_eq!(report["ticks"], in_process["ticks"]);
+    // Value equality compares every f64 exactly (serde_json round-trips them).
+    if in_process != pipeline {
+        let (a, b) = (&in_process["robots"], &pipeline["robots"]);
+        panic!(
+            "{scenario}: records differ; in-process robots {}, pipeline robots {}",
+            &a.to_string()[..400.min(a.to_string().len())],
+            &b.to_string()[..400.min(b.to_string().len())]
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn lockstep_pipeline_equals_in_process_s1() {
+    check("s1");
+}
+
+#[test]
+fn lockstep_pipeline_equals_in_process_s2() {
+    check("s2");
+}
+
+#[test]
+fn lockstep_pipeline_equals_in_process_s3() {
+    check("s3");
+}
