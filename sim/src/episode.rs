@@ -178,8 +178,12 @@ impl Stepper {
                 self.traces[i].completed_at = Some(self.world.tick());
             }
         }
-        self.people
-            .push(self.world.people_positions().map(|p| p.to_array()).collect());
+        self.people.push(
+            self.world
+                .people_positions()
+                .map(|p| p.to_array())
+                .collect(),
+        );
     }
 
     /// The record of the episode so far (its end reason is a timeout while it still runs).
