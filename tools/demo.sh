@@ -1,16 +1,13 @@
 #!/usr/bin/env bash
 # The warehouse demo, from a fresh clone: sets up the Python environment (its onnxruntime
-# library runs the learned predictor), builds fonav (release) and runs it on the embedded
-# default scenario (S2). Idempotent: re-running only rebuilds what changed.
+# library runs the learned predictor), builds fonav (release) and runs the whole pipeline —
+# world, predictor, grouper and one MPC per robot as separate processes over iceoryx2 shared
+# memory — on the embedded default scenario (warehouse S2) in real time. At the end it prints the
+# metrics and the latency report and writes the GIF. Extra arguments go to `fonav run`
+# (e.g. `--scenario long-term --duration 10m`). Idempotent: re-running only rebuilds what changed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/python-env.sh
 cargo build --release -p fonav
 mkdir -p runs
-# The paper's method (MPC + energy-based predictor, ENLL), then fonav's MPC with nCVM, then the
-# paper's stop-and-wait baseline.
-./target/release/fonav eval --scenario s2 --controller mpc --predictor enll --runs 100 --seed 1
-./target/release/fonav eval --scenario s2 --controller mpc --predictor ncvm --runs 100 --seed 1
-./target/release/fonav eval --scenario s2 --controller rpp --runs 100 --seed 1
-./target/release/fonav render --scenario s2 --controller mpc --predictor enll --seed 1 --out runs/s2-mpc-enll.gif
-echo "demo: GIF at runs/s2-mpc-enll.gif"
+./target/release/fonav run "$@"

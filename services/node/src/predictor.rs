@@ -175,6 +175,8 @@ fn publish_stack(
             // SAFETY: `infer` returned Ok, so ORT wrote every element of the payload.
             let mut sample = unsafe { sample.assume_init() };
             inference.to_probabilities(horizon, threshold_ratio, sample.payload_mut());
+            // Stamped at the hop itself: the hop's latency excludes the inference before it.
+            header.header.stamp_ns = monotonic_ns();
             *sample.user_header_mut() = header;
             sample.send().map_err(|e| ipc("sending a map stack", &e))?;
         }

@@ -257,8 +257,10 @@ fn status_line(sup: &Supervisor) -> String {
         .join(" | ")
 }
 
-/// The processes of a run: world, predictor and grouper on core 0, the MPCs on core 1 (on a
-/// machine with at least two cores).
+/// The processes of a run, on a machine with at least two cores: world, predictor and grouper
+/// on core 0; the MPCs alternate, starting on core 1. The MPCs all start when the ellipses
+/// arrive, so spreading them over both cores shortens tracks → command; the predictor and
+/// grouper have finished by then.
 fn launch_spec(
     args: &RunArgs,
     scenario: &Scenario,
@@ -325,7 +327,7 @@ fn launch_spec(
         processes.push(proc(
             &format!("mpc-{i}"),
             s(&["node", "mpc", "--robot-id", &i.to_string()]),
-            core(1),
+            core((i + 1) % 2),
             false,
         ));
     }
