@@ -168,14 +168,14 @@ impl Stepper {
         self.was_done.clear();
         self.was_done.extend((0..n).map(|i| self.world.is_done(i)));
         let applied = self.world.step(commands);
-        for i in 0..n {
+        for (i, (trace, command)) in self.traces.iter_mut().zip(applied).enumerate() {
             if self.was_done[i] {
                 continue;
             }
-            self.traces[i].commands.push(applied[i]);
-            self.traces[i].poses.push(self.world.robot_pose(i));
+            trace.commands.push(command);
+            trace.poses.push(self.world.robot_pose(i));
             if self.world.is_done(i) {
-                self.traces[i].completed_at = Some(self.world.tick());
+                trace.completed_at = Some(self.world.tick());
             }
         }
         self.people.push(

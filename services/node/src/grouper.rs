@@ -7,7 +7,7 @@ use crate::error::{NodeError, Result};
 use crate::ports;
 use fonav_grouper::Cgf;
 use fonav_latency::LatencyRecorder;
-use fonav_predictor::energy::{MapSampler, PersonMaps};
+use fonav_predictor::energy::{MapSampler, MapStack, PersonMaps};
 use fonav_shared_types::raster::Grid;
 use fonav_shared_types::wire::{
     ProbMapStackHeader, ProcessKind, TRACK_CONSTANT_VELOCITY, TRACK_MAPPED, TRACK_STANDING,
@@ -133,15 +133,12 @@ pub fn run(args: &NodeArgs) -> Result<()> {
                 });
             }
             let (h_px, w_px) = h.map_shape();
-            sampler.sample(
-                tr,
-                &people,
-                sample.payload(),
-                h.maps_per_person as usize,
-                h_px * w_px,
-                horizon,
-                &mut prediction,
-            );
+            let stack = MapStack {
+                maps: sample.payload(),
+                maps_per_person: h.maps_per_person as usize,
+                map_len: h_px * w_px,
+            };
+            sampler.sample(tr, &people, stack, horizon, &mut prediction);
             drop(sample);
             cgf.group(tr, &prediction, &mut forecast);
             let mut out = ell_pub.loan().map_err(|e| ipc("loaning ellipses", &e))?;

@@ -142,18 +142,13 @@ impl Supervisor {
     }
 
     fn program(p: &ProcessSpec) -> PathBuf {
-        if p.program.components().count() == 1 {
-            if let Some(dir) = std::env::current_exe()
-                .ok()
-                .and_then(|e| e.parent().map(PathBuf::from))
-            {
-                let beside = dir.join(&p.program);
-                if beside.is_file() {
-                    return beside;
-                }
-            }
+        let beside = std::env::current_exe()
+            .ok()
+            .and_then(|e| e.parent().map(|d| d.join(&p.program)));
+        match beside {
+            Some(b) if p.program.components().count() == 1 && b.is_file() => b,
+            _ => p.program.clone(),
         }
-        p.program.clone()
     }
 
     fn spawn(&mut self, i: usize) -> Result<()> {

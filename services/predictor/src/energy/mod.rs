@@ -16,7 +16,7 @@ pub mod sampler;
 pub use inference::MapInference;
 pub use model::{Model, ModelMetadata, OutputKind};
 pub use predictor::EnergyPredictor;
-pub use sampler::{MapSampler, PersonMaps};
+pub use sampler::{MapSampler, MapStack, PersonMaps};
 
 /// The directory of the models shipped with fonav (`services/predictor/models`), or
 /// `FONAV_MODEL_DIR` when set.

@@ -3,7 +3,7 @@
 
 use super::inference::MapInference;
 use super::model::Model;
-use super::sampler::{MapSampler, PersonMaps};
+use super::sampler::{MapSampler, MapStack, PersonMaps};
 use crate::error::Result;
 use fonav_rt_config::PredictorConfig;
 use fonav_shared_types::raster::Grid;
@@ -115,14 +115,12 @@ impl Predictor for EnergyPredictor {
                 }
             }
         }
-        self.sampler.sample(
-            tracks,
-            &self.people,
-            &self.maps,
-            self.inference.maps_per_person(),
-            self.inference.map_len(),
-            horizon,
-            out,
-        );
+        let stack = MapStack {
+            maps: &self.maps,
+            maps_per_person: self.inference.maps_per_person(),
+            map_len: self.inference.map_len(),
+        };
+        self.sampler
+            .sample(tracks, &self.people, stack, horizon, out);
     }
 }

@@ -24,6 +24,17 @@ pub enum PersonMaps {
     ConstantVelocity,
 }
 
+/// A stack of probability maps: person-major, `maps_per_person` maps of `map_len` pixels each.
+#[derive(Debug, Clone, Copy)]
+pub struct MapStack<'a> {
+    /// The values.
+    pub maps: &'a [f32],
+    /// Maps per person (≥ the horizon sampled).
+    pub maps_per_person: usize,
+    /// Pixels per map.
+    pub map_len: usize,
+}
+
 /// Draws samples from probability-map stacks (see the module docs).
 #[derive(Debug, Clone)]
 pub struct MapSampler {
@@ -43,19 +54,17 @@ impl MapSampler {
         }
     }
 
-    /// Fills `out` for `tracks` from `people` (one per track) and `maps` (the stack:
-    /// person-major, `maps_per_person` maps of `map_len` pixels each, one person per
-    /// [`PersonMaps::Mapped`] entry in order); `horizon` steps per person.
+    /// Fills `out` for `tracks` from `people` (one per track) and `stack` (one person per
+    /// [`PersonMaps::Mapped`] entry, in order); `horizon` steps per person.
     pub fn sample(
         &mut self,
         tracks: &[Track],
         people: &[PersonMaps],
-        maps: &[f32],
-        maps_per_person: usize,
-        map_len: usize,
+        stack: MapStack<'_>,
         horizon: usize,
         out: &mut Prediction,
     ) {
+        let (maps_per_person, map_len) = (stack.maps_per_person, stack.map_len);
         out.ids.clear();
         out.samples.resize_with(tracks.len(), Vec::new);
         let mut slot = 0;
@@ -75,7 +84,7 @@ impl MapSampler {
                 PersonMaps::Mapped(grid) => {
                     for (k, s) in steps.iter_mut().enumerate() {
                         let at = (slot * maps_per_person + k) * map_len;
-                        let p = &maps[at..at + map_len];
+                        let p = &stack.maps[at..at + map_len];
                         sample(
                             p,
                             grid,
