@@ -261,6 +261,12 @@ fn mpc(c: &Check, cfg: &Config) -> Result<(), Error> {
         m.trust_region_m.get(),
         Interval::oc(0.0, 10.0),
         "m",
+    )?;
+    c.real(
+        "mpc.detour_margin_m",
+        m.detour_margin_m.get(),
+        Interval::cc(0.0, 2.0),
+        "m",
     )
 }
 

@@ -55,4 +55,10 @@ pub struct MpcConfig {
     pub solver_tolerance: f64,
     /// SQP trust-region radius in metres, (0, 10].
     pub trust_region_m: Metres,
+    /// Shift the local reference sideways around people standing on it, to a side with room
+    /// (a standing person otherwise deadlocks a robot in a narrow corridor).
+    pub standing_detour: bool,
+    /// Clearance the detour keeps beyond a standing person's soft ellipse
+    /// (largest semi-axis + `obstacle_extra_m`), metres, [0, 2].
+    pub detour_margin_m: Metres,
 }

@@ -2,6 +2,7 @@
 //! from the shifted previous plan under the hard deadline, and falls back best iterate →
 //! shifted previous plan → brake.
 
+use crate::detour;
 use crate::dynamics::state_of;
 use crate::instance::{Instance, Recorder};
 use crate::params::MpcParams;
@@ -26,6 +27,8 @@ pub struct Mpc {
     local: LocalReference,
     statics_all: Vec<Polygon>,
     collision: Option<StaticMap>,
+    /// The map with obstacles grown by the static margin: where the robot's centre may plan.
+    free: Option<StaticMap>,
     statics: Vec<Polygon>,
     previous: Option<Vec<Command>>,
     warned_inside: bool,
@@ -60,6 +63,7 @@ impl Mpc {
             local: LocalReference::default(),
             statics_all: Vec::new(),
             collision: None,
+            free: None,
             statics: Vec::new(),
             previous: None,
             warned_inside: false,
@@ -138,11 +142,9 @@ impl Controller for Mpc {
         self.route_len = task.route.len();
         self.goal = task.goal;
         self.progress = Progress::new();
-        self.statics_all = map
-            .obstacles
-            .iter()
-            .map(|o| o.inflated(self.p.static_margin))
-            .collect();
+        let free = map.inflated(self.p.static_margin);
+        self.statics_all = free.obstacles.clone();
+        self.free = Some(free);
         self.collision = Some(map.inflated(self.p.radius));
         self.previous = None;
         self.warned_inside = false;
@@ -174,6 +176,17 @@ impl Controller for Mpc {
             self.goal.position(),
             &self.p,
         );
+        if self.p.standing_detour
+            && let Some(free) = &self.free
+        {
+            let standing = detour::standing_people(
+                obs.people,
+                obs.obstacles,
+                self.p.standing_step,
+                self.p.detour_clearance,
+            );
+            detour::around_standing(&mut self.local.points, pos, &standing, free);
+        }
         self.select_statics(pos);
         let fleet: Vec<&Plan> = obs
             .fleet

@@ -4,6 +4,7 @@
 //! as slacks), under a hard per-tick deadline with counted fallbacks.
 
 pub mod controller;
+pub mod detour;
 pub mod dynamics;
 pub mod instance;
 pub mod obstacles;

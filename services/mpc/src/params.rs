@@ -60,6 +60,14 @@ pub struct MpcParams {
     pub tolerance: f64,
     /// Trust region radius (proximal weight 1/Δ² on positions), m.
     pub trust_region: f64,
+    /// Detour the local reference around standing people.
+    pub standing_detour: bool,
+    /// Clearance of that detour beyond a standing person's largest semi-axis, m
+    /// (`obstacle_extra_m` + `detour_margin_m`).
+    pub detour_clearance: f64,
+    /// A track that moved less than this per tick over its history is standing, m
+    /// (the predictor's `standing_speed_m_s`, so both agree on who stands).
+    pub standing_step: f64,
 }
 
 impl MpcParams {
@@ -94,6 +102,9 @@ impl MpcParams {
             max_iterations: m.max_sqp_iterations,
             tolerance: m.solver_tolerance,
             trust_region: m.trust_region_m.get(),
+            standing_detour: m.standing_detour,
+            detour_clearance: m.obstacle_extra_m.get() + m.detour_margin_m.get(),
+            standing_step: c.predictor.standing_speed_m_s * c.timing.tick_s.get(),
         }
     }
 }
