@@ -58,6 +58,18 @@ pub fn standing_people(
         .collect()
 }
 
+/// How far `q` lies inside the obstacles of `map` (0 in free space or on an edge; infinite
+/// outside the boundary).
+fn depth(map: &StaticMap, q: DVec2) -> f64 {
+    if !map.boundary.contains(q) {
+        return f64::INFINITY;
+    }
+    map.obstacles
+        .iter()
+        .map(|o| -o.signed_distance(q))
+        .fold(0.0, f64::max)
+}
+
 /// Where a point lies along a polyline: arc length `s` (negative before the start, beyond the
 /// total after the end), the foot point, and the unit tangent there.
 struct Foot {
@@ -160,11 +172,11 @@ pub fn around_standing(
                     .zip(&along)
                     .map(|((&p, &s), &a)| p + a * weight(s) * offset * normal),
             );
-            // Only what the detour moved must be free: a path point already inside the
-            // inflated map (a tight doorway) does not veto passing a person elsewhere.
+            // No moved point may end deeper in the inflated map than it was: a path already
+            // inside it (a doorway tighter than the margin) may still detour, but not into a wall.
             out.iter()
                 .zip(points.iter())
-                .all(|(&q, &p)| q == p || free.is_free(q) || !free.is_free(p))
+                .all(|(&q, &p)| q == p || depth(free, q) <= depth(free, p) + 1e-9)
         };
         let side_of_robot = (robot - person.centre).dot(normal);
         let mut sides = [lateral + r, lateral - r];
@@ -290,6 +302,34 @@ mod tests {
             0
         );
         assert_eq!(pts, original);
+    }
+
+    #[test]
+    fn a_detour_may_not_push_the_path_deeper_into_an_obstacle() {
+        // The corridor plus a pillar over x ≤ 0.6, y ≥ 0.9: the path's first points (y = 1)
+        // are 0.1 m inside it. Someone stands at (2, 1), clearance 0.5; the robot's side
+        // (y = 1.2) would pick the left, y = 1.5, whose ramp lifts (0.6, 1) by
+        // 0.5·(0.5 + 1.5 − 1.4)/1.5 = 0.2, 0.3 m deep into the pillar: refused. The right
+        // lowers it to y = 0.8, out of the pillar, and is taken.
+        let mut spec = corridor().to_spec();
+        spec.obstacles
+            .push(vec![[-1.0, 0.9], [0.6, 0.9], [0.6, 2.0], [-1.0, 2.0]]);
+        let map = StaticMap::from_spec(&spec).unwrap();
+        let person = Standing {
+            centre: DVec2::new(2.0, 1.0),
+            clearance: 0.5,
+        };
+        let mut pts = line(1.0);
+        assert_eq!(
+            around_standing(&mut pts, DVec2::new(0.0, 1.2), &[person], &map),
+            1
+        );
+        assert!((pts[10].y - 0.5).abs() < 1e-12, "{}", pts[10]);
+        assert!(
+            (pts[3] - DVec2::new(0.6, 0.8)).length() < 1e-12,
+            "{}",
+            pts[3]
+        );
     }
 
     #[test]
