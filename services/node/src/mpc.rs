@@ -47,6 +47,7 @@ pub fn run(args: &MpcArgs) -> Result<()> {
     let state_ch = ports::robot_state(node, prefix, me)?;
     let state_sub = state_ch.subscriber()?;
     let state_l = state_ch.listener()?;
+    let tracks_sub = ports::tracks(node, prefix)?.subscriber()?;
     let ell_ch = ports::ellipses(node, prefix)?;
     let ell_sub = ell_ch.subscriber()?;
     let ell_l = ell_ch.listener()?;
@@ -83,7 +84,12 @@ pub fn run(args: &MpcArgs) -> Result<()> {
         .map(|j| [(None, empty(j)), (None, empty(j))])
         .collect();
     let mut fleet: Vec<Plan> = Vec::with_capacity(robots as usize);
-    let (people, prediction) = (Vec::<Track>::new(), Prediction::default());
+    // The people of the last two ticks, by tick parity (the world publishes tick k's tracks
+    // before its states, so they are here when the state is); the detour around standing
+    // people reads them.
+    let mut tracks: [(Option<u64>, Vec<Track>); 2] = Default::default();
+    let no_people: Vec<Track> = Vec::new();
+    let prediction = Prediction::default();
     // The state waiting for an answer: (tick, episode tick, the episode's first tick, pose,
     // last command, arrival).
     let mut todo = None;
@@ -116,6 +122,19 @@ pub fn run(args: &MpcArgs) -> Result<()> {
                     }
                 }
                 Err(e) => tracing::warn!("state refused: {e}"),
+            }
+        }
+        while let Some(s) = tracks_sub
+            .receive()
+            .map_err(|e| ipc("receiving tracks", &e))?
+        {
+            let slot = &mut tracks[(s.header.tick % 2) as usize];
+            match s.to_tracks(&mut slot.1) {
+                Ok(()) => slot.0 = Some(s.header.tick),
+                Err(e) => {
+                    slot.0 = None;
+                    tracing::warn!("tracks refused: {e}");
+                }
             }
         }
         while let Some(s) = ell_sub
@@ -168,11 +187,17 @@ pub fn run(args: &MpcArgs) -> Result<()> {
             used += 1;
         }
         fleet.truncate(used);
+        let slot = &tracks[(tick % 2) as usize];
+        let people = if slot.0 == Some(tick) {
+            &slot.1
+        } else {
+            &no_people
+        };
         let obs = Observation {
             tick: episode_tick,
             pose,
             last_command: last,
-            people: &people,
+            people,
             obstacles: &forecast,
             prediction: &prediction,
             fleet: &fleet,

@@ -52,9 +52,10 @@ impl Qos {
     }
 }
 
+// Subscribers: predictor, grouper and every MPC (its detour needs the people now), twice over.
 const TRACKS: Qos = Qos {
     publishers: 2,
-    subscribers: 6,
+    subscribers: 2 * (2 + MAX_ROBOTS),
     history: 1,
     buffer: 2,
 };
@@ -195,7 +196,7 @@ impl<T: Debug + ZeroCopySend + 'static> Channel<T> {
     }
 }
 
-/// `tracks`: world → predictor, grouper.
+/// `tracks`: world → predictor, grouper, every MPC.
 pub fn tracks(node: &Node<Ipc>, p: &ServicePrefix) -> Result<Channel<Tracks>> {
     Channel::open(node, names::tracks(p), TRACKS)
 }

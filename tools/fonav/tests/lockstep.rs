@@ -1,5 +1,6 @@
 //! Lockstep equivalence: the pipeline as separate processes over iceoryx2 (`fonav run
-//! --lockstep`) gives run records bit-identical to in-process `fonav eval` for the same seed.
+//! --lockstep`) gives run records bit-identical to in-process `fonav eval` for the same seed
+//! (S1–S3 as the issue asks, and S4).
 //!
 //! Both runs get a 1 s solver deadline: the SCP loop stops at its deadline, so a solve that
 //! overran 0.1 s in one run (a loaded CI machine, an unoptimised build) and not in the other would
@@ -99,4 +100,11 @@ fn lockstep_pipeline_equals_in_process_s2() {
 #[test]
 fn lockstep_pipeline_equals_in_process_s3() {
     check("s3");
+}
+
+/// The hospital scenario: a person stands on the robot's route, so the MPC's detour around
+/// standing people (which reads the tracks) is exercised across processes too.
+#[test]
+fn lockstep_pipeline_equals_in_process_s4() {
+    check("s4");
 }
