@@ -1,7 +1,7 @@
 //! What every service process has: its arguments, the run's configuration and mission, an
 //! iceoryx2 node, a shutdown flag set by SIGTERM/SIGINT, heartbeats, and the wait loop.
 
-use crate::error::{NodeError, Result};
+use crate::error::{NodeError, Result, ipc};
 use crate::ports::{self, Ipc};
 use fonav_rt_config::Config;
 use fonav_shared_types::StaticMap;
@@ -146,10 +146,7 @@ pub fn waitset() -> Result<WaitSet<Ipc>> {
     WaitSetBuilder::new()
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .create::<Ipc>()
-        .map_err(|e| NodeError::Ipc {
-            what: "creating a WaitSet".into(),
-            message: e.to_string(),
-        })
+        .map_err(|e| ipc("creating a WaitSet", &e))
 }
 
 /// Waits until an attached listener fires or `timeout` passes. An interrupted wait (a signal)
@@ -174,8 +171,5 @@ pub fn attach<'a>(
     listener: &'a Listener<Ipc>,
 ) -> Result<WaitSetGuard<'a, 'a, Ipc>> {
     ws.attach_notification(listener)
-        .map_err(|e| NodeError::Ipc {
-            what: "attaching a listener".into(),
-            message: e.to_string(),
-        })
+        .map_err(|e| ipc("attaching a listener", &e))
 }

@@ -47,5 +47,13 @@ impl NodeError {
     }
 }
 
+/// An [`NodeError::Ipc`] for a failed iceoryx2 call while doing `what`.
+pub fn ipc(what: &str, e: &dyn std::fmt::Display) -> NodeError {
+    NodeError::Ipc {
+        what: what.into(),
+        message: e.to_string(),
+    }
+}
+
 /// Results of this crate.
 pub type Result<T, E = NodeError> = std::result::Result<T, E>;

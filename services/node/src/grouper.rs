@@ -2,8 +2,9 @@
 //! samples the stack where the predictor left it in shared memory, clusters the samples (CGF)
 //! and publishes the horizon's ellipses to every MPC.
 
+use crate::by_tick::ByTick;
 use crate::context::{NodeArgs, NodeContext, attach, drain, wait_once, waitset};
-use crate::error::{NodeError, Result};
+use crate::error::{Result, ipc};
 use crate::ports;
 use fonav_grouper::Cgf;
 use fonav_latency::LatencyRecorder;
@@ -42,13 +43,8 @@ pub fn run(args: &NodeArgs) -> Result<()> {
     let ws = waitset()?;
     let _g1 = attach(&ws, &tracks_l)?;
     let _g2 = attach(&ws, &maps_l)?;
-    let ipc = |what: &str, e: &dyn std::fmt::Display| NodeError::Ipc {
-        what: what.into(),
-        message: e.to_string(),
-    };
-    // Tracks by tick: the stack of tick k is answered with the tracks of tick k. Two slots
-    // suffice — the world never publishes tick k+2 before the grouper answered tick k.
-    let mut tracks: [(Option<u64>, Vec<Track>); 2] = Default::default();
+    // The stack of tick k is answered with the tracks of tick k.
+    let mut tracks = ByTick::<Vec<Track>>::default();
     let (mut people, mut prediction, mut forecast) = (
         Vec::<PersonMaps>::new(),
         Prediction::default(),
@@ -65,13 +61,8 @@ pub fn run(args: &NodeArgs) -> Result<()> {
             .receive()
             .map_err(|e| ipc("receiving tracks", &e))?
         {
-            let slot = &mut tracks[(s.header.tick % 2) as usize];
-            match s.to_tracks(&mut slot.1) {
-                Ok(()) => slot.0 = Some(s.header.tick),
-                Err(e) => {
-                    slot.0 = None;
-                    tracing::warn!("tracks refused: {e}");
-                }
+            if let Err(e) = tracks.fill(s.header.tick, |t| s.to_tracks(t)) {
+                tracing::warn!("tracks refused: {e}");
             }
         }
         loop {
@@ -94,17 +85,15 @@ pub fn run(args: &NodeArgs) -> Result<()> {
                 continue;
             }
             let tick = h.header.tick;
-            let slot = &tracks[(tick % 2) as usize];
-            if slot.0 != Some(tick) {
-                if slot.0.is_some_and(|t| t > tick) {
-                    continue; // older than the tracks we hold: stale
+            let Some(tr) = tracks.get(tick) else {
+                if !tracks.passed(tick) {
+                    // Tracks of this tick not here yet: keep the stack until they are.
+                    pending = Some(sample);
+                    break;
                 }
-                // Tracks of this tick not here yet: keep the stack until they are.
-                pending = Some(sample);
-                break;
-            }
+                continue; // older than the tracks we hold: stale
+            };
             let t0 = Instant::now();
-            let tr = &slot.1;
             if h.n_tracks as usize != tr.len() {
                 tracing::warn!(
                     "map stack of tick {tick} answers {} tracks, the tracks have {}",

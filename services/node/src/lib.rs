@@ -9,6 +9,7 @@
 
 #![warn(missing_docs)]
 
+pub mod by_tick;
 pub mod context;
 pub mod error;
 pub mod grouper;

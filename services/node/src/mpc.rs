@@ -3,8 +3,9 @@
 //! the world has every command of tick k, every plan of tick k is in the other MPCs' queues —
 //! the fleet they see at tick k+1 is exactly the in-process one.
 
+use crate::by_tick::ByTick;
 use crate::context::{NodeArgs, NodeContext, attach, drain, wait_once, waitset};
-use crate::error::{NodeError, Result};
+use crate::error::{NodeError, Result, ipc};
 use crate::ports;
 use fonav_latency::LatencyRecorder;
 use fonav_mpc::{Mpc, MpcParams};
@@ -39,10 +40,6 @@ pub fn run(args: &MpcArgs) -> Result<()> {
     })?;
     let mut mpc = Mpc::new(MpcParams::from_config(&ctx.config));
     mpc.reset(&task, &ctx.map);
-    let ipc = |what: &str, e: &dyn std::fmt::Display| NodeError::Ipc {
-        what: what.into(),
-        message: e.to_string(),
-    };
     let (node, prefix) = (&ctx.node, &ctx.prefix);
     let state_ch = ports::robot_state(node, prefix, me)?;
     let state_sub = state_ch.subscriber()?;
@@ -74,20 +71,13 @@ pub fn run(args: &MpcArgs) -> Result<()> {
     let _g2 = attach(&ws, &ell_l)?;
 
     let (mut forecast, mut forecast_tick) = (ObstacleForecast::default(), None::<u64>);
-    // The two latest plans per robot, by tick parity: another robot may already have planned
-    // tick k (and overwritten a single slot) when this one reads the fleet of tick k−1.
-    let empty = |j| Plan {
-        robot_id: j,
-        states: Vec::new(),
-    };
-    let mut plans: Vec<[(Option<u64>, Plan); 2]> = (0..robots)
-        .map(|j| [(None, empty(j)), (None, empty(j))])
-        .collect();
+    // The two latest plans per robot: another robot may already have planned tick k when this
+    // one reads the fleet of tick k−1.
+    let mut plans: Vec<ByTick<Plan>> = (0..robots).map(|_| ByTick::default()).collect();
     let mut fleet: Vec<Plan> = Vec::with_capacity(robots as usize);
-    // The people of the last two ticks, by tick parity (the world publishes tick k's tracks
-    // before its states, so they are here when the state is); the detour around standing
-    // people reads them.
-    let mut tracks: [(Option<u64>, Vec<Track>); 2] = Default::default();
+    // The people of the last two ticks (the world publishes tick k's tracks before its states,
+    // so they are here when the state is); the detour around standing people reads them.
+    let mut tracks = ByTick::<Vec<Track>>::default();
     let no_people: Vec<Track> = Vec::new();
     let prediction = Prediction::default();
     // The state waiting for an answer: (tick, episode tick, the episode's first tick, pose,
@@ -128,13 +118,8 @@ pub fn run(args: &MpcArgs) -> Result<()> {
             .receive()
             .map_err(|e| ipc("receiving tracks", &e))?
         {
-            let slot = &mut tracks[(s.header.tick % 2) as usize];
-            match s.to_tracks(&mut slot.1) {
-                Ok(()) => slot.0 = Some(s.header.tick),
-                Err(e) => {
-                    slot.0 = None;
-                    tracing::warn!("tracks refused: {e}");
-                }
+            if let Err(e) = tracks.fill(s.header.tick, |t| s.to_tracks(t)) {
+                tracing::warn!("tracks refused: {e}");
             }
         }
         while let Some(s) = ell_sub
@@ -151,13 +136,8 @@ pub fn run(args: &MpcArgs) -> Result<()> {
         }
         for (sub, slots) in plan_subs.iter().zip(plans.iter_mut()) {
             while let Some(s) = sub.receive().map_err(|e| ipc("receiving plans", &e))? {
-                let slot = &mut slots[(s.header.tick % 2) as usize];
-                match s.to_plan(&mut slot.1) {
-                    Ok(()) => slot.0 = Some(s.header.tick),
-                    Err(e) => {
-                        slot.0 = None;
-                        tracing::warn!("plan refused: {e}");
-                    }
+                if let Err(e) = slots.fill(s.header.tick, |p| s.to_plan(p)) {
+                    tracing::warn!("plan refused: {e}");
                 }
             }
         }
@@ -175,11 +155,11 @@ pub fn run(args: &MpcArgs) -> Result<()> {
         // The fleet as in-process: every plan made at the previous tick, by robot id.
         // `clone_from` into last tick's entries keeps their allocations.
         let mut used = 0;
-        for slots in plans.iter().filter(|_| tick > start) {
-            let (t, p) = &slots[((tick - 1) % 2) as usize];
-            if *t != Some(tick - 1) {
-                continue;
-            }
+        let previous = plans
+            .iter()
+            .filter(|_| tick > start)
+            .filter_map(|slots| slots.get(tick - 1));
+        for p in previous {
             match fleet.get_mut(used) {
                 Some(f) => f.clone_from(p),
                 None => fleet.push(p.clone()),
@@ -187,12 +167,7 @@ pub fn run(args: &MpcArgs) -> Result<()> {
             used += 1;
         }
         fleet.truncate(used);
-        let slot = &tracks[(tick % 2) as usize];
-        let people = if slot.0 == Some(tick) {
-            &slot.1
-        } else {
-            &no_people
-        };
+        let people = tracks.get(tick).unwrap_or(&no_people);
         let obs = Observation {
             tick: episode_tick,
             pose,

@@ -7,7 +7,7 @@
 //! everywhere: with it off, a subscriber killed while its queue is full blocks `send()` (notes
 //! §3.5). Every topic is paired with an event service of the same name for the wake-up.
 
-use crate::error::{NodeError, Result};
+use crate::error::{NodeError, Result, ipc};
 use fonav_shared_types::wire::services as names;
 use fonav_shared_types::wire::{
     CommandMsg, EllipseSet, Heartbeat, PlanMsg, ProbMapStackHeader, RobotState, ServicePrefix,
@@ -97,13 +97,6 @@ const HEARTBEAT: Qos = Qos {
     buffer: 64,
 };
 
-fn ipc_err(what: String) -> impl FnOnce(&dyn std::fmt::Display) -> NodeError {
-    move |e| NodeError::Ipc {
-        what,
-        message: e.to_string(),
-    }
-}
-
 fn open_topic<T: Debug + ZeroCopySend + 'static>(
     node: &Node<Ipc>,
     name: &ServiceName,
@@ -119,7 +112,7 @@ fn open_topic<T: Debug + ZeroCopySend + 'static>(
         .subscriber_max_borrowed_samples(1)
         .enable_safe_overflow(true)
         .open_or_create()
-        .map_err(|e| ipc_err(format!("opening {name}"))(&e))
+        .map_err(|e| ipc(&format!("opening {name}"), &e))
 }
 
 /// The event service paired with topic `name`.
@@ -130,7 +123,7 @@ fn open_event(node: &Node<Ipc>, name: &ServiceName, q: Qos) -> Result<event::Por
         .max_listeners(q.subscribers + 2)
         .max_nodes(q.nodes() + 2)
         .open_or_create()
-        .map_err(|e| ipc_err(format!("opening event {name}"))(&e))
+        .map_err(|e| ipc(&format!("opening event {name}"), &e))
 }
 
 /// A topic's service and its event service, kept together.
@@ -153,7 +146,7 @@ impl<T: ?Sized + Debug + IceoryxSend, H: Debug + ZeroCopySend> Channel<T, H> {
         self.event
             .listener_builder()
             .create()
-            .map_err(|e| ipc_err(format!("listening on {}", self.name))(&e))
+            .map_err(|e| ipc(&format!("listening on {}", self.name), &e))
     }
 
     /// A notifier for the wake-up.
@@ -161,7 +154,7 @@ impl<T: ?Sized + Debug + IceoryxSend, H: Debug + ZeroCopySend> Channel<T, H> {
         self.event
             .notifier_builder()
             .create()
-            .map_err(|e| ipc_err(format!("notifying on {}", self.name))(&e))
+            .map_err(|e| ipc(&format!("notifying on {}", self.name), &e))
     }
 }
 
@@ -180,7 +173,7 @@ impl<T: Debug + ZeroCopySend + 'static> Channel<T> {
             .publisher_builder()
             .max_loaned_samples(1)
             .create()
-            .map_err(|e| ipc_err(format!("publishing on {}", self.name))(&e))
+            .map_err(|e| ipc(&format!("publishing on {}", self.name), &e))
     }
 
     /// A subscriber that also gets the latest sample sent before it joined.
@@ -192,7 +185,7 @@ impl<T: Debug + ZeroCopySend + 'static> Channel<T> {
             b
         };
         b.create()
-            .map_err(|e| ipc_err(format!("subscribing to {}", self.name))(&e))
+            .map_err(|e| ipc(&format!("subscribing to {}", self.name), &e))
     }
 }
 
@@ -242,7 +235,7 @@ pub fn probmaps(node: &Node<Ipc>, p: &ServicePrefix) -> Result<Channel<[f32], Pr
         .subscriber_max_borrowed_samples(1)
         .enable_safe_overflow(true)
         .open_or_create()
-        .map_err(|e| ipc_err(format!("opening {name}"))(&e))?;
+        .map_err(|e| ipc(&format!("opening {name}"), &e))?;
     Ok(Channel {
         topic,
         event: open_event(node, &name, q)?,
@@ -260,7 +253,7 @@ impl Channel<[f32], ProbMapStackHeader> {
             .allocation_strategy(AllocationStrategy::Static)
             .max_loaned_samples(1)
             .create()
-            .map_err(|e| ipc_err(format!("publishing on {}", self.name))(&e))
+            .map_err(|e| ipc(&format!("publishing on {}", self.name), &e))
     }
 
     /// The stack subscriber (gets the latest stack sent before it joined).
@@ -269,7 +262,7 @@ impl Channel<[f32], ProbMapStackHeader> {
             .subscriber_builder()
             .history_request(1)
             .create()
-            .map_err(|e| ipc_err(format!("subscribing to {}", self.name))(&e))
+            .map_err(|e| ipc(&format!("subscribing to {}", self.name), &e))
     }
 }
 
@@ -313,11 +306,11 @@ impl AllServices {
 /// A node with fonav's settings: isolated by `prefix`, iceoryx2's signal handling off (fonav
 /// handles SIGTERM itself; notes §5.6).
 pub fn make_node(prefix: &ServicePrefix, name: &str) -> Result<Node<Ipc>> {
-    let node_name = NodeName::new(name).map_err(|e| ipc_err(format!("node name {name}"))(&e))?;
+    let node_name = NodeName::new(name).map_err(|e| ipc(&format!("node name {name}"), &e))?;
     NodeBuilder::new()
         .name(&node_name)
         .config(&prefix.iceoryx_config())
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .create::<Ipc>()
-        .map_err(|e| ipc_err(format!("creating node {name}"))(&e))
+        .map_err(|e| ipc(&format!("creating node {name}"), &e))
 }

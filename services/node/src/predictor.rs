@@ -3,7 +3,7 @@
 //! place and sent: no copy of a map stack between inference and the grouper.
 
 use crate::context::{NodeArgs, NodeContext, attach, drain, wait_once, waitset};
-use crate::error::{NodeError, Result};
+use crate::error::{NodeError, Result, ipc};
 use crate::ports::{self, MAX_STACK_LEN};
 use fonav_latency::LatencyRecorder;
 use fonav_predictor::energy::{MapInference, PersonMaps};
@@ -134,10 +134,6 @@ fn publish_stack(
     threshold_ratio: f64,
     horizon: usize,
 ) -> Result<()> {
-    let ipc = |what: &str, e: &dyn std::fmt::Display| NodeError::Ipc {
-        what: what.into(),
-        message: e.to_string(),
-    };
     inference.prepare(&tracks[..tracks.len().min(MAX_PEOPLE)], people);
     let mut header = ProbMapStackHeader {
         header: ctx.header(tick),

@@ -7,6 +7,7 @@
 //! killed and restarted). Every service exists before the first child starts (notes §3.6).
 
 use crate::launch::{LaunchSpec, ProcessSpec};
+use fonav_node::error::ipc;
 use fonav_node::ports::{self, AllServices, Ipc};
 use fonav_node::{NodeError, Result};
 use fonav_shared_types::wire::{Heartbeat, ServicePrefix};
@@ -203,10 +204,11 @@ impl Supervisor {
         let mut events = Vec::new();
         let now = Instant::now();
         // Heartbeats, by pid: a restarted process has a new one.
-        while let Some(s) = self.heartbeats.receive().map_err(|e| NodeError::Ipc {
-            what: "receiving heartbeats".into(),
-            message: e.to_string(),
-        })? {
+        while let Some(s) = self
+            .heartbeats
+            .receive()
+            .map_err(|e| ipc("receiving heartbeats", &e))?
+        {
             let pid = s.pid;
             if let Some(p) = self
                 .procs

@@ -17,6 +17,7 @@ mod ready;
 
 use fonav_latency::LatencyRecorder;
 use fonav_node::context::{attach, drain, wait_once, waitset};
+use fonav_node::error::ipc;
 use fonav_node::{NodeArgs, NodeContext, NodeError, Result, ports};
 use fonav_shared_types::wire::{ProcessKind, RobotState, monotonic_ns};
 use fonav_shared_types::{Command, Outcome, Track};
@@ -76,10 +77,6 @@ pub fn run(args: &WorldArgs) -> Result<WorldTotals> {
         )));
     }
     let (node, prefix) = (&ctx.node, &ctx.prefix);
-    let ipc = |what: &str, e: &dyn std::fmt::Display| NodeError::Ipc {
-        what: what.into(),
-        message: e.to_string(),
-    };
     let tracks_ch = ports::tracks(node, prefix)?;
     let tracks_pub = tracks_ch.publisher()?;
     let tracks_n = tracks_ch.notifier()?;

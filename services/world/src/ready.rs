@@ -1,6 +1,7 @@
 //! The start barrier: the world publishes tick 0 only once every service has joined, so that no
 //! one misses the first tick and a lockstep run starts from the same state as in-process.
 
+use fonav_node::error::ipc;
 use fonav_node::ports::Ipc;
 use fonav_node::{NodeContext, NodeError, Result};
 use fonav_shared_types::wire::{Heartbeat, ProcessKind};
@@ -31,10 +32,7 @@ pub fn wait_for_peers(
                 "no heartbeat within {timeout_s} s from {missing:?}"
             )));
         }
-        while let Some(s) = hb.receive().map_err(|e| NodeError::Ipc {
-            what: "receiving heartbeats".into(),
-            message: e.to_string(),
-        })? {
+        while let Some(s) = hb.receive().map_err(|e| ipc("receiving heartbeats", &e))? {
             if let Some(who) = ProcessKind::split_source_id(s.header.source) {
                 missing.remove(&who);
             }
