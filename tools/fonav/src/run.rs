@@ -127,7 +127,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         args.predictor
             .shipped_model(&scenario.file.map, config.predictor.quantized)
     });
-    let spec = launch_spec(args, &scenario, &dir, &model, tasks.len())?;
+    let spec = launch_spec(args, &dir, &model, tasks.len())?;
     write("launch.toml", &spec.to_toml())?;
     let prefix = spec.prefix.clone();
 
@@ -263,7 +263,6 @@ fn status_line(sup: &Supervisor) -> String {
 /// grouper have finished by then.
 fn launch_spec(
     args: &RunArgs,
-    scenario: &Scenario,
     dir: &Path,
     model: &Path,
     robots: usize,
@@ -331,7 +330,6 @@ fn launch_spec(
             false,
         ));
     }
-    let _ = scenario;
     Ok(LaunchSpec {
         prefix,
         run_dir: dir.to_path_buf(),
