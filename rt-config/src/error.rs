@@ -26,34 +26,39 @@ pub enum Error {
         source: std::io::Error,
     },
 
-    /// A layer is not valid TOML (the message carries line and column).
+    /// A layer is not valid TOML (the message carries line, column and the line's text).
     #[error("config error: {file}: invalid TOML: {message}")]
     Parse {
         /// The origin of the layer (file path, preset file or `--set`).
         file: String,
-        /// One-line description, e.g. `line 3, column 9: invalid string`.
+        /// One-line description, e.g.
+        /// ``line 2, column 14: extra `=`, expected nothing; in `deadline_s = = 1` ``.
         message: String,
     },
 
     /// A key that the schema does not know.
-    #[error("config error: {file}: unknown key `{key}`; expected one of: {expected}")]
+    #[error("config error: {file}: unknown key `{key}` = {value}; expected one of: {expected}")]
     UnknownKey {
         /// The layer that contains the unknown key.
         file: String,
         /// Full dotted key path, e.g. `mpc.q_foo`.
         key: String,
+        /// The value given for it, as TOML text (cut after 60 characters).
+        value: String,
         /// Comma-separated list of the valid keys of that table.
         expected: String,
     },
 
     /// A value of the wrong TOML type (e.g. a string where a float is expected).
-    #[error("config error: {file}: key `{key}` has the wrong type: {message}")]
+    #[error("config error: {file}: key `{key}` = {value} has the wrong type: {message}")]
     WrongType {
         /// The layer that last set the key.
         file: String,
         /// Full dotted key path.
         key: String,
-        /// What was found and what was expected.
+        /// The value found there, as TOML text (cut after 60 characters; `?` if unknown).
+        value: String,
+        /// What was expected and what was found, e.g. `expected f64, found string`.
         message: String,
     },
 
@@ -107,6 +112,16 @@ impl Error {
             Error::UnknownKey { key, .. }
             | Error::WrongType { key, .. }
             | Error::OutOfRange { key, .. } => Some(key),
+            _ => None,
+        }
+    }
+
+    /// The offending value as TOML text, if the error is about one key's value.
+    pub fn value(&self) -> Option<&str> {
+        match self {
+            Error::UnknownKey { value, .. }
+            | Error::WrongType { value, .. }
+            | Error::OutOfRange { value, .. } => Some(value),
             _ => None,
         }
     }

@@ -83,33 +83,48 @@ impl Source {
 }
 
 /// Parses a whole TOML document, turning a syntax error into a one-line
-/// [`Error::Parse`] with line and column.
+/// [`Error::Parse`] with line, column and the offending line's text.
 pub(crate) fn parse_table(origin: &str, text: &str) -> Result<Table, Error> {
     toml::from_str::<Table>(text).map_err(|e| Error::Parse {
         file: origin.to_string(),
-        message: one_line_message(text, &e),
+        message: describe_toml_error(text, &e),
     })
 }
 
-/// `line L, column C: message` from a toml error (whose own Display is multi-line).
-fn one_line_message(text: &str, e: &toml::de::Error) -> String {
+/// Longest excerpt of the offending line quoted by [`describe_toml_error`].
+const MAX_LINE_CHARS: usize = 80;
+
+/// Describes a TOML error in `text` on one line: ``line L, column C: message; in `line` ``
+/// (toml's own `Display` spans several lines). The quoted line, cut after 80 characters, shows
+/// the key and value at fault; it is left out when the error points at a blank line.
+///
+/// ```
+/// let text = "[mpc]\ndeadline_s = = 1\n";
+/// let err = toml::from_str::<toml::Table>(text).unwrap_err();
+/// assert_eq!(
+///     fonav_rt_config::describe_toml_error(text, &err),
+///     "line 2, column 14: extra `=`, expected nothing; in `deadline_s = = 1`"
+/// );
+/// ```
+pub fn describe_toml_error(text: &str, e: &toml::de::Error) -> String {
     let msg = e.message().trim().replace('\n', "; ");
-    match e.span() {
-        Some(span) => {
-            let start = span.start.min(text.len());
-            let before = &text.as_bytes()[..start];
-            let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
-            let line_start = before
-                .iter()
-                .rposition(|&b| b == b'\n')
-                .map_or(0, |i| i + 1);
-            let column = String::from_utf8_lossy(&before[line_start..])
-                .chars()
-                .count()
-                + 1;
-            format!("line {line}, column {column}: {msg}")
-        }
-        None => msg,
+    let Some(span) = e.span() else {
+        return msg;
+    };
+    let mut start = span.start.min(text.len());
+    while !text.is_char_boundary(start) {
+        start -= 1;
+    }
+    let before = &text[..start];
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let column = before[line_start..].chars().count() + 1;
+    let line_text = text[line_start..].lines().next().unwrap_or("").trim();
+    if line_text.is_empty() {
+        format!("line {line}, column {column}: {msg}")
+    } else {
+        let excerpt = crate::deserialize::cut(line_text, MAX_LINE_CHARS);
+        format!("line {line}, column {column}: {msg}; in `{excerpt}`")
     }
 }
 

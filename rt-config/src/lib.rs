@@ -40,6 +40,7 @@
 
 #![warn(missing_docs)]
 
+mod deserialize;
 mod error;
 mod layers;
 pub mod schema;
@@ -48,6 +49,7 @@ mod validate;
 use std::path::Path;
 
 pub use error::Error;
+pub use layers::describe_toml_error;
 pub use schema::{
     CgfConfig, CgfGrouping, Config, CovarianceModel, Deadlines, EvalConfig, MpcConfig,
     PedestrianModel, PedestrianSpec, PredictorConfig, PredictorInput, RobotSpec, SocialForceParams,
@@ -161,111 +163,9 @@ impl ConfigBuilder {
             layers::merge(&mut base, table, "", layer, &mut origins);
         }
 
-        let config = deserialize(base, &origins)?;
+        let config = deserialize::deserialize(base, &origins)?;
         validate::validate(&config, &origins)?;
         Ok(config)
-    }
-}
-
-/// Deserializes the merged table, mapping serde errors to [`Error`] variants
-/// with the full key path and its origin.
-fn deserialize(table: toml::Table, origins: &Origins) -> Result<Config, Error> {
-    serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
-        let path = key_path(e.path());
-        let message = e.inner().message().trim().replace('\n', "; ");
-        if let Some(rest) = message.strip_prefix("unknown field ") {
-            let field = first_quoted(rest).unwrap_or_default();
-            let key = join_key(&path, &field);
-            let expected = match rest.split_once("expected ") {
-                Some((_, list)) => quoted_list(list),
-                None => "(no keys)".to_string(),
-            };
-            let file = origins.origin_of(&key).to_string();
-            Error::UnknownKey {
-                file,
-                key,
-                expected,
-            }
-        } else if let Some(rest) = message.strip_prefix("unknown variant ") {
-            let allowed = match rest.split_once("expected ") {
-                Some((_, list)) => format!("one of: {}", quoted_list(list)),
-                None => rest.to_string(),
-            };
-            let value = format!("\"{}\"", first_quoted(rest).unwrap_or_default());
-            let file = origins.origin_of(&path).to_string();
-            Error::OutOfRange {
-                file,
-                key: path,
-                value,
-                allowed,
-            }
-        } else if let Some(rest) = message.strip_prefix("invalid value: integer ") {
-            let value = first_quoted(rest).unwrap_or_default();
-            let expected = rest.split_once("expected ").map_or(rest, |(_, t)| t);
-            let allowed = format!("a non-negative integer ({expected})");
-            let file = origins.origin_of(&path).to_string();
-            Error::OutOfRange {
-                file,
-                key: path,
-                value,
-                allowed,
-            }
-        } else {
-            let file = origins.origin_of(&path).to_string();
-            Error::WrongType {
-                file,
-                key: path,
-                message,
-            }
-        }
-    })
-}
-
-/// `mpc.beta[3]` from a serde_path_to_error path.
-fn key_path(path: &serde_path_to_error::Path) -> String {
-    use serde_path_to_error::Segment;
-    let mut out = String::new();
-    for segment in path.iter() {
-        match segment {
-            Segment::Seq { index } => out.push_str(&format!("[{index}]")),
-            Segment::Map { key } | Segment::Enum { variant: key } => {
-                if !out.is_empty() {
-                    out.push('.');
-                }
-                out.push_str(key);
-            }
-            Segment::Unknown => {}
-        }
-    }
-    out
-}
-
-/// `parent.field`, or `field` at the top level; avoids doubling the field
-/// if the path already ends with it.
-fn join_key(parent: &str, field: &str) -> String {
-    if parent.is_empty() {
-        field.to_string()
-    } else if parent == field || parent.ends_with(&format!(".{field}")) {
-        parent.to_string()
-    } else {
-        format!("{parent}.{field}")
-    }
-}
-
-/// The text inside the first pair of backticks.
-fn first_quoted(text: &str) -> Option<String> {
-    let start = text.find('`')? + 1;
-    let len = text[start..].find('`')?;
-    Some(text[start..start + len].to_string())
-}
-
-/// `q_rpd, q_vel` from serde's "one of `q_rpd`, `q_vel`" / "`a` or `b`".
-fn quoted_list(text: &str) -> String {
-    let names: Vec<&str> = text.split('`').skip(1).step_by(2).collect();
-    if names.is_empty() {
-        text.to_string()
-    } else {
-        names.join(", ")
     }
 }
 
@@ -285,18 +185,5 @@ mod tests {
             assert!(preset_toml(name).is_some(), "{name}");
         }
         assert!(preset_toml("nope").is_none());
-    }
-
-    #[test]
-    fn quoted_helpers() {
-        assert_eq!(
-            first_quoted("`q_foo`, expected `a`").as_deref(),
-            Some("q_foo")
-        );
-        assert_eq!(quoted_list("one of `a`, `b`, `c`"), "a, b, c");
-        assert_eq!(quoted_list("`a` or `b`"), "a, b");
-        assert_eq!(join_key("mpc", "q_foo"), "mpc.q_foo");
-        assert_eq!(join_key("mpc.q_foo", "q_foo"), "mpc.q_foo");
-        assert_eq!(join_key("", "foo"), "foo");
     }
 }

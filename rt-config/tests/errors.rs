@@ -27,10 +27,12 @@ fn unknown_key_names_file_key_and_expected_keys() {
         Error::UnknownKey {
             file,
             key,
+            value,
             expected,
         } => {
             assert_eq!(file, &path.display().to_string());
             assert_eq!(key, "mpc.q_foo");
+            assert_eq!(value, "2.0");
             assert!(expected.starts_with("q_rpd, q_vel, "), "{expected}");
             assert!(expected.contains("trust_region_m"), "{expected}");
         }
@@ -39,7 +41,7 @@ fn unknown_key_names_file_key_and_expected_keys() {
     let msg = err.to_string();
     assert!(
         msg.starts_with(&format!(
-            "config error: {}: unknown key `mpc.q_foo`; expected one of: q_rpd, q_vel,",
+            "config error: {}: unknown key `mpc.q_foo` = 2.0; expected one of: q_rpd, q_vel,",
             path.display()
         )),
         "{msg}"
@@ -125,13 +127,16 @@ fn negative_beta_entry_is_out_of_range() {
 fn wrong_type_names_the_key() {
     let (path, err) = file_error("type.toml", "[robot]\nradius_m = \"big\"\n");
     match &err {
-        Error::WrongType { file, key, message } => {
+        Error::WrongType {
+            file,
+            key,
+            value,
+            message,
+        } => {
             assert_eq!(file, &path.display().to_string());
             assert_eq!(key, "robot.radius_m");
-            assert!(
-                message.contains("string \"big\"") && message.contains("f64"),
-                "{message}"
-            );
+            assert_eq!(value, "\"big\"");
+            assert_eq!(message, "expected f64, found string");
         }
         other => panic!("expected WrongType, got {other:?}"),
     }

@@ -7,10 +7,17 @@ use parry2d_f64::query::{PointQuery, Ray, RayCast};
 use parry2d_f64::shape::ConvexPolygon;
 use serde::{Deserialize, Serialize};
 
-/// Why a polygon was refused.
+mod validity;
+
+use validity::{all_on_one_line, dedup_closed, is_strictly_convex, signed_area, why_not_convex};
+
+/// Why a polygon was refused. Vertex indices count the vertices as given.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GeometryError {
-    /// Fewer than three vertices, or all of them on one line.
+    /// No vertices at all.
+    #[error("polygon is empty (no vertices)")]
+    Empty,
+    /// Fewer than three distinct vertices, or all of them on one line.
     #[error(
         "polygon has no area (needs at least 3 vertices not on one line), got {vertices} vertices"
     )]
@@ -28,9 +35,23 @@ pub enum GeometryError {
         /// Its y coordinate.
         y: f64,
     },
-    /// The vertices do not form a convex polygon (self-intersecting or concave).
-    #[error("polygon is not convex (self-intersecting or concave)")]
-    NotConvex,
+    /// Two edges that are not neighbours cross or touch.
+    #[error(
+        "polygon is self-intersecting: edge {}→{} crosses edge {}→{}",
+        .first[0], .first[1], .second[0], .second[1]
+    )]
+    SelfIntersecting {
+        /// The first edge, as the indices of its two vertices.
+        first: [usize; 2],
+        /// The second edge, as the indices of its two vertices.
+        second: [usize; 2],
+    },
+    /// A simple polygon that turns the wrong way at a vertex.
+    #[error("polygon is concave at vertex {vertex} (only convex polygons are allowed)")]
+    NotConvex {
+        /// Index of the vertex where the boundary turns the other way.
+        vertex: usize,
+    },
 }
 
 /// A convex polygon in world metres (counter-clockwise once built).
@@ -40,7 +61,8 @@ pub struct Polygon {
 }
 
 impl Polygon {
-    /// Builds a convex polygon from vertices in either winding order.
+    /// Builds a convex polygon from vertices in either winding order; a closing vertex equal
+    /// to the first and repeated consecutive vertices are dropped.
     pub fn new(vertices: &[DVec2]) -> Result<Self, GeometryError> {
         for (index, v) in vertices.iter().enumerate() {
             if !v.is_finite() {
@@ -51,27 +73,24 @@ impl Polygon {
                 });
             }
         }
-        let mut pts = dedup_closed(vertices);
-        if pts.len() < 3 {
-            return Err(GeometryError::Degenerate {
-                vertices: vertices.len(),
-            });
+        if vertices.is_empty() {
+            return Err(GeometryError::Empty);
+        }
+        let degenerate = GeometryError::Degenerate {
+            vertices: vertices.len(),
+        };
+        let (index, mut pts): (Vec<usize>, Vec<DVec2>) = dedup_closed(vertices).into_iter().unzip();
+        if pts.len() < 3 || all_on_one_line(&pts) {
+            return Err(degenerate);
         }
         let area = signed_area(&pts);
-        if area.abs() < 1e-12 {
-            return Err(GeometryError::Degenerate {
-                vertices: vertices.len(),
-            });
+        if area.abs() < 1e-12 || !is_strictly_convex(&pts, area.signum()) {
+            return Err(why_not_convex(&index, &pts, area.signum()).unwrap_or(degenerate));
         }
         if area < 0.0 {
             pts.reverse();
         }
-        if !is_strictly_convex_ccw(&pts) {
-            return Err(GeometryError::NotConvex);
-        }
-        let shape = ConvexPolygon::from_convex_polyline(pts).ok_or(GeometryError::Degenerate {
-            vertices: vertices.len(),
-        })?;
+        let shape = ConvexPolygon::from_convex_polyline(pts).ok_or(degenerate)?;
         Ok(Self { shape })
     }
 
@@ -139,42 +158,6 @@ impl Polygon {
             .fold(DVec2::splat(f64::NEG_INFINITY), |m, p| m.max(*p));
         (min, max)
     }
-}
-
-fn dedup_closed(vertices: &[DVec2]) -> Vec<DVec2> {
-    let mut out: Vec<DVec2> = Vec::with_capacity(vertices.len());
-    for v in vertices {
-        if out.last().is_none_or(|l| l.distance_squared(*v) > 1e-18) {
-            out.push(*v);
-        }
-    }
-    while out.len() > 1 && out[0].distance_squared(out[out.len() - 1]) <= 1e-18 {
-        out.pop();
-    }
-    out
-}
-
-fn signed_area(pts: &[DVec2]) -> f64 {
-    let n = pts.len();
-    (0..n)
-        .map(|i| pts[i].perp_dot(pts[(i + 1) % n]))
-        .sum::<f64>()
-        * 0.5
-}
-
-fn is_strictly_convex_ccw(pts: &[DVec2]) -> bool {
-    let n = pts.len();
-    // Every turn left and the winding once around: rules out concave and self-intersecting rings.
-    let mut turning = 0.0;
-    for i in 0..n {
-        let e0 = pts[(i + 1) % n] - pts[i];
-        let e1 = pts[(i + 2) % n] - pts[(i + 1) % n];
-        if e0.perp_dot(e1) < -1e-12 {
-            return false;
-        }
-        turning += e0.perp_dot(e1).atan2(e0.dot(e1));
-    }
-    (turning - std::f64::consts::TAU).abs() < 1e-6
 }
 
 /// The raw, serialisable form of a static map: what fonav's map files hold.
@@ -325,10 +308,14 @@ mod tests {
             DVec2::new(1.0, 0.0),
             DVec2::new(0.0, 1.0),
         ];
-        assert!(matches!(
-            Polygon::new(&bowtie),
-            Err(GeometryError::NotConvex) | Err(GeometryError::Degenerate { .. })
-        ));
+        assert_eq!(
+            Polygon::new(&bowtie).unwrap_err(),
+            GeometryError::SelfIntersecting {
+                first: [0, 1],
+                second: [2, 3]
+            }
+        );
+        assert!(Polygon::new(&[]).unwrap_err() == GeometryError::Empty);
         let line = [DVec2::ZERO, DVec2::ONE, DVec2::splat(2.0)];
         assert!(matches!(
             Polygon::new(&line),
@@ -343,6 +330,57 @@ mod tests {
             Polygon::new(&nan),
             Err(GeometryError::NotFinite { index: 1, .. })
         ));
+    }
+
+    #[test]
+    fn refusals_name_the_vertex_or_the_edges() {
+        let p = |pts: &[(f64, f64)]| {
+            let v: Vec<DVec2> = pts.iter().map(|&(x, y)| DVec2::new(x, y)).collect();
+            Polygon::new(&v).unwrap_err()
+        };
+        // An arrow head pointing into the square at (2, 1): the only concave vertex.
+        let arrow = [(0.0, 0.0), (4.0, 0.0), (4.0, 4.0), (2.0, 1.0), (0.0, 4.0)];
+        assert_eq!(p(&arrow), GeometryError::NotConvex { vertex: 3 });
+        let mut cw = arrow;
+        cw.reverse();
+        assert_eq!(p(&cw), GeometryError::NotConvex { vertex: 1 });
+        // A repeated vertex and a closing copy of the first: indices stay those as given.
+        let closed = [
+            (0.0, 0.0),
+            (4.0, 0.0),
+            (4.0, 4.0),
+            (4.0, 4.0),
+            (2.0, 1.0),
+            (0.0, 4.0),
+            (0.0, 0.0),
+        ];
+        assert_eq!(p(&closed), GeometryError::NotConvex { vertex: 4 });
+        // A "Z": edges 1→2 and 3→0 cross at (1, 1).
+        let z = [(0.0, 0.0), (2.0, 0.0), (0.0, 2.0), (2.0, 2.0)];
+        let err = p(&z);
+        assert_eq!(
+            err,
+            GeometryError::SelfIntersecting {
+                first: [1, 2],
+                second: [3, 0]
+            }
+        );
+        assert_eq!(
+            err.to_string(),
+            "polygon is self-intersecting: edge 1→2 crosses edge 3→0"
+        );
+        // Four points on a line have no area; they are not called self-intersecting.
+        let line = [(0.0, 0.0), (1.0, 1.0), (2.0, 2.0), (3.0, 3.0)];
+        assert_eq!(p(&line), GeometryError::Degenerate { vertices: 4 });
+        assert_eq!(p(&[]).to_string(), "polygon is empty (no vertices)");
+        // A pentagram (every second vertex of a regular pentagon) crosses itself.
+        let star: Vec<(f64, f64)> = (0..5)
+            .map(|k| {
+                let a = std::f64::consts::TAU * (2 * k) as f64 / 5.0;
+                (a.cos(), a.sin())
+            })
+            .collect();
+        assert!(matches!(p(&star), GeometryError::SelfIntersecting { .. }));
     }
 
     #[test]

@@ -16,7 +16,7 @@ pub enum SimError {
     Parse {
         /// The file.
         file: String,
-        /// The parser's message (with line and column).
+        /// The parser's message on one line: line, column, what is wrong, the line's text.
         message: String,
     },
     /// A value is well-formed but not allowed.
@@ -29,8 +29,8 @@ pub enum SimError {
         /// What is wrong and what is allowed.
         message: String,
     },
-    /// No built-in map of that name.
-    #[error("unknown map `{name}`; known maps: {known}")]
+    /// No built-in map of that name (and no such file).
+    #[error("unknown map `{name}`; known maps: {known} (or give a path to a map TOML file)")]
     UnknownMap {
         /// Asked-for name.
         name: String,

@@ -1,5 +1,6 @@
 //! fonav's map files: a static map (boundary + convex obstacles, world metres) and its route
-//! graph, stored as TOML under `sim/maps/`. Built-in maps are embedded in the binary.
+//! graph, stored as TOML under `sim/maps/`. Built-in maps are embedded in the binary; a
+//! scenario may also name a map file by path.
 
 use crate::error::SimError;
 use fonav_shared_types::geometry::{MapSpec, StaticMap};
@@ -110,12 +111,31 @@ impl Map {
     pub fn from_toml(origin: &str, text: &str) -> Result<Self, SimError> {
         let file: MapFile = toml::from_str(text).map_err(|e| SimError::Parse {
             file: origin.to_string(),
-            message: e.to_string(),
+            message: fonav_rt_config::describe_toml_error(text, &e),
         })?;
         Self::from_file(origin, &file)
     }
 
-    /// Validates a parsed map file.
+    /// A built-in map by name, or a map file by path (a name ending in `.toml`, or an
+    /// existing file).
+    pub fn load(name_or_path: &str) -> Result<Self, SimError> {
+        if BUILTIN_MAPS.iter().any(|(n, _)| *n == name_or_path) {
+            return Self::builtin(name_or_path);
+        }
+        let path = std::path::Path::new(name_or_path);
+        if path.extension().is_some_and(|e| e == "toml") || path.is_file() {
+            let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
+                file: name_or_path.to_string(),
+                source,
+            })?;
+            return Self::from_toml(name_or_path, &text);
+        }
+        Self::builtin(name_or_path)
+    }
+
+    /// Validates a parsed map file. A bad polygon is named by its key (`boundary`,
+    /// `obstacles[i]`) with the reason, e.g. `obstacles[2]: polygon is self-intersecting: edge
+    /// 1→2 crosses edge 3→0`.
     pub fn from_file(origin: &str, file: &MapFile) -> Result<Self, SimError> {
         let spec = MapSpec {
             name: file.name.clone(),
@@ -141,6 +161,13 @@ impl Map {
                 key: format!("graph.nodes.{k}"),
                 message: "node ids must be unsigned integers".into(),
             })?;
+            if !(p[0].is_finite() && p[1].is_finite()) {
+                return Err(SimError::Invalid {
+                    file: origin.to_string(),
+                    key: format!("graph.nodes.{k}"),
+                    message: format!("position ({}, {}) is not finite", p[0], p[1]),
+                });
+            }
             nodes.insert(id, DVec2::new(p[0], p[1]));
         }
         for (i, [a, b]) in file.graph.edges.iter().enumerate() {

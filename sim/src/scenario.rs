@@ -4,7 +4,7 @@
 //! ```toml
 //! name = "s1"
 //! description = "abrupt appearance"
-//! map = "warehouse"              # a built-in map name
+//! map = "warehouse"              # a built-in map name, or a map TOML file
 //! preset = "ral2025-table1"      # optional: the config preset this scenario was published with
 //! time_limit_s = 40.0            # optional: overrides eval.time_limit_s
 //! [[robots]]
@@ -56,7 +56,7 @@ pub struct ScenarioFile {
     pub name: String,
     /// One line on what it tests.
     pub description: String,
-    /// Built-in map name.
+    /// Built-in map name, or the path of a map TOML file.
     pub map: String,
     /// Configuration preset the scenario was published with.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -125,9 +125,9 @@ impl Scenario {
     pub fn from_toml(origin: &str, text: &str) -> Result<Self, SimError> {
         let file: ScenarioFile = toml::from_str(text).map_err(|e| SimError::Parse {
             file: origin.to_string(),
-            message: e.to_string(),
+            message: fonav_rt_config::describe_toml_error(text, &e),
         })?;
-        let map = Map::builtin(&file.map).map_err(|e| SimError::Invalid {
+        let map = Map::load(&file.map).map_err(|e| SimError::Invalid {
             file: origin.to_string(),
             key: "map".into(),
             message: e.to_string(),
@@ -137,6 +137,17 @@ impl Scenario {
             key,
             message,
         };
+        if let Some(preset) = &file.preset
+            && !fonav_rt_config::PRESETS.contains(&preset.as_str())
+        {
+            return Err(invalid(
+                "preset".into(),
+                format!(
+                    "unknown preset `{preset}`; known presets: {}",
+                    fonav_rt_config::PRESETS.join(", ")
+                ),
+            ));
+        }
         if file.robots.is_empty() {
             return Err(invalid(
                 "robots".into(),
