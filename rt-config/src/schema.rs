@@ -146,6 +146,11 @@ pub struct Deadlines {
     pub command_timeout_s: Seconds,
     /// A prediction older than this many ticks is stale, >= 0.
     pub stale_prediction_ticks: usize,
+    /// Stale predictions: the constant-velocity fallback's ellipses grow by this per second of
+    /// look-ahead and of track age, m/s, in [0, 5].
+    pub fallback_growth_m_s: MetresPerSecond,
+    /// ... up to this much beyond the person's radius, metres, in [0, 5].
+    pub fallback_max_growth_m: Metres,
 }
 
 impl RobotSpec {

@@ -349,6 +349,18 @@ fn eval_and_deadlines(c: &Check, cfg: &Config) -> Result<(), Error> {
         d.command_timeout_s.get(),
         Interval::gt(0.0),
         "s",
-    )
+    )?;
     // `stale_prediction_ticks` is a usize: every value is allowed.
+    c.real(
+        "deadlines.fallback_growth_m_s",
+        d.fallback_growth_m_s.get(),
+        Interval::cc(0.0, 5.0),
+        "m/s",
+    )?;
+    c.real(
+        "deadlines.fallback_max_growth_m",
+        d.fallback_max_growth_m.get(),
+        Interval::cc(0.0, 5.0),
+        "m",
+    )
 }

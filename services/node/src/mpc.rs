@@ -7,6 +7,7 @@ use crate::by_tick::ByTick;
 use crate::context::{NodeArgs, NodeContext, attach, drain, wait_once, waitset};
 use crate::error::{NodeError, Result, ipc};
 use crate::ports;
+use fonav_grouper::{Fallback, Freshness};
 use fonav_latency::LatencyRecorder;
 use fonav_mpc::{Mpc, MpcParams};
 use fonav_shared_types::wire::{CommandMsg, PlanMsg, ProcessKind, monotonic_ns};
@@ -71,6 +72,9 @@ pub fn run(args: &MpcArgs) -> Result<()> {
     let _g2 = attach(&ws, &ell_l)?;
 
     let (mut forecast, mut forecast_tick) = (ObstacleForecast::default(), None::<u64>);
+    // What this tick plans around: the latest set, or its shifted or constant-velocity stand-in.
+    let mut planned = ObstacleForecast::default();
+    let fallback = Fallback::from_config(&ctx.config);
     // The two latest plans per robot: another robot may already have planned tick k when this
     // one reads the fleet of tick k−1.
     let mut plans: Vec<ByTick<Plan>> = (0..robots).map(|_| ByTick::default()).collect();
@@ -85,6 +89,7 @@ pub fn run(args: &MpcArgs) -> Result<()> {
     let mut todo = None;
     let mut answered = None::<u64>;
     let mut episode = None::<u32>;
+    let mut warned_degraded = false;
     ctx.beat(0);
     while ctx.running() {
         wait_once(&ws, Duration::from_millis(20));
@@ -167,13 +172,34 @@ pub fn run(args: &MpcArgs) -> Result<()> {
             used += 1;
         }
         fleet.truncate(used);
-        let people = tracks.get(tick).unwrap_or(&no_people);
+        let (people, tracks_tick) = match tracks.get(tick) {
+            Some(t) => (t, tick),
+            None => tracks
+                .get(tick.saturating_sub(1))
+                .map_or((&no_people, tick), |t| (t, tick - 1)),
+        };
+        planned.clone_from(&forecast);
+        let freshness = fallback.apply(tick, forecast_tick, &mut planned, people, tracks_tick);
+        let degraded = match freshness {
+            Freshness::ConstantVelocity => people.len(),
+            Freshness::Fresh | Freshness::Shifted(_) => 0,
+        };
+        if degraded > 0 && !warned_degraded {
+            tracing::warn!(
+                tick,
+                "no prediction newer than {} ticks: constant velocity for {degraded} people",
+                fallback.stale_ticks
+            );
+            warned_degraded = true;
+        } else if degraded == 0 {
+            warned_degraded = false;
+        }
         let obs = Observation {
             tick: episode_tick,
             pose,
             last_command: last,
             people,
-            obstacles: &forecast,
+            obstacles: &planned,
             prediction: &prediction,
             fleet: &fleet,
         };
@@ -190,7 +216,9 @@ pub fn run(args: &MpcArgs) -> Result<()> {
             }
         }
         cmd_pub
-            .send_copy(CommandMsg::new(header, me, out.command, out.outcome))
+            .send_copy(
+                CommandMsg::new(header, me, out.command, out.outcome).with_degraded(degraded),
+            )
             .map_err(|e| ipc("sending the command", &e))?;
         if let Err(e) = cmd_n.notify() {
             tracing::warn!("notifying the world: {e}");

@@ -56,6 +56,8 @@ pub fn run(args: &PredictorArgs) -> Result<()> {
     let rec = LatencyRecorder::builder()
         .stage("inference_per_person", 3.0)
         .stage("predict_tick", 50.0)
+        .stage("prepare_input", 5.0)
+        .stage("to_probabilities", 5.0)
         .stage("hop_tracks", 1.0)
         .spawn(&args.node.run_dir, "predictor")?;
     let (s_inf, s_tick, s_hop) = (
@@ -63,6 +65,11 @@ pub fn run(args: &PredictorArgs) -> Result<()> {
         rec.stage_id("predict_tick"),
         rec.stage_id("hop_tracks"),
     );
+    let parts = Parts {
+        rec: &rec,
+        prepare: rec.stage_id("prepare_input"),
+        convert: rec.stage_id("to_probabilities"),
+    };
     let ws = waitset()?;
     let _guard = attach(&ws, &tracks_l)?;
     let (mut tracks, mut people) = (Vec::<Track>::new(), Vec::<PersonMaps>::new());
@@ -101,6 +108,7 @@ pub fn run(args: &PredictorArgs) -> Result<()> {
                 &maps_pub,
                 cfg.predictor.threshold_ratio,
                 horizon,
+                &parts,
             )?;
             if let Err(e) = maps_n.notify() {
                 tracing::warn!("notifying the grouper: {e}");
@@ -123,6 +131,21 @@ fn last_inference_us(inference: &MapInference, people: usize) -> Option<u64> {
     (people > 0 && inference.output_len() > 0).then(|| inference.last_per_person_us())
 }
 
+/// Where the parts of a tick outside ONNX Runtime are recorded.
+struct Parts<'a> {
+    rec: &'a LatencyRecorder,
+    prepare: Option<fonav_latency::StageId>,
+    convert: Option<fonav_latency::StageId>,
+}
+
+impl Parts<'_> {
+    fn record(&self, stage: Option<fonav_latency::StageId>, since: Instant) {
+        if let Some(id) = stage {
+            self.rec.record_since(id, since);
+        }
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 fn publish_stack(
     ctx: &NodeContext,
@@ -133,8 +156,11 @@ fn publish_stack(
     publisher: &iceoryx2::port::publisher::Publisher<ports::Ipc, [f32], ProbMapStackHeader>,
     threshold_ratio: f64,
     horizon: usize,
+    parts: &Parts,
 ) -> Result<()> {
+    let t = Instant::now();
     inference.prepare(&tracks[..tracks.len().min(MAX_PEOPLE)], people);
+    parts.record(parts.prepare, t);
     let mut header = ProbMapStackHeader {
         header: ctx.header(tick),
         maps_per_person: inference.maps_per_person() as u32,
@@ -170,7 +196,9 @@ fn publish_stack(
         Ok(()) => {
             // SAFETY: `infer` returned Ok, so ORT wrote every element of the payload.
             let mut sample = unsafe { sample.assume_init() };
+            let t = Instant::now();
             inference.to_probabilities(horizon, threshold_ratio, sample.payload_mut());
+            parts.record(parts.convert, t);
             // Stamped at the hop itself: the hop's latency excludes the inference before it.
             header.header.stamp_ns = monotonic_ns();
             *sample.user_header_mut() = header;

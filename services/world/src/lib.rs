@@ -6,7 +6,8 @@
 //!   seed, bit for bit.
 //! - **Real time**: a tick every `timing.tick_s` of wall-clock time. At tick k+1 the world steps
 //!   with the commands of tick k that have arrived; a robot without one is counted as a missed
-//!   command and brakes (a zero command, clamped by the base's acceleration limits).
+//!   command, and its base's [`watchdog`] holds the last command for up to
+//!   `deadlines.command_timeout_s`, then brakes within the base's acceleration limits.
 //!
 //! Episodes chain until `--episodes` or `--duration` is reached; each is appended to
 //! `<run dir>/records.jsonl`, and `<run dir>/world.json` gets the run's totals.
@@ -14,6 +15,7 @@
 #![warn(missing_docs)]
 
 mod ready;
+pub mod watchdog;
 
 use fonav_latency::LatencyRecorder;
 use fonav_node::context::{attach, drain, wait_once, waitset};
@@ -25,6 +27,7 @@ use fonav_sim::{Scenario, Stepper, run_seed};
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::time::Duration;
+use watchdog::CommandWatchdog;
 
 /// Arguments of the world service.
 #[derive(Debug, Clone, clap::Args)]
@@ -56,6 +59,15 @@ pub struct WorldTotals {
     pub ticks: u64,
     /// Robot-ticks for which no command of that tick had arrived in time.
     pub missed_commands: u64,
+    /// Of those, robot-ticks whose base held its last command (younger than the timeout).
+    pub held_commands: u64,
+    /// Times a base started braking because its command timed out.
+    pub brake_events: u64,
+    /// Robot-ticks spent braking on a timeout.
+    pub braked_ticks: u64,
+    /// Robot-ticks whose command was planned with some people on the constant-velocity
+    /// fallback (their prediction stale or missing).
+    pub degraded_ticks: u64,
     /// Commands that arrived after their tick was stepped.
     pub late_commands: u64,
     /// True when lockstep.
@@ -130,11 +142,17 @@ pub fn run(args: &WorldArgs) -> Result<WorldTotals> {
     let mut cmd = vec![Command::default(); n];
     let mut outcome: Vec<Option<Outcome>> = vec![None; n];
     let mut got = vec![false; n];
+    let mut watchdog = CommandWatchdog::new(
+        n,
+        config.timing.tick_s.get(),
+        config.deadlines.command_timeout_s.get(),
+    );
     let mut global: u64 = 0;
     let start_ns = monotonic_ns();
     let out_of_time = |g: u64| limit_ticks.is_some_and(|l| g >= l);
     'episodes: for ep in 0..max_episodes {
         let mut stepper = Stepper::new(&scenario, &config, ep, run_seed(args.node.seed, ep));
+        watchdog.reset();
         while !stepper.finished() && ctx.running() {
             let world = stepper.world();
             let scheduled = start_ns + global * tick_ns;
@@ -215,6 +233,7 @@ pub fn run(args: &WorldArgs) -> Result<WorldTotals> {
                         match s.to_parts() {
                             Ok((c, o)) if !got[i] => {
                                 (cmd[i], outcome[i], got[i]) = (c, Some(o), true);
+                                totals.degraded_ticks += u64::from(s.degraded > 0);
                                 if let Some(id) = s_e2e {
                                     rec.record(id, now.saturating_sub(stamp));
                                 }
@@ -228,8 +247,14 @@ pub fn run(args: &WorldArgs) -> Result<WorldTotals> {
             if !ctx.running() {
                 break 'episodes;
             }
-            // A robot with no command brakes: zero, clamped by the base's limits.
             totals.missed_commands += got.iter().filter(|g| !**g).count() as u64;
+            if !lockstep {
+                for i in (0..n).filter(|&i| !world.is_done(i)) {
+                    cmd[i] = watchdog
+                        .resolve(i, global, got[i].then_some(cmd[i]))
+                        .command();
+                }
+            }
             stepper.step(&cmd, &outcome);
             global += 1;
             totals.ticks += 1;
@@ -247,6 +272,12 @@ pub fn run(args: &WorldArgs) -> Result<WorldTotals> {
             break;
         }
     }
+    let w = watchdog.counts();
+    (
+        totals.held_commands,
+        totals.brake_events,
+        totals.braked_ticks,
+    ) = (w.held, w.brake_events, w.braked);
     let path = args.node.run_dir.join("world.json");
     let text = serde_json::to_string_pretty(&totals).unwrap_or_default();
     std::fs::write(&path, text)

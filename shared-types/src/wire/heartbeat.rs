@@ -176,7 +176,7 @@ mod tests {
         bad.pid = 0;
         assert!(matches!(bad.validate(), Err(WireError::OutOfRange { .. })));
         let mut bad = beat;
-        bad.header.schema = 3;
+        bad.header.schema = super::super::SCHEMA_VERSION + 1;
         assert!(matches!(
             bad.validate(),
             Err(WireError::SchemaMismatch { .. })

@@ -50,7 +50,7 @@ use iceoryx2::prelude::ZeroCopySend;
 
 /// Version of the wire layout. Bump it whenever any message's fields, meaning or capacities
 /// change; receivers refuse messages whose [`Header::schema`] differs.
-pub const SCHEMA_VERSION: u32 = 2;
+pub const SCHEMA_VERSION: u32 = 3;
 
 /// Most people carried in one message (tracks, map stacks).
 pub const MAX_PEOPLE: usize = 16;

@@ -125,6 +125,11 @@ pub struct PlanMsg {
     pub robot_id: u32,
     /// Poses used in `states` (N + 1 = [`SLOTS`] for a full plan; fewer for a shorter horizon).
     pub n_states: u32,
+    /// The planner's docking index on its reference path: a restarted MPC resumes from its own
+    /// last plan here instead of from the start of a route that may loop through the same aisle.
+    pub docking: u32,
+    /// Keeps `states` 8-byte aligned.
+    pub _pad: u32,
     /// `states[..n_states]`, state 0 = now; the rest are zero.
     pub states: [WirePose; SLOTS],
 }
@@ -145,6 +150,7 @@ impl PlanMsg {
         self.header = header;
         self.robot_id = plan.robot_id;
         self.n_states = plan.states.len() as u32;
+        self.docking = 0;
         for (i, dst) in self.states.iter_mut().enumerate() {
             *dst = plan
                 .states
@@ -154,6 +160,12 @@ impl PlanMsg {
                 .unwrap_or_default();
         }
         Ok(())
+    }
+
+    /// The same message carrying the planner's docking index.
+    pub fn with_docking(mut self, docking: usize) -> Self {
+        self.docking = u32::try_from(docking).unwrap_or(u32::MAX);
+        self
     }
 
     /// The used poses (clamped; call [`validate`](Self::validate) first).
@@ -223,6 +235,11 @@ pub struct CommandMsg {
     pub robot_id: u32,
     /// How it was obtained: [`outcome_code`].
     pub outcome: u32,
+    /// People the MPC planned around from a constant-velocity fallback because their
+    /// prediction was stale or missing (0 = a fresh prediction for everyone).
+    pub degraded: u32,
+    /// Keeps `v` 8-byte aligned.
+    pub _pad: u32,
     /// Linear speed, m/s.
     pub v: f64,
     /// Angular speed, rad/s.
@@ -238,9 +255,17 @@ impl CommandMsg {
             header,
             robot_id,
             outcome: outcome_code(outcome),
+            degraded: 0,
+            _pad: 0,
             v: command.v,
             omega: command.omega,
         }
+    }
+
+    /// The same command, marked as planned with `people` on the constant-velocity fallback.
+    pub fn with_degraded(mut self, people: usize) -> Self {
+        self.degraded = u32::try_from(people).unwrap_or(u32::MAX);
+        self
     }
 
     /// Checks schema, the outcome code and finiteness.
@@ -271,11 +296,11 @@ mod tests {
         assert_eq!(size_of::<WirePose>(), 24);
         // Header 24 + 2 u32 + pose 24 + 2 f64.
         assert_eq!(size_of::<RobotState>(), 88);
-        // Header 24 + 2 u32 + 21 poses × 24.
-        assert_eq!(size_of::<PlanMsg>(), 32 + 21 * 24);
-        assert_eq!(size_of::<PlanMsg>(), 536);
-        // Header 24 + 2 u32 + 2 f64.
-        assert_eq!(size_of::<CommandMsg>(), 48);
+        // Header 24 + 4 u32 + 21 poses × 24.
+        assert_eq!(size_of::<PlanMsg>(), 40 + 21 * 24);
+        assert_eq!(size_of::<PlanMsg>(), 544);
+        // Header 24 + 4 u32 + 2 f64.
+        assert_eq!(size_of::<CommandMsg>(), 56);
         for align in [
             align_of::<RobotState>(),
             align_of::<PlanMsg>(),

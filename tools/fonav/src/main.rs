@@ -12,6 +12,7 @@ macro_rules! say {
     }};
 }
 
+mod chaos;
 mod dataset;
 mod distribution;
 mod error;
@@ -40,6 +41,9 @@ enum Command {
     /// Run the whole pipeline as separate processes (world, predictor, grouper, one MPC per
     /// robot) over shared memory, in real time or lockstep; report metrics and latency.
     Run(run::RunArgs),
+    /// Fault injection: run the real-time pipeline and SIGKILL services on a seeded schedule;
+    /// report recovery times, degraded ticks, brakes, collisions and leftover shared memory.
+    Chaos(chaos::ChaosArgs),
     /// Run many seeded episodes of a scenario in-process and print the paper's Table I row.
     Eval(eval::EvalArgs),
     /// Run one episode and write it as an animated GIF.
@@ -72,6 +76,7 @@ fn main() {
         Command::EvalPrediction(a) => eval_prediction::run(a),
         Command::Report(a) => report::run(a),
         Command::Run(a) => run::run(a),
+        Command::Chaos(a) => chaos::run(a),
         Command::Node(a) => node::run(a),
     };
     if let Err(e) = result {

@@ -31,9 +31,12 @@ pub struct RunArgs {
     /// The learned predictor (the pipeline runs the network; cvm/ncvm/none are `fonav eval`'s).
     #[arg(long, value_enum, default_value = "enll")]
     pub predictor: PredictorKind,
-    /// ONNX model (default: the shipped `<map>-<loss>.onnx`).
+    /// ONNX model (default: the shipped `<map>-<loss>[-int8].onnx`, see `--precision`).
     #[arg(long, value_name = "FILE")]
     pub model: Option<PathBuf>,
+    /// Which shipped model runs when `--model` is not given.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub precision: Precision,
     /// Seed: episode e draws from the seed of run e of `fonav eval --seed`.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -52,8 +55,46 @@ pub struct RunArgs {
     pub config: ConfigArgs,
 }
 
+/// Precision of the shipped model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Precision {
+    /// Real time: the int8 model where one is shipped for the map (on 2 cores its inference is
+    /// what keeps tracks → command within 30 ms; same S1–S3 success as fp32). Lockstep: as
+    /// `predictor.quantized` says, so the run equals `fonav eval`.
+    Auto,
+    /// The fp32 model.
+    Fp32,
+    /// The int8 (static QDQ) model.
+    Int8,
+}
+
+impl Precision {
+    /// The shipped model this precision picks for `map`.
+    fn model(
+        self,
+        predictor: PredictorKind,
+        map: &str,
+        lockstep: bool,
+        quantized: bool,
+    ) -> PathBuf {
+        match self {
+            Self::Fp32 => predictor.shipped_model(map, false),
+            Self::Int8 => predictor.shipped_model(map, true),
+            Self::Auto if lockstep => predictor.shipped_model(map, quantized),
+            Self::Auto => {
+                let int8 = predictor.shipped_model(map, true);
+                if int8.is_file() {
+                    int8
+                } else {
+                    predictor.shipped_model(map, quantized)
+                }
+            }
+        }
+    }
+}
+
 /// `10m`, `90s`, `1.5h` or plain seconds.
-fn parse_duration(s: &str) -> Result<f64, String> {
+pub(crate) fn parse_duration(s: &str) -> Result<f64, String> {
     let (num, unit) = match s.find(|c: char| c.is_ascii_alphabetic()) {
         Some(i) => s.split_at(i),
         None => (s, "s"),
@@ -85,11 +126,43 @@ struct JsonReport {
     missed_commands: u64,
     episodes: u32,
     restarts: u32,
+    model: String,
     run_dir: String,
 }
 
-/// Runs the pipeline and prints its report.
-pub fn run(args: &RunArgs) -> Result<(), CliError> {
+/// A run directory made ready to launch: configuration, mission and launch file written.
+pub(crate) struct Prepared {
+    /// The run directory (absolute).
+    pub dir: PathBuf,
+    /// The scenario.
+    pub scenario: Scenario,
+    /// The run's configuration.
+    pub config: fonav_rt_config::Config,
+    /// The robots' tasks of the first episode.
+    pub tasks: Vec<fonav_shared_types::RobotTask>,
+    /// The ONNX model the predictor runs.
+    pub model: PathBuf,
+    /// What the supervisor launches.
+    pub spec: LaunchSpec,
+}
+
+/// What a finished run left: its records and totals, read back from the run directory.
+pub(crate) struct Collected {
+    /// One record per episode.
+    pub records: Vec<EpisodeRecord>,
+    /// The world's totals.
+    pub totals: fonav_world::WorldTotals,
+    /// The eval summary of the records.
+    pub summary: Summary,
+    /// Restarts over all processes.
+    pub restarts: u32,
+    /// iceoryx2 files left after every process had stopped (then removed).
+    pub leftovers: usize,
+}
+
+/// Writes `<out>/<kind>-<scenario>-<mode>-seed<S>/` with the run's configuration, mission and
+/// launch file.
+pub(crate) fn prepare(args: &RunArgs, kind: &str) -> Result<Prepared, CliError> {
     if matches!(
         args.predictor,
         PredictorKind::None | PredictorKind::Cvm | PredictorKind::Ncvm
@@ -102,7 +175,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let config = args.config.build(&scenario)?;
     let mode = if args.lockstep { "lockstep" } else { "rt" };
     let dir = args.out.join(format!(
-        "run-{}-{mode}-seed{}",
+        "{kind}-{}-{mode}-seed{}",
         scenario.file.name, args.seed
     ));
     if dir.exists() {
@@ -124,26 +197,99 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         .save(&dir.join("mission.json"))
         .map_err(|e| CliError::Run(e.to_string()))?;
     let model = args.model.clone().unwrap_or_else(|| {
-        args.predictor
-            .shipped_model(&scenario.file.map, config.predictor.quantized)
+        args.precision.model(
+            args.predictor,
+            &scenario.file.map,
+            args.lockstep,
+            config.predictor.quantized,
+        )
     });
     let spec = launch_spec(args, &dir, &model, tasks.len())?;
     write("launch.toml", &spec.to_toml())?;
-    let prefix = spec.prefix.clone();
+    Ok(Prepared {
+        dir,
+        scenario,
+        config,
+        tasks,
+        model,
+        spec,
+    })
+}
 
+/// Stops everything, counts and removes the iceoryx2 leftovers, and reads the run back.
+/// `main_code` is how the world exited (`None`: interrupted).
+pub(crate) fn collect(
+    p: &Prepared,
+    mut sup: Supervisor,
+    main_code: Option<Option<i32>>,
+    t0: Instant,
+) -> Result<Collected, CliError> {
+    sup.stop_all();
+    let restarts: u32 = sup.procs.iter().map(|p| p.restarts).sum();
+    drop(sup);
+    let leftovers = fonav_supervisor::remove_shm_leftovers(&p.spec.prefix);
+    if leftovers > 0 {
+        tracing::warn!(
+            "{leftovers} iceoryx2 files of run {} were left and removed",
+            p.spec.prefix
+        );
+    }
+    match main_code {
+        Some(Some(0)) => {}
+        Some(code) => {
+            return Err(CliError::Run(format!(
+                "the world exited with {code:?}; see {}/world.log",
+                p.dir.display()
+            )));
+        }
+        None => {
+            eprintln!(
+                "fonav: interrupted after {:.1} s",
+                t0.elapsed().as_secs_f64()
+            );
+        }
+    }
+    let records = read_records(&p.dir.join("records.jsonl"))?;
+    let totals: fonav_world::WorldTotals = read_json(&p.dir.join("world.json"))?;
+    let summary = summarise(&records, &p.tasks, &p.scenario, &p.config);
+    Ok(Collected {
+        records,
+        totals,
+        summary,
+        restarts,
+        leftovers,
+    })
+}
+
+/// Registers SIGINT and SIGTERM on a flag the supervision loop polls.
+pub(crate) fn stop_flag() -> Arc<AtomicBool> {
     let stop = Arc::new(AtomicBool::new(false));
     for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
         let _ = signal_hook::flag::register(sig, Arc::clone(&stop));
     }
-    let t0 = Instant::now();
-    let mut sup = Supervisor::start(spec).map_err(|e| CliError::Run(e.to_string()))?;
+    stop
+}
+
+/// A spinner with the live status line (hidden for `--json`).
+pub(crate) fn status_bar(json: bool) -> ProgressBar {
     let bar = ProgressBar::new_spinner().with_style(
         ProgressStyle::with_template("{spinner} {elapsed} {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_spinner()),
     );
-    if args.json {
+    if json {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
+    bar
+}
+
+/// Runs the pipeline and prints its report.
+pub fn run(args: &RunArgs) -> Result<(), CliError> {
+    let p = prepare(args, "run")?;
+    let (dir, mode) = (&p.dir, if args.lockstep { "lockstep" } else { "rt" });
+    let stop = stop_flag();
+    let t0 = Instant::now();
+    let mut sup = Supervisor::start(p.spec.clone()).map_err(|e| CliError::Run(e.to_string()))?;
+    let bar = status_bar(args.json);
     let mut main_code = None;
     let mut died = Vec::new();
     while !stop.load(Ordering::Relaxed) {
@@ -162,37 +308,20 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         bar.tick();
         std::thread::sleep(Duration::from_millis(50));
     }
-    sup.stop_all();
-    let restarts: u32 = sup.procs.iter().map(|p| p.restarts).sum();
-    drop(sup);
     bar.finish_and_clear();
-    let leftovers = fonav_supervisor::remove_shm_leftovers(&prefix);
-    if leftovers > 0 {
-        tracing::warn!("{leftovers} shared-memory objects of run {prefix} were left and removed");
-    }
-    match main_code {
-        Some(Some(0)) => {}
-        Some(code) => {
-            return Err(CliError::Run(format!(
-                "the world exited with {code:?}; see {}/world.log",
-                dir.display()
-            )));
-        }
-        None => {
-            eprintln!(
-                "fonav run: interrupted after {:.1} s",
-                t0.elapsed().as_secs_f64()
-            );
-        }
-    }
-    let records = read_records(&dir.join("records.jsonl"))?;
-    let totals: fonav_world::WorldTotals = read_json(&dir.join("world.json"))?;
-    let summary = summarise(&records, &tasks, &scenario, &config);
+    let Collected {
+        records,
+        totals,
+        summary,
+        restarts,
+        ..
+    } = collect(&p, sup, main_code, t0)?;
+    let scenario = &p.scenario;
     if !args.no_gif
         && let Some(r) = records.first()
     {
         let gif = dir.join("run.gif");
-        render::gif_from_record(&gif, &scenario, &config, &tasks, r, 2)?;
+        render::gif_from_record(&gif, scenario, &p.config, &p.tasks, r, 2)?;
     }
     if args.json {
         let out = JsonReport {
@@ -204,6 +333,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             missed_commands: totals.missed_commands,
             episodes: totals.episodes,
             restarts,
+            model: p.model.display().to_string(),
             run_dir: dir.display().to_string(),
         };
         let text = serde_json::to_string_pretty(&out).map_err(|e| CliError::Run(e.to_string()))?;
@@ -226,6 +356,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     if !died.is_empty() {
         say!("exits seen: {}", died.join(", "));
     }
+    say!("model: {}", p.model.display());
     report::run(&report::ReportArgs {
         run_dir: dir.clone(),
         json: false,
@@ -236,7 +367,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-fn status_line(sup: &Supervisor) -> String {
+pub(crate) fn status_line(sup: &Supervisor) -> String {
     sup.procs
         .iter()
         .map(|p| {

@@ -1,0 +1,408 @@
+//! `fonav chaos`: a fault-injection campaign on the real-time pipeline. It runs what
+//! `fonav run` runs and SIGKILLs services on a seeded schedule; the supervisor restarts them.
+//! The report gives the kills, each one's time to recovery (kill → the new instance's first
+//! heartbeat, in an HdrHistogram), the MPCs' degraded ticks, the bases' timeout brakes,
+//! collisions, missed commands, hangs and the iceoryx2 files left after the run.
+
+use crate::error::CliError;
+use crate::harness::{ConfigArgs, PredictorKind};
+use crate::run::{self, Precision, RunArgs};
+use fonav_supervisor::{Event, ProcState, Supervisor};
+use hdrhistogram::Histogram;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::sync::atomic::Ordering;
+use std::time::{Duration, Instant};
+
+/// Arguments of `fonav chaos`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ChaosArgs {
+    /// Scenario: a built-in name or a TOML file.
+    #[arg(long, default_value = "long-term")]
+    pub scenario: String,
+    /// How long the campaign runs (e.g. `5m`, `90s`).
+    #[arg(long, default_value = "5m", value_parser = run::parse_duration)]
+    pub duration: f64,
+    /// What to kill: `random` (predictor, grouper or any MPC), `all` (those and the world), or a
+    /// comma list of names (`predictor`, `grouper`, `mpc` = every MPC, `mpc-1`, `world`).
+    #[arg(long, default_value = "random")]
+    pub kill: String,
+    /// Kills per minute (`10/min`, `0.5/s`, or a plain number per minute).
+    #[arg(long, default_value = "10/min", value_parser = parse_rate)]
+    pub rate: f64,
+    /// Seed of the scenario's episodes and of the kill schedule.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// The learned predictor.
+    #[arg(long, value_enum, default_value = "enll")]
+    pub predictor: PredictorKind,
+    /// ONNX model (default: the shipped one, see `--precision`).
+    #[arg(long, value_name = "FILE")]
+    pub model: Option<PathBuf>,
+    /// Which shipped model runs when `--model` is not given.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub precision: Precision,
+    /// Where the run directory goes.
+    #[arg(long, default_value = "runs")]
+    pub out: PathBuf,
+    /// Print one JSON object instead of the report.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    /// Configuration.
+    pub config: ConfigArgs,
+}
+
+/// `10/min`, `0.5/s` or a plain number of kills per minute → kills per minute.
+fn parse_rate(s: &str) -> Result<f64, String> {
+    let (num, per) = s.split_once('/').unwrap_or((s, "min"));
+    let v: f64 = num
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}`: expected e.g. 10/min or 0.5/s"))?;
+    let per_min = match per.trim() {
+        "min" | "m" => v,
+        "s" => v * 60.0,
+        "h" => v / 60.0,
+        _ => return Err(format!("`{s}`: the unit must be /s, /min or /h")),
+    };
+    if !(per_min.is_finite() && per_min > 0.0) {
+        return Err(format!("`{s}`: must be > 0"));
+    }
+    Ok(per_min)
+}
+
+/// One kill of the campaign.
+#[derive(Debug, Clone, Serialize)]
+struct Kill {
+    /// Seconds since the start.
+    at_s: f64,
+    /// The service killed.
+    name: String,
+    /// Kill → first heartbeat of the new instance, seconds (`None`: not back by the end).
+    recovery_s: Option<f64>,
+}
+
+/// The campaign's figures (`--json`, and `chaos.json` in the run directory).
+#[derive(Debug, Serialize)]
+struct ChaosReport {
+    scenario: String,
+    seed: u64,
+    duration_s: f64,
+    kills: usize,
+    recovered: usize,
+    recovery_p50_s: f64,
+    recovery_p99_s: f64,
+    recovery_max_s: f64,
+    degraded_ticks: u64,
+    brake_events: u64,
+    braked_ticks: u64,
+    held_commands: u64,
+    /// Robot-ticks without a fresh command (held or braked by the base's watchdog).
+    no_fresh_command_ticks: u64,
+    /// Robot-ticks whose base had nothing to apply: no fresh command, none held within the
+    /// timeout, and no brake.
+    missed_commands: u64,
+    collisions: usize,
+    episodes: u32,
+    ticks: u64,
+    hangs: usize,
+    restarts: u32,
+    leftover_shm_files: usize,
+    run_dir: String,
+    kill_log: Vec<Kill>,
+}
+
+/// The services `--kill` names, checked against the launch file.
+fn targets(kill: &str, names: &[String]) -> Result<Vec<String>, CliError> {
+    let services = |world: bool| -> Vec<String> {
+        names
+            .iter()
+            .filter(|n| world || n.as_str() != "world")
+            .cloned()
+            .collect()
+    };
+    let out = match kill {
+        "random" => services(false),
+        "all" => services(true),
+        list => {
+            let mut out = Vec::new();
+            for want in list.split(',').map(str::trim).filter(|w| !w.is_empty()) {
+                let matched: Vec<String> = names
+                    .iter()
+                    .filter(|n| *n == want || (want == "mpc" && n.starts_with("mpc-")))
+                    .cloned()
+                    .collect();
+                if matched.is_empty() {
+                    return Err(CliError::Usage(format!(
+                        "--kill {kill}: no service `{want}` (there are: {})",
+                        names.join(", ")
+                    )));
+                }
+                for m in matched {
+                    if !out.contains(&m) {
+                        out.push(m);
+                    }
+                }
+            }
+            out
+        }
+    };
+    Ok(out)
+}
+
+/// The kill times, seconds: `duration · rate` kills spread evenly over the campaign but the
+/// last 2 s (so the last one can recover before the end), each moved by up to ±40 % of the
+/// spacing.
+fn schedule(duration_s: f64, per_min: f64, rng: &mut ChaCha8Rng) -> Vec<f64> {
+    let count = (duration_s * per_min / 60.0).floor() as usize;
+    let span = (duration_s - 2.0).max(0.0);
+    if count == 0 || span == 0.0 {
+        return Vec::new();
+    }
+    let spacing = span / count as f64;
+    (0..count)
+        .map(|i| (i as f64 + 0.5 + rng.random_range(-0.4..0.4)) * spacing)
+        .collect()
+}
+
+/// Runs the campaign and prints its report.
+pub fn run(args: &ChaosArgs) -> Result<(), CliError> {
+    let run_args = RunArgs {
+        scenario: args.scenario.clone(),
+        duration: Some(args.duration),
+        lockstep: false,
+        predictor: args.predictor,
+        model: args.model.clone(),
+        precision: args.precision,
+        seed: args.seed,
+        out: args.out.clone(),
+        no_gif: true,
+        json: args.json,
+        config: args.config.clone(),
+    };
+    let p = run::prepare(&run_args, "chaos")?;
+    let names: Vec<String> = p.spec.processes.iter().map(|s| s.name.clone()).collect();
+    let targets = targets(&args.kill, &names)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(args.seed ^ 0xC4A0_5EED);
+    let times = schedule(args.duration, args.rate, &mut rng);
+
+    let stop = run::stop_flag();
+    let t0 = Instant::now();
+    let mut sup = Supervisor::start(p.spec.clone()).map_err(|e| CliError::Run(e.to_string()))?;
+    let bar = run::status_bar(args.json);
+    let (mut main_code, mut hangs) = (None, 0usize);
+    let mut kills: Vec<Kill> = Vec::new();
+    // Service → index in `kills` of its kill still waiting for the new instance's heartbeat.
+    let mut waiting: HashMap<String, (usize, Instant)> = HashMap::new();
+    let mut next = 0;
+    // The pipeline's clock starts when the world is ready; kills count from the first tick.
+    let mut started: Option<Instant> = None;
+    while !stop.load(Ordering::Relaxed) {
+        for e in sup.poll().map_err(|e| CliError::Run(e.to_string()))? {
+            match e {
+                Event::MainExited { code } => main_code = Some(code),
+                Event::Hung { name } => {
+                    tracing::warn!("{name} hung and was killed");
+                    hangs += 1;
+                }
+                Event::Recovered { name, .. } => {
+                    if let Some((i, at)) = waiting.remove(&name) {
+                        kills[i].recovery_s = Some(at.elapsed().as_secs_f64());
+                    }
+                }
+                Event::Died { .. } => {}
+            }
+        }
+        if main_code.is_some() {
+            break;
+        }
+        let world_ticking = sup.procs.iter().any(|q| q.spec.main && q.tick > 0);
+        if started.is_none() && world_ticking {
+            started = Some(Instant::now());
+        }
+        if let Some(s) = started
+            && next < times.len()
+            && s.elapsed().as_secs_f64() >= times[next]
+        {
+            next += 1;
+            let up: Vec<&String> = targets
+                .iter()
+                .filter(|n| !waiting.contains_key(*n))
+                .filter(|n| {
+                    sup.procs
+                        .iter()
+                        .any(|q| &q.spec.name == *n && q.state == ProcState::Running)
+                })
+                .collect();
+            if !up.is_empty() {
+                let name = up[rng.random_range(0..up.len())].clone();
+                if sup.kill(&name) {
+                    waiting.insert(name.clone(), (kills.len(), Instant::now()));
+                    kills.push(Kill {
+                        at_s: s.elapsed().as_secs_f64(),
+                        name,
+                        recovery_s: None,
+                    });
+                }
+            }
+        }
+        bar.set_message(format!(
+            "kills {}/{} | {}",
+            kills.len(),
+            times.len(),
+            run::status_line(&sup)
+        ));
+        bar.tick();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    bar.finish_and_clear();
+    let c = run::collect(&p, sup, main_code, t0)?;
+    let mut h = Histogram::<u64>::new_with_bounds(1, 600_000_000, 3)
+        .map_err(|e| CliError::Run(e.to_string()))?;
+    for k in &kills {
+        if let Some(r) = k.recovery_s {
+            let _ = h.record(((r * 1e6) as u64).max(1));
+        }
+    }
+    let s = |q: f64| h.value_at_quantile(q) as f64 / 1e6;
+    let t = &c.totals;
+    let report = ChaosReport {
+        scenario: p.scenario.file.name.clone(),
+        seed: args.seed,
+        duration_s: args.duration,
+        kills: kills.len(),
+        recovered: h.len() as usize,
+        recovery_p50_s: s(0.5),
+        recovery_p99_s: s(0.99),
+        recovery_max_s: h.max() as f64 / 1e6,
+        degraded_ticks: t.degraded_ticks,
+        brake_events: t.brake_events,
+        braked_ticks: t.braked_ticks,
+        held_commands: t.held_commands,
+        no_fresh_command_ticks: t.missed_commands,
+        missed_commands: t
+            .missed_commands
+            .saturating_sub(t.held_commands + t.braked_ticks),
+        collisions: c.records.iter().filter(|r| r.collision.is_some()).count(),
+        episodes: t.episodes,
+        ticks: t.ticks,
+        hangs,
+        restarts: c.restarts,
+        leftover_shm_files: c.leftovers,
+        run_dir: p.dir.display().to_string(),
+        kill_log: kills,
+    };
+    let text = serde_json::to_string_pretty(&report).map_err(|e| CliError::Run(e.to_string()))?;
+    let path = p.dir.join("chaos.json");
+    std::fs::write(&path, &text).map_err(CliError::io(format!("writing {}", path.display())))?;
+    if args.json {
+        say!("{text}");
+        return Ok(());
+    }
+    print_report(&report);
+    Ok(())
+}
+
+fn print_report(r: &ChaosReport) {
+    let recovered = if r.kills == r.recovered {
+        "all back".to_string()
+    } else {
+        format!("{} NOT BACK", r.kills - r.recovered)
+    };
+    say!(
+        "chaos on {} (seed {}), {:.0} s: {} kills ({recovered}); recovery p50 {:.3} s, p99 {:.3} s, \
+         max {:.3} s{}",
+        r.scenario,
+        r.seed,
+        r.duration_s,
+        r.kills,
+        r.recovery_p50_s,
+        r.recovery_p99_s,
+        r.recovery_max_s,
+        if r.recovery_p99_s > 1.0 {
+            "  (p99 OVER 1 s)"
+        } else {
+            ""
+        }
+    );
+    say!(
+        "  {} episodes, {} ticks: collisions {}, hangs {}, restarts {}",
+        r.episodes,
+        r.ticks,
+        r.collisions,
+        r.hangs,
+        r.restarts
+    );
+    say!(
+        "  bases: {} robot-ticks without a fresh command ({} held the last one, {} braking in {} \
+         timeout brakes), missed {}",
+        r.no_fresh_command_ticks,
+        r.held_commands,
+        r.braked_ticks,
+        r.brake_events,
+        r.missed_commands
+    );
+    say!(
+        "  MPCs: {} degraded ticks (constant-velocity fallback); iceoryx2 files left: {}",
+        r.degraded_ticks,
+        r.leftover_shm_files
+    );
+    let mut by: std::collections::BTreeMap<&str, (usize, f64)> = Default::default();
+    for k in &r.kill_log {
+        let e = by.entry(k.name.as_str()).or_default();
+        e.0 += 1;
+        e.1 = e.1.max(k.recovery_s.unwrap_or(f64::INFINITY));
+    }
+    for (name, (n, worst)) in by {
+        say!("  {name:>10}: {n} kills, slowest recovery {worst:.3} s");
+    }
+    say!("  kill log: {}/chaos.json", r.run_dir);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rates_parse_to_kills_per_minute() {
+        assert_eq!(parse_rate("10/min"), Ok(10.0));
+        assert_eq!(parse_rate("0.5/s"), Ok(30.0));
+        assert_eq!(parse_rate("12"), Ok(12.0));
+        assert!(parse_rate("0/min").is_err());
+        assert!(parse_rate("3/week").is_err());
+    }
+
+    #[test]
+    fn the_schedule_has_duration_times_rate_kills_before_the_last_two_seconds() {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let t = schedule(300.0, 10.0, &mut rng);
+        assert_eq!(t.len(), 50);
+        // Spacing 298/50 = 5.96 s; kill i within (i + 0.5 ± 0.4) of it.
+        for (i, at) in t.iter().enumerate() {
+            let centre = (i as f64 + 0.5) * 5.96;
+            assert!((at - centre).abs() <= 0.4 * 5.96 + 1e-9, "kill {i} at {at}");
+        }
+        assert!(t.windows(2).all(|w| w[0] < w[1]));
+        assert!(*t.last().unwrap() < 298.0);
+        assert!(schedule(1.0, 10.0, &mut rng).is_empty());
+    }
+
+    #[test]
+    fn kill_targets_expand_and_unknown_names_are_refused() {
+        let names: Vec<String> = ["world", "predictor", "grouper", "mpc-0", "mpc-1"]
+            .map(String::from)
+            .to_vec();
+        assert_eq!(targets("random", &names).unwrap().len(), 4);
+        assert_eq!(targets("all", &names).unwrap().len(), 5);
+        assert_eq!(
+            targets("mpc,predictor", &names).unwrap(),
+            vec!["mpc-0", "mpc-1", "predictor"]
+        );
+        let e = targets("planner", &names).unwrap_err().to_string();
+        assert!(e.contains("no service `planner`"), "{e}");
+    }
+}
