@@ -73,6 +73,12 @@ impl Progress {
         Self { docking: 0 }
     }
 
+    /// Resumes at docking index `docking` (a restarted controller picking up its robot's
+    /// progress); the next [`update`](Self::update) searches its window from there.
+    pub fn at(docking: usize) -> Self {
+        Self { docking }
+    }
+
     /// The current docking index.
     pub fn docking(&self) -> usize {
         self.docking

@@ -84,6 +84,18 @@ impl Mpc {
         &self.p
     }
 
+    /// Where the robot is docked on its reference path (the index of the closest sample).
+    pub fn docking(&self) -> usize {
+        self.progress.docking()
+    }
+
+    /// Resumes at docking index `docking` of the task given to the last `reset` — what a
+    /// restarted MPC service does with the index its robot's base kept, so that on a looping
+    /// route it picks up the right lap instead of the first.
+    pub fn resume_at(&mut self, docking: usize) {
+        self.progress = Progress::at(docking.min(self.reference.len().saturating_sub(1)));
+    }
+
     /// Solves a recorded instance exactly as `control` would have (same SCP, same deadline).
     pub fn solve_instance(&mut self, inst: &Instance) -> InstanceSolution {
         let deadline = Instant::now() + Duration::from_secs_f64(self.p.deadline);

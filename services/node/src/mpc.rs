@@ -107,9 +107,12 @@ pub fn run(args: &MpcArgs) -> Result<()> {
                 Ok((pose, last, done)) => {
                     let tick = s.header.tick;
                     if episode != Some(s.episode) {
-                        // A new episode: a new task, and no plans from the last one.
+                        // A new episode (or this MPC was restarted in one): a new task, no
+                        // plans from the last one, and the progress the base kept (0 at the
+                        // episode's start).
                         episode = Some(s.episode);
                         mpc.reset(&task, &ctx.map);
+                        mpc.resume_at(s.docking as usize);
                     }
                     let start = tick - s.episode_tick.min(tick);
                     if !done && answered.is_none_or(|a| tick > a) {

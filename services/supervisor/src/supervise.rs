@@ -247,8 +247,11 @@ impl Supervisor {
                             });
                             continue;
                         }
-                        // A process that ran well for a while starts its backoff afresh.
-                        if p.started.elapsed() > Duration::from_secs(10) {
+                        // Backoff is for crash loops: an instance that got as far as a
+                        // heartbeat (or ran for a while) died of something else, such as a
+                        // fault-injection kill, and is restarted at once.
+                        let was_ready = p.last_beat.is_some_and(|b| b >= p.started);
+                        if was_ready || p.started.elapsed() > Duration::from_secs(10) {
                             p.consecutive = 0;
                         }
                         let b = &self.spec.backoff_s;

@@ -147,12 +147,16 @@ pub fn run(args: &WorldArgs) -> Result<WorldTotals> {
         config.timing.tick_s.get(),
         config.deadlines.command_timeout_s.get(),
     );
+    // Each robot's docking index as its MPC last reported it: handed back with the state so a
+    // restarted MPC resumes where the robot is on its route.
+    let mut docking = vec![0u32; n];
     let mut global: u64 = 0;
     let start_ns = monotonic_ns();
     let out_of_time = |g: u64| limit_ticks.is_some_and(|l| g >= l);
     'episodes: for ep in 0..max_episodes {
         let mut stepper = Stepper::new(&scenario, &config, ep, run_seed(args.node.seed, ep));
         watchdog.reset();
+        docking.iter_mut().for_each(|d| *d = 0);
         while !stepper.finished() && ctx.running() {
             let world = stepper.world();
             let scheduled = start_ns + global * tick_ns;
@@ -190,7 +194,8 @@ pub fn run(args: &WorldArgs) -> Result<WorldTotals> {
                     world.last_command(i),
                     world.is_done(i),
                 )
-                .in_episode(ep, world.tick());
+                .in_episode(ep, world.tick())
+                .with_docking(docking[i]);
                 p.send_copy(s).map_err(|e| ipc("sending a state", &e))?;
                 let _ = notifier.notify();
             }
@@ -234,6 +239,7 @@ pub fn run(args: &WorldArgs) -> Result<WorldTotals> {
                             Ok((c, o)) if !got[i] => {
                                 (cmd[i], outcome[i], got[i]) = (c, Some(o), true);
                                 totals.degraded_ticks += u64::from(s.degraded > 0);
+                                docking[i] = s.docking;
                                 if let Some(id) = s_e2e {
                                     rec.record(id, now.saturating_sub(stamp));
                                 }

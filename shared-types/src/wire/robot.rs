@@ -64,8 +64,10 @@ pub struct RobotState {
     /// Episode number within the run (a long run chains episodes; a new number means "new
     /// task: reset"). The header's tick counts across episodes.
     pub episode: u32,
-    /// Always 0.
-    pub _pad: u32,
+    /// The docking index on the reference path that this robot's MPC last reported (0 at an
+    /// episode's start): the base keeps it so that a restarted MPC resumes there rather than
+    /// at the start of a route that may loop through the same aisle.
+    pub docking: u32,
     /// Tick within the episode (what an in-process controller is told).
     pub episode_tick: u64,
 }
@@ -83,9 +85,15 @@ impl RobotState {
             v: velocity.v,
             omega: velocity.omega,
             episode: 0,
-            _pad: 0,
+            docking: 0,
             episode_tick: header.tick,
         }
+    }
+
+    /// The same state, carrying the docking index its MPC last reported.
+    pub fn with_docking(mut self, docking: u32) -> Self {
+        self.docking = docking;
+        self
     }
 
     /// The same state, placed in episode `episode` at its tick `tick`.
@@ -125,11 +133,6 @@ pub struct PlanMsg {
     pub robot_id: u32,
     /// Poses used in `states` (N + 1 = [`SLOTS`] for a full plan; fewer for a shorter horizon).
     pub n_states: u32,
-    /// The planner's docking index on its reference path: a restarted MPC resumes from its own
-    /// last plan here instead of from the start of a route that may loop through the same aisle.
-    pub docking: u32,
-    /// Keeps `states` 8-byte aligned.
-    pub _pad: u32,
     /// `states[..n_states]`, state 0 = now; the rest are zero.
     pub states: [WirePose; SLOTS],
 }
@@ -150,7 +153,6 @@ impl PlanMsg {
         self.header = header;
         self.robot_id = plan.robot_id;
         self.n_states = plan.states.len() as u32;
-        self.docking = 0;
         for (i, dst) in self.states.iter_mut().enumerate() {
             *dst = plan
                 .states
@@ -160,12 +162,6 @@ impl PlanMsg {
                 .unwrap_or_default();
         }
         Ok(())
-    }
-
-    /// The same message carrying the planner's docking index.
-    pub fn with_docking(mut self, docking: usize) -> Self {
-        self.docking = u32::try_from(docking).unwrap_or(u32::MAX);
-        self
     }
 
     /// The used poses (clamped; call [`validate`](Self::validate) first).
@@ -238,8 +234,9 @@ pub struct CommandMsg {
     /// People the MPC planned around from a constant-velocity fallback because their
     /// prediction was stale or missing (0 = a fresh prediction for everyone).
     pub degraded: u32,
-    /// Keeps `v` 8-byte aligned.
-    pub _pad: u32,
+    /// The MPC's docking index on its reference path, which the base hands back in
+    /// [`RobotState::docking`].
+    pub docking: u32,
     /// Linear speed, m/s.
     pub v: f64,
     /// Angular speed, rad/s.
@@ -256,10 +253,16 @@ impl CommandMsg {
             robot_id,
             outcome: outcome_code(outcome),
             degraded: 0,
-            _pad: 0,
+            docking: 0,
             v: command.v,
             omega: command.omega,
         }
+    }
+
+    /// The same command, carrying the MPC's docking index.
+    pub fn with_docking(mut self, docking: usize) -> Self {
+        self.docking = u32::try_from(docking).unwrap_or(u32::MAX);
+        self
     }
 
     /// The same command, marked as planned with `people` on the constant-velocity fallback.
@@ -296,9 +299,9 @@ mod tests {
         assert_eq!(size_of::<WirePose>(), 24);
         // Header 24 + 2 u32 + pose 24 + 2 f64.
         assert_eq!(size_of::<RobotState>(), 88);
-        // Header 24 + 4 u32 + 21 poses × 24.
-        assert_eq!(size_of::<PlanMsg>(), 40 + 21 * 24);
-        assert_eq!(size_of::<PlanMsg>(), 544);
+        // Header 24 + 2 u32 + 21 poses × 24.
+        assert_eq!(size_of::<PlanMsg>(), 32 + 21 * 24);
+        assert_eq!(size_of::<PlanMsg>(), 536);
         // Header 24 + 4 u32 + 2 f64.
         assert_eq!(size_of::<CommandMsg>(), 56);
         for align in [
