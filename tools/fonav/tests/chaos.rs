@@ -35,7 +35,10 @@ fn six_kills_in_forty_seconds_all_recover_with_no_hang_and_no_leftovers() {
         String::from_utf8_lossy(&out.stderr)
     );
     let r: Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
-    let n = |k: &str| r[k].as_f64().unwrap_or_else(|| panic!("{k} missing in {r}"));
+    let n = |k: &str| {
+        r[k].as_f64()
+            .unwrap_or_else(|| panic!("{k} missing in {r}"))
+    };
     // floor(40 s · 10/min) = 6 kills, spread over the first 38 s.
     assert_eq!(n("kills"), 6.0, "{r}");
     assert_eq!(n("recovered"), 6.0, "every killed service is back: {r}");
