@@ -50,6 +50,8 @@ pub struct Proc {
     last_beat: Option<Instant>,
     restart_at: Option<Instant>,
     died_at: Option<Instant>,
+    /// Fault injection: not restarted before this.
+    down_until: Option<Instant>,
     consecutive: usize,
 }
 
@@ -119,6 +121,7 @@ impl Supervisor {
                 last_beat: None,
                 restart_at: None,
                 died_at: None,
+                down_until: None,
                 consecutive: 0,
             })
             .collect();
@@ -189,8 +192,15 @@ impl Supervisor {
 
     /// Sends SIGKILL to process `name` now (fault injection); it is restarted like any death.
     pub fn kill(&mut self, name: &str) -> bool {
-        match self.procs.iter().find(|p| p.spec.name == name) {
+        self.kill_for(name, Duration::ZERO)
+    }
+
+    /// Sends SIGKILL to process `name` and keeps it down for at least `down` before the usual
+    /// restart (fault injection of an outage, not just a crash).
+    pub fn kill_for(&mut self, name: &str, down: Duration) -> bool {
+        match self.procs.iter_mut().find(|p| p.spec.name == name) {
             Some(p) if p.child.is_some() => {
+                p.down_until = Some(Instant::now() + down);
                 // SAFETY: kill(2) on a pid this process spawned and has not reaped yet.
                 unsafe { libc::kill(p.pid as libc::pid_t, libc::SIGKILL) == 0 }
             }
@@ -258,7 +268,9 @@ impl Supervisor {
                         let wait = b[p.consecutive.min(b.len() - 1)];
                         p.consecutive += 1;
                         p.died_at.get_or_insert(now);
-                        p.restart_at = Some(now + Duration::from_secs_f64(wait));
+                        let backoff = now + Duration::from_secs_f64(wait);
+                        p.restart_at =
+                            Some(p.down_until.take().map_or(backoff, |d| d.max(backoff)));
                         p.state = ProcState::Restarting;
                     }
                     Ok(None) => {

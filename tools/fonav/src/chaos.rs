@@ -33,6 +33,10 @@ pub struct ChaosArgs {
     /// Kills per minute (`10/min`, `0.5/s`, or a plain number per minute).
     #[arg(long, default_value = "10/min", value_parser = parse_rate)]
     pub rate: f64,
+    /// Keep each killed service down this long before the supervisor restarts it (an outage
+    /// rather than a crash; e.g. `2s`). Recovery is then timed from the end of the outage.
+    #[arg(long, default_value = "0s", value_parser = parse_down)]
+    pub down: f64,
     /// Seed of the scenario's episodes and of the kill schedule.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -75,6 +79,19 @@ fn parse_rate(s: &str) -> Result<f64, String> {
     Ok(per_min)
 }
 
+/// `2s`, `500ms` or plain seconds, ≥ 0.
+fn parse_down(s: &str) -> Result<f64, String> {
+    let v = match s.strip_suffix("ms") {
+        Some(ms) => ms.trim().parse::<f64>().map(|v| v / 1e3),
+        None => s.trim_end_matches('s').trim().parse::<f64>(),
+    }
+    .map_err(|_| format!("`{s}`: expected e.g. 2s or 500ms"))?;
+    if !(v.is_finite() && v >= 0.0) {
+        return Err(format!("`{s}`: must be ≥ 0"));
+    }
+    Ok(v)
+}
+
 /// One kill of the campaign.
 #[derive(Debug, Clone, Serialize)]
 struct Kill {
@@ -82,7 +99,8 @@ struct Kill {
     at_s: f64,
     /// The service killed.
     name: String,
-    /// Kill → first heartbeat of the new instance, seconds (`None`: not back by the end).
+    /// Kill (or the end of a `--down` outage) → first heartbeat of the new instance, seconds
+    /// (`None`: not back by the end).
     recovery_s: Option<f64>,
 }
 
@@ -92,6 +110,7 @@ struct ChaosReport {
     scenario: String,
     seed: u64,
     duration_s: f64,
+    down_s: f64,
     kills: usize,
     recovered: usize,
     recovery_p50_s: f64,
@@ -154,12 +173,12 @@ fn targets(kill: &str, names: &[String]) -> Result<Vec<String>, CliError> {
     Ok(out)
 }
 
-/// The kill times, seconds: `duration · rate` kills spread evenly over the campaign but the
-/// last 2 s (so the last one can recover before the end), each moved by up to ±40 % of the
-/// spacing.
-fn schedule(duration_s: f64, per_min: f64, rng: &mut ChaCha8Rng) -> Vec<f64> {
+/// The kill times, seconds: `duration · rate` kills spread evenly over the campaign but its
+/// last `2 s + down` (so the last one can recover before the end), each moved by up to ±40 %
+/// of the spacing.
+fn schedule(duration_s: f64, per_min: f64, down_s: f64, rng: &mut ChaCha8Rng) -> Vec<f64> {
     let count = (duration_s * per_min / 60.0).floor() as usize;
-    let span = (duration_s - 2.0).max(0.0);
+    let span = (duration_s - 2.0 - down_s).max(0.0);
     if count == 0 || span == 0.0 {
         return Vec::new();
     }
@@ -188,7 +207,7 @@ pub fn run(args: &ChaosArgs) -> Result<(), CliError> {
     let names: Vec<String> = p.spec.processes.iter().map(|s| s.name.clone()).collect();
     let targets = targets(&args.kill, &names)?;
     let mut rng = ChaCha8Rng::seed_from_u64(args.seed ^ 0xC4A0_5EED);
-    let times = schedule(args.duration, args.rate, &mut rng);
+    let times = schedule(args.duration, args.rate, args.down, &mut rng);
 
     let stop = run::stop_flag();
     let t0 = Instant::now();
@@ -210,8 +229,9 @@ pub fn run(args: &ChaosArgs) -> Result<(), CliError> {
                     hangs += 1;
                 }
                 Event::Recovered { name, .. } => {
-                    if let Some((i, at)) = waiting.remove(&name) {
-                        kills[i].recovery_s = Some(at.elapsed().as_secs_f64());
+                    if let Some((i, from)) = waiting.remove(&name) {
+                        let back = Instant::now().saturating_duration_since(from);
+                        kills[i].recovery_s = Some(back.as_secs_f64());
                     }
                 }
                 Event::Died { .. } => {}
@@ -240,8 +260,9 @@ pub fn run(args: &ChaosArgs) -> Result<(), CliError> {
                 .collect();
             if !up.is_empty() {
                 let name = up[rng.random_range(0..up.len())].clone();
-                if sup.kill(&name) {
-                    waiting.insert(name.clone(), (kills.len(), Instant::now()));
+                let down = Duration::from_secs_f64(args.down);
+                if sup.kill_for(&name, down) {
+                    waiting.insert(name.clone(), (kills.len(), Instant::now() + down));
                     kills.push(Kill {
                         at_s: s.elapsed().as_secs_f64(),
                         name,
@@ -274,6 +295,7 @@ pub fn run(args: &ChaosArgs) -> Result<(), CliError> {
         scenario: p.scenario.file.name.clone(),
         seed: args.seed,
         duration_s: args.duration,
+        down_s: args.down,
         kills: kills.len(),
         recovered: h.len() as usize,
         recovery_p50_s: s(0.5),
@@ -368,6 +390,14 @@ mod tests {
     use super::*;
 
     #[test]
+    fn outages_parse_to_seconds() {
+        assert_eq!(parse_down("2s"), Ok(2.0));
+        assert_eq!(parse_down("500ms"), Ok(0.5));
+        assert_eq!(parse_down("0"), Ok(0.0));
+        assert!(parse_down("-1s").is_err());
+    }
+
+    #[test]
     fn rates_parse_to_kills_per_minute() {
         assert_eq!(parse_rate("10/min"), Ok(10.0));
         assert_eq!(parse_rate("0.5/s"), Ok(30.0));
@@ -379,7 +409,7 @@ mod tests {
     #[test]
     fn the_schedule_has_duration_times_rate_kills_before_the_last_two_seconds() {
         let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let t = schedule(300.0, 10.0, &mut rng);
+        let t = schedule(300.0, 10.0, 0.0, &mut rng);
         assert_eq!(t.len(), 50);
         // Spacing 298/50 = 5.96 s; kill i within (i + 0.5 ± 0.4) of it.
         for (i, at) in t.iter().enumerate() {
@@ -388,7 +418,12 @@ mod tests {
         }
         assert!(t.windows(2).all(|w| w[0] < w[1]));
         assert!(*t.last().unwrap() < 298.0);
-        assert!(schedule(1.0, 10.0, &mut rng).is_empty());
+        assert!(schedule(1.0, 10.0, 0.0, &mut rng).is_empty());
+        assert!(
+            schedule(60.0, 10.0, 2.0, &mut rng)
+                .iter()
+                .all(|&t| t < 56.0)
+        );
     }
 
     #[test]

@@ -53,3 +53,52 @@ fn six_kills_in_forty_seconds_all_recover_with_no_hang_and_no_leftovers() {
     assert!(log.iter().all(|k| k["name"] != "world"), "{r}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The degraded mode: the grouper or the predictor kept down 2 s at a time, so the MPCs get no
+/// ellipses for ~10 ticks. They must keep commanding on the constant-velocity fallback (counted
+/// as degraded ticks), so that no base ever times out into a brake.
+#[test]
+fn with_the_grouper_or_predictor_down_the_mpcs_keep_driving_degraded() {
+    let dir = std::env::temp_dir().join(format!("fonav-chaos-down-{}", std::process::id()));
+    let out = Command::new(env!("CARGO_BIN_EXE_fonav"))
+        .args([
+            "chaos",
+            "--scenario",
+            "long-term",
+            "--duration",
+            "24s",
+            "--rate",
+            "5/min",
+            "--kill",
+            "grouper,predictor",
+            "--down",
+            "2s",
+            "--seed",
+            "2",
+            "--json",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .expect("fonav runs");
+    assert!(
+        out.status.success(),
+        "fonav chaos failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    let n = |k: &str| {
+        r[k].as_f64()
+            .unwrap_or_else(|| panic!("{k} missing in {r}"))
+    };
+    // floor(24 s · 5/min) = 2 outages of 2 s = 10 ticks each; the first tick of each is
+    // bridged by shifting the last ellipses, the rest (≈ 9 ticks × 3 robots) are degraded.
+    assert_eq!(n("kills"), 2.0, "{r}");
+    assert_eq!(n("recovered"), 2.0, "{r}");
+    assert!(n("degraded_ticks") >= 2.0 * 3.0 * 5.0, "{r}");
+    assert_eq!(n("brake_events"), 0.0, "the MPCs kept commanding: {r}");
+    assert_eq!(n("missed_commands"), 0.0, "{r}");
+    assert_eq!(n("hangs"), 0.0, "{r}");
+    assert_eq!(n("leftover_shm_files"), 0.0, "{r}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
