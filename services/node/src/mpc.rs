@@ -106,11 +106,16 @@ pub fn run(args: &MpcArgs) -> Result<()> {
             match s.to_parts() {
                 Ok((pose, last, done)) => {
                     let tick = s.header.tick;
-                    if episode != Some(s.episode) {
+                    // A state older than the last one answered: a restarted world replays
+                    // the episode its predecessor was in.
+                    let replayed = answered.is_some_and(|a| tick < a);
+                    if episode != Some(s.episode) || replayed {
                         // A new episode (or this MPC was restarted in one): a new task, no
                         // plans from the last one, and the progress the base kept (0 at the
                         // episode's start).
                         episode = Some(s.episode);
+                        // A restarted world goes on from an earlier tick than this MPC saw.
+                        answered = None;
                         mpc.reset(&task, &ctx.map);
                         mpc.resume_at(s.docking as usize);
                     }

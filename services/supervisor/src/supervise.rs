@@ -250,7 +250,8 @@ impl Supervisor {
                             name: p.spec.name.clone(),
                             code: status.code(),
                         });
-                        if p.spec.main {
+                        // The main process ends the run, unless fault injection killed it.
+                        if p.spec.main && p.down_until.is_none() {
                             p.state = ProcState::Exited;
                             events.push(Event::MainExited {
                                 code: status.code(),

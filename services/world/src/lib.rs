@@ -72,6 +72,43 @@ pub struct WorldTotals {
     pub late_commands: u64,
     /// True when lockstep.
     pub lockstep: bool,
+    /// Times a restarted world of this run resumed from the totals an earlier one saved at the
+    /// end of an episode (fault injection).
+    #[serde(default)]
+    pub resumed: u32,
+}
+
+impl WorldTotals {
+    /// The totals a world restarted in `run_dir` resumes from (the last episode it finished),
+    /// or fresh ones.
+    fn resume_or_new(run_dir: &std::path::Path, lockstep: bool) -> Self {
+        let saved = std::fs::read_to_string(run_dir.join("world.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str::<Self>(&t).ok());
+        match saved {
+            Some(mut t) => {
+                t.resumed += 1;
+                tracing::warn!(
+                    "resuming after episode {} (tick {}): a previous world of this run died",
+                    t.episodes,
+                    t.ticks
+                );
+                t
+            }
+            None => Self {
+                lockstep,
+                ..Default::default()
+            },
+        }
+    }
+
+    /// Writes `world.json` (after every episode, so that a restarted world can resume).
+    fn save(&self, run_dir: &std::path::Path) -> Result<()> {
+        let path = run_dir.join("world.json");
+        let text = serde_json::to_string_pretty(self).unwrap_or_default();
+        std::fs::write(&path, text)
+            .map_err(|e| NodeError::Usage(format!("{}: {e}", path.display())))
+    }
 }
 
 /// Runs the world until its episodes are done (or SIGTERM); returns the totals.
@@ -134,10 +171,13 @@ pub fn run(args: &WorldArgs) -> Result<WorldTotals> {
         .append(true)
         .open(&records_path)
         .map_err(|e| NodeError::Usage(format!("{}: {e}", records_path.display())))?;
-    let mut totals = WorldTotals {
-        lockstep,
-        ..Default::default()
-    };
+    let mut totals = WorldTotals::resume_or_new(&args.node.run_dir, lockstep);
+    // The watchdog counts from zero; what earlier worlds of this run counted is added on save.
+    let base = (
+        totals.held_commands,
+        totals.brake_events,
+        totals.braked_ticks,
+    );
     let mut tracks = Vec::<Track>::new();
     let mut cmd = vec![Command::default(); n];
     let mut outcome: Vec<Option<Outcome>> = vec![None; n];
@@ -150,16 +190,25 @@ pub fn run(args: &WorldArgs) -> Result<WorldTotals> {
     // Each robot's docking index as its MPC last reported it: handed back with the state so a
     // restarted MPC resumes where the robot is on its route.
     let mut docking = vec![0u32; n];
-    let mut global: u64 = 0;
+    // A resumed world goes on from the ticks and episodes its predecessor finished: the MPCs
+    // see a new episode number and start it afresh.
+    let (first_global, first_episode) = (totals.ticks, totals.episodes);
+    let mut global = first_global;
     let start_ns = monotonic_ns();
     let out_of_time = |g: u64| limit_ticks.is_some_and(|l| g >= l);
-    'episodes: for ep in 0..max_episodes {
+    let with_watchdog = |totals: &mut WorldTotals, w: &CommandWatchdog| {
+        let c = w.counts();
+        totals.held_commands = base.0 + c.held;
+        totals.brake_events = base.1 + c.brake_events;
+        totals.braked_ticks = base.2 + c.braked;
+    };
+    'episodes: for ep in first_episode..max_episodes {
         let mut stepper = Stepper::new(&scenario, &config, ep, run_seed(args.node.seed, ep));
         watchdog.reset();
         docking.iter_mut().for_each(|d| *d = 0);
         while !stepper.finished() && ctx.running() {
             let world = stepper.world();
-            let scheduled = start_ns + global * tick_ns;
+            let scheduled = start_ns + (global - first_global) * tick_ns;
             if !lockstep {
                 // Sleep to the tick boundary, taking in late commands meanwhile.
                 while monotonic_ns() < scheduled && ctx.running() {
@@ -274,19 +323,13 @@ pub fn run(args: &WorldArgs) -> Result<WorldTotals> {
         writeln!(records, "{line}")
             .map_err(|e| NodeError::Usage(format!("{}: {e}", records_path.display())))?;
         totals.episodes += 1;
+        with_watchdog(&mut totals, &watchdog);
+        totals.save(&args.node.run_dir)?;
         if out_of_time(global) || !ctx.running() {
             break;
         }
     }
-    let w = watchdog.counts();
-    (
-        totals.held_commands,
-        totals.brake_events,
-        totals.braked_ticks,
-    ) = (w.held, w.brake_events, w.braked);
-    let path = args.node.run_dir.join("world.json");
-    let text = serde_json::to_string_pretty(&totals).unwrap_or_default();
-    std::fs::write(&path, text)
-        .map_err(|e| NodeError::Usage(format!("{}: {e}", path.display())))?;
+    with_watchdog(&mut totals, &watchdog);
+    totals.save(&args.node.run_dir)?;
     Ok(totals)
 }
