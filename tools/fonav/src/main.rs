@@ -22,6 +22,7 @@ mod harness;
 mod node;
 mod paper;
 mod prediction_figure;
+mod records;
 mod render;
 mod report;
 mod run;

@@ -4,9 +4,10 @@
 
 use crate::error::CliError;
 use crate::harness::{ConfigArgs, PredictorKind};
+use crate::records::{read_json, read_records, summarise};
 use crate::{render, report};
 use fonav_shared_types::mission::Mission;
-use fonav_sim::metrics::{self, Summary};
+use fonav_sim::metrics::Summary;
 use fonav_sim::{EpisodeRecord, Scenario, Stepper, run_seed};
 use fonav_supervisor::{Event, LaunchSpec, ProcState, ProcessSpec, Supervisor};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -471,48 +472,4 @@ fn launch_spec(
         backoff_s: vec![0.05, 0.2, 1.0],
         processes,
     })
-}
-
-fn read_records(path: &Path) -> Result<Vec<EpisodeRecord>, CliError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(CliError::io(format!("reading {}", path.display())))?;
-    text.lines()
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| {
-            serde_json::from_str(l).map_err(|e| CliError::Run(format!("{}: {e}", path.display())))
-        })
-        .collect()
-}
-
-fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, CliError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(CliError::io(format!("reading {}", path.display())))?;
-    serde_json::from_str(&text).map_err(|e| CliError::Run(format!("{}: {e}", path.display())))
-}
-
-/// The eval summary of the run's episodes (solve times are in the latency report instead).
-fn summarise(
-    records: &[EpisodeRecord],
-    tasks: &[fonav_shared_types::RobotTask],
-    scenario: &Scenario,
-    config: &fonav_rt_config::Config,
-) -> Summary {
-    let clearance_map = scenario.map.geometry.inflated(config.robot.radius_m.get());
-    let ts = config.timing.tick_s.get();
-    let stop = config.eval.stop_speed_m_s.get();
-    let per_run: Vec<Vec<_>> = records
-        .iter()
-        .map(|r| {
-            (0..tasks.len())
-                .map(|i| metrics::robot_metrics(r, i, &tasks[i], &clearance_map, ts, stop))
-                .collect()
-        })
-        .collect();
-    metrics::summarise(
-        records,
-        &per_run,
-        &[],
-        tasks.len(),
-        config.eval.warmup_ticks,
-    )
 }
