@@ -163,6 +163,7 @@ fn mpc(c: &Check, cfg: &Config) -> Result<(), Error> {
     for (key, v) in [
         ("mpc.q_rpd", m.q_rpd),
         ("mpc.q_vel", m.q_vel),
+        ("mpc.q_reverse", m.q_reverse),
         ("mpc.q_acc_lin", m.q_acc_lin),
         ("mpc.q_acc_ang", m.q_acc_ang),
         ("mpc.q_terminal_pos", m.q_terminal_pos),
@@ -267,7 +268,40 @@ fn mpc(c: &Check, cfg: &Config) -> Result<(), Error> {
         m.detour_margin_m.get(),
         Interval::cc(0.0, 2.0),
         "m",
-    )
+    )?;
+    c.real(
+        "mpc.hard_margin_m",
+        m.hard_margin_m.get(),
+        Interval::cc(0.0, 1.0),
+        "m",
+    )?;
+    c.real(
+        "mpc.keep_aside_m",
+        m.keep_aside_m.get(),
+        Interval::cc(0.0, 2.0),
+        "m",
+    )?;
+    let near = m.keep_aside_near_m.get();
+    c.real("mpc.keep_aside_near_m", near, Interval::cc(0.0, 20.0), "m")?;
+    let far = m.keep_aside_far_m.get();
+    c.real("mpc.keep_aside_far_m", far, Interval::cc(0.0, 20.0), "m")?;
+    if far < near {
+        return Err(c.conflict(
+            Side {
+                key: "mpc.keep_aside_far_m",
+                value: num(far),
+                allowed: format!("[{}, 20] m", num(near)),
+                note: format!("at least mpc.keep_aside_near_m = {}", num(near)),
+            },
+            Side {
+                key: "mpc.keep_aside_near_m",
+                value: num(near),
+                allowed: format!("[0, {}] m", num(far)),
+                note: format!("at most mpc.keep_aside_far_m = {}", num(far)),
+            },
+        ));
+    }
+    Ok(())
 }
 
 fn perception(c: &Check, cfg: &Config) -> Result<(), Error> {

@@ -65,6 +65,7 @@ fn s4_longterm_changes_exactly_the_listed_keys() {
     expected.mpc.q_acc_ang = 0.5;
     expected.mpc.q_rpd = 2.0;
     expected.mpc.q_vel = 0.5;
+    expected.mpc.q_reverse = 5.0;
     expected.mpc.q_terminal_pos = 0.01;
     expected.mpc.beta = vec![
         100.0, 100.0, 100.0, 100.0, 80.0, 80.0, 80.0, 50.0, 50.0, 50.0, 20.0, 20.0, 10.0, 10.0,

@@ -64,6 +64,7 @@ fn synthetic(p: &MpcParams) -> Instance {
         fleet: vec![fleet],
         warm,
         had_previous: true,
+        neighbours: Default::default(),
     }
 }
 

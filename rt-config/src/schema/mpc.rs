@@ -13,6 +13,8 @@ pub struct MpcConfig {
     pub q_rpd: f64,
     /// Weight on the deviation from the reference speed (`q_vel`).
     pub q_vel: f64,
+    /// Weight on reverse speed, min(0, v)² (`q_reverse`; [EBM2]: 10·`q_vel`).
+    pub q_reverse: f64,
     /// Weight on linear acceleration.
     pub q_acc_lin: f64,
     /// Weight on angular acceleration.
@@ -61,4 +63,21 @@ pub struct MpcConfig {
     /// Clearance the detour keeps beyond a standing person's soft ellipse
     /// (largest semi-axis + `obstacle_extra_m`), metres, [0, 2].
     pub detour_margin_m: Metres,
+    /// Also hold the plan off each person's constant-velocity position over `N_crit` (hard),
+    /// not only off where they stand now (a walker covers 1.5 m of a 1 s critical horizon).
+    /// Only with `static_constraints`: it pushes plans sideways, towards the walls.
+    pub cvm_critical: bool,
+    /// Least gap the hard constraints keep between the robot and a person or a parked robot,
+    /// metres, [0, 1]: people's hard ellipses grow by at least robot radius + this.
+    pub hard_margin_m: Metres,
+    /// Near people, offset the local reference by up to this much off the route, to the side
+    /// with room (away from people beside it), metres, [0, 2]; 0 switches it off. While it
+    /// moves the reference, the predicted-ellipse tangents do not lean to the right. Only with
+    /// `static_constraints`, which hold the robot off the walls the lane moves it towards.
+    pub keep_aside_m: Metres,
+    /// Full offset at reference points this close to a person, metres, [0, 20].
+    pub keep_aside_near_m: Metres,
+    /// No offset at reference points farther than this from everyone, metres,
+    /// [`keep_aside_near_m`, 20].
+    pub keep_aside_far_m: Metres,
 }

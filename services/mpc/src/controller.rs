@@ -5,7 +5,10 @@
 use crate::detour;
 use crate::dynamics::state_of;
 use crate::instance::{Instance, Recorder};
+use crate::lane::{self, Side};
+use crate::neighbours::{self, Lean, Neighbours};
 use crate::params::MpcParams;
+use crate::parked::ParkedFleet;
 use crate::problem::TickProblem;
 use crate::reference::LocalReference;
 use crate::scp::{Workspace, clamp_inputs, scp};
@@ -35,6 +38,12 @@ pub struct Mpc {
     warm: Vec<Command>,
     work: Workspace,
     recorder: Option<Recorder>,
+    /// This tick's people with velocities, parked robots and lean.
+    neighbours: Neighbours,
+    /// The side the keep-aside lane took last tick (kept while it has room).
+    lane_side: Option<Side>,
+    /// Other robots' last positions, for those that stop planning.
+    fleet_memory: ParkedFleet,
 }
 
 /// The result of re-solving a recorded instance.
@@ -70,6 +79,9 @@ impl Mpc {
             warm: Vec::new(),
             work: Workspace::default(),
             recorder: None,
+            neighbours: Neighbours::default(),
+            lane_side: None,
+            fleet_memory: ParkedFleet::default(),
         }
     }
 
@@ -160,11 +172,12 @@ impl Controller for Mpc {
         self.collision = Some(map.inflated(self.p.radius));
         self.previous = None;
         self.warned_inside = false;
+        self.lane_side = None;
+        self.fleet_memory.clear();
     }
 
     fn control(&mut self, obs: &Observation<'_>) -> ControlOutput {
         let deadline = Instant::now() + Duration::from_secs_f64(self.p.deadline);
-        let n = self.p.n;
         let pos = obs.pose.position();
         if self.collision.as_ref().is_some_and(|m| m.in_obstacle(pos)) {
             if !self.warned_inside {
@@ -188,15 +201,41 @@ impl Controller for Mpc {
             self.goal.position(),
             &self.p,
         );
+        let nb = &mut self.neighbours;
+        neighbours::from_tracks(obs.people, self.p.ts, &mut nb.walkers);
+        let aside = self.free.as_ref().and_then(|free| {
+            lane::keep_aside(
+                &mut self.local.points,
+                &nb.walkers,
+                &self.p.keep_aside,
+                free,
+                self.lane_side,
+            )
+        });
+        self.lane_side = aside.map(|(side, _)| side);
+        // A lane that moved the reference already says where to pass; only without one (nobody
+        // near, or no room on either side) do the predicted tangents lean to the right.
+        nb.lean = if aside.is_some() {
+            Lean::None
+        } else {
+            Lean::Right
+        };
+        self.fleet_memory
+            .update(obs.fleet, self.robot_id, &mut nb.parked);
         if self.p.standing_detour
             && let Some(free) = &self.free
         {
-            let standing = detour::standing_people(
+            let mut standing = detour::standing_people(
                 obs.people,
                 obs.obstacles,
                 self.p.standing_step,
                 self.p.detour_clearance,
             );
+            // A parked robot is passed like a person standing: its disc plus the soft margin.
+            standing.extend(nb.parked.iter().map(|&centre| detour::Standing {
+                centre,
+                clearance: self.p.radius + self.p.detour_clearance,
+            }));
             detour::around_standing(&mut self.local.points, pos, &standing, free);
         }
         self.select_statics(pos);
@@ -212,8 +251,9 @@ impl Controller for Mpc {
             forecast: obs.obstacles,
             statics: &self.statics,
             fleet: &fleet,
+            neighbours: &self.neighbours,
         };
-        // Warm start: the previous solution shifted by one tick, or cruise at v_ref.
+        // Warm start: the previous solution shifted by one tick, or steer along the reference.
         let had_previous = self.previous.is_some();
         self.warm.clear();
         match &self.previous {
@@ -221,7 +261,9 @@ impl Controller for Mpc {
                 self.warm.extend_from_slice(&prev[1..]);
                 self.warm.push(prev[prev.len() - 1]);
             }
-            None => self.warm.resize(n, Command::new(self.local.v_ref, 0.0)),
+            None => self
+                .local
+                .steer_along(tp.s0, tp.last, &self.p, &mut self.warm),
         }
         if let Some(rec) = &self.recorder {
             let inst = Instance {
@@ -239,6 +281,7 @@ impl Controller for Mpc {
                 fleet: fleet.iter().map(|p| (*p).clone()).collect(),
                 warm: self.warm.clone(),
                 had_previous,
+                neighbours: self.neighbours.clone(),
             };
             if let Ok(mut r) = rec.lock() {
                 r.push(inst);

@@ -30,6 +30,9 @@ pub struct Instance {
     pub warm: Vec<Command>,
     /// Whether the warm start came from a previous solution.
     pub had_previous: bool,
+    /// People with velocities, parked robots, passing side (absent in older recordings).
+    #[serde(default)]
+    pub neighbours: crate::neighbours::Neighbours,
 }
 
 /// Where an [`crate::Mpc`] puts the instances it solves, when asked to record.
@@ -55,6 +58,7 @@ impl Instance {
             forecast: &self.forecast,
             statics: &statics,
             fleet: &fleet,
+            neighbours: &self.neighbours,
         })
     }
 }

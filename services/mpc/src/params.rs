@@ -1,5 +1,6 @@
 //! The MPC's parameters, read once from the configuration (paper symbols in the names).
 
+use crate::lane::LaneParams;
 use fonav_rt_config::Config;
 use fonav_shared_types::limits::Limits;
 
@@ -22,6 +23,8 @@ pub struct MpcParams {
     pub q_rpd: f64,
     /// Q_v: speed-reference weight.
     pub q_vel: f64,
+    /// Reverse-speed weight on min(0, v)².
+    pub q_reverse: f64,
     /// Linear acceleration weight.
     pub q_acc_lin: f64,
     /// Angular acceleration weight.
@@ -44,7 +47,8 @@ pub struct MpcParams {
     pub fleet_crit: f64,
     /// Added to ellipse semi-axes in the soft term, m.
     pub extra_soft: f64,
-    /// Added to ellipse semi-axes in the hard N_crit constraint, m.
+    /// Added to ellipse semi-axes in the hard N_crit constraint, m: `obstacle_hard_extra_m`, but
+    /// at least robot radius + `hard_margin_m`.
     pub extra_hard: f64,
     /// Static polygon constraints on/off.
     pub static_constraints: bool,
@@ -68,6 +72,14 @@ pub struct MpcParams {
     /// A track that moved less than this per tick over its history is standing, m
     /// (the predictor's `standing_speed_m_s`, so both agree on who stands).
     pub standing_step: f64,
+    /// Hard N_crit constraints at each person's constant-velocity position too.
+    pub cvm_critical: bool,
+    /// A person's radius, m (their slot-0 circle; the constant-velocity discs are as big).
+    pub person_radius: f64,
+    /// Least centre distance to a parked robot, m (2·radius + `hard_margin_m`).
+    pub parked_distance: f64,
+    /// How far the local reference keeps off the route near people (see [`crate::lane`]).
+    pub keep_aside: LaneParams,
 }
 
 impl MpcParams {
@@ -83,6 +95,7 @@ impl MpcParams {
             base_speed: r.nominal_speed_ratio * r.v_max_m_s.get(),
             q_rpd: m.q_rpd,
             q_vel: m.q_vel,
+            q_reverse: m.q_reverse,
             q_acc_lin: m.q_acc_lin,
             q_acc_ang: m.q_acc_ang,
             q_terminal_pos: m.q_terminal_pos,
@@ -94,7 +107,10 @@ impl MpcParams {
             fleet_safe: m.fleet_safe_distance_m.get(),
             fleet_crit: m.fleet_crit_distance_m.get(),
             extra_soft: m.obstacle_extra_m.get(),
-            extra_hard: m.obstacle_hard_extra_m.get(),
+            extra_hard: m
+                .obstacle_hard_extra_m
+                .get()
+                .max(r.radius_m.get() + m.hard_margin_m.get()),
             static_constraints: m.static_constraints,
             static_margin: m.static_margin_m.get(),
             max_static: m.max_static_obstacles,
@@ -105,6 +121,21 @@ impl MpcParams {
             standing_detour: m.standing_detour,
             detour_clearance: m.obstacle_extra_m.get() + m.detour_margin_m.get(),
             standing_step: c.predictor.standing_speed_m_s * c.timing.tick_s.get(),
+            // Both push the plan sideways, towards walls that only the static constraints
+            // hold it off: with those off (the authors' bug, preset ral2025-table1) they drove
+            // robots into the corridor wall of S1 (71 % success against 94 % without).
+            cvm_critical: m.cvm_critical && m.static_constraints,
+            person_radius: c.pedestrian.radius_m.get(),
+            parked_distance: 2.0 * r.radius_m.get() + m.hard_margin_m.get(),
+            keep_aside: LaneParams {
+                offset: if m.static_constraints {
+                    m.keep_aside_m.get()
+                } else {
+                    0.0
+                },
+                near: m.keep_aside_near_m.get(),
+                far: m.keep_aside_far_m.get(),
+            },
         }
     }
 }

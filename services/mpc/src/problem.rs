@@ -6,6 +6,7 @@
 //! robot still gets a command when a person steps into its critical zone.
 
 use crate::dynamics::{State, jacobians};
+use crate::neighbours::{Lean, Neighbours, Walker};
 use crate::obstacles::{self, HalfPlane};
 use crate::params::MpcParams;
 use crate::qp::Qp;
@@ -15,6 +16,10 @@ use glam::DVec2;
 
 /// Price of a unit of violation of a "hard" constraint (per metre, linear and quadratic).
 pub const HARD_PRICE: f64 = 1e3;
+/// Price of the constant-velocity discs: a tenth of [`HARD_PRICE`], so where they conflict with
+/// a wall (a person met head-on in a corridor) the plan gives way to the wall, which is certain,
+/// not to where the person would be if they walked on unchanged.
+pub const CVM_PRICE: f64 = 1e3;
 /// Half-planes farther than this from the iterate (beyond the trust region) are left out.
 const PRUNE_BEYOND_M: f64 = 1.0;
 /// How far a half-plane's normal leans to the robot's right when another robot or a moving
@@ -37,6 +42,8 @@ pub struct TickProblem<'a> {
     pub statics: &'a [Polygon],
     /// Other robots' plans (own plan already removed).
     pub fleet: &'a [&'a Plan],
+    /// People with velocities, parked robots, the side to pass people on.
+    pub neighbours: &'a Neighbours,
 }
 
 /// Indices of x_k (k = 1..=N) and u_k (k = 0..N−1) in z.
@@ -98,6 +105,34 @@ pub fn fleet_at(plan: &Plan, k: usize) -> Option<DVec2> {
     Some(s.position())
 }
 
+/// The hard discs (centre, radius, price) that hold position p_k off people and parked robots beyond
+/// the slot-0 ellipses. The paper's critical constraint is p_{t_k} ∉ D_{t_k} for
+/// t_k ≤ k + N_crit (last row of its MPC problem; eq. 1 is the sufficient condition behind it):
+/// the people *at t_k*. The authors hold p_k off where people stand now, which lets a robot stop
+/// exactly where a walker will be a second later; each person's constant-velocity position at
+/// t = k·ts is added. Parked robots stand still, so they hold over the whole horizon.
+fn hard_discs<'a>(
+    p: &'a MpcParams,
+    tp: &'a TickProblem<'_>,
+    k: usize,
+) -> impl Iterator<Item = (DVec2, f64, f64)> + 'a {
+    let nb = tp.neighbours;
+    let walking: &[Walker] = if p.cvm_critical && k <= p.n_crit {
+        &nb.walkers
+    } else {
+        &[]
+    };
+    let t = k as f64 * p.ts;
+    walking
+        .iter()
+        .map(move |w| (w.at(t), p.person_radius + p.extra_hard, CVM_PRICE))
+        .chain(
+            nb.parked
+                .iter()
+                .map(|&c| (c, p.parked_distance, HARD_PRICE)),
+        )
+}
+
 /// Calls `f(k, half-plane, weight_quadratic, weight_linear)` for every obstacle constraint that
 /// the iterate x̄ makes relevant: soft ellipses, hard ellipses, static polygons, the fleet.
 fn for_each_constraint(
@@ -113,11 +148,15 @@ fn for_each_constraint(
         let beta = p.beta.get(k - 1).copied().unwrap_or(0.0);
         // Eq. (5): predicted ellipses at the same time as x_k, weighted β_k·α_m.
         // Keep right of people ahead too: lean the predicted tangents' normals to the right, so a
-        // person met head-on is passed on the right instead of pushing the robot straight back.
-        // The people's current positions (the N_crit terms) are not leaned: leaning those too
-        // pinned a robot between a standing person and a shelf on its right.
+        // person met head-on is passed on the right instead of pushing the robot straight back
+        // (Lean::None where the keep-aside lane already moved the reference to a side). The
+        // people's current positions (the N_crit terms) are not leaned: leaning those too pinned
+        // a robot between a standing person and a shelf on its right.
         let right = DVec2::new(heading.y, -heading.x);
         let lean = |h: HalfPlane, e: &Ellipse, extra: f64| {
+            if tp.neighbours.lean == Lean::None {
+                return h;
+            }
             // Only people who move: a predicted ellipse where somebody stands now is someone
             // standing, who may be passed on either side.
             let standing =
@@ -157,6 +196,12 @@ fn for_each_constraint(
                 if h.gap < near {
                     f(k, h, HARD_PRICE, HARD_PRICE);
                 }
+            }
+        }
+        for (c, r, price) in hard_discs(p, tp, k) {
+            let h = obstacles::disc(c, r, pb, -heading);
+            if h.gap < near {
+                f(k, h, price, price);
             }
         }
         for poly in tp.statics {
@@ -263,6 +308,15 @@ pub fn build_qp(
         }
         // Speed reference and acceleration penalties (eq. 4), Δ/ts as the authors.
         qp.square(p.q_vel, &[(l.v(k), 1.0)], tp.local.v_ref);
+        // Reverse speed, priced on its slack r ≥ max(0, −v_k): a robot that turned round
+        // otherwise backs along its route at v_min rather than spend seconds turning, and backs
+        // into the people it cannot see coming.
+        if p.q_reverse > 0.0 {
+            let r = qp.new_var();
+            qp.at_most(&[(r, -1.0)], 0.0);
+            qp.at_most(&[(l.v(k), -1.0), (r, -1.0)], 0.0);
+            qp.square(p.q_reverse, &[(r, 1.0)], 0.0);
+        }
         let (wl, wa) = (p.q_acc_lin / (ts * ts), p.q_acc_ang / (ts * ts));
         if k == 0 {
             qp.square(wl, &[(l.v(0), 1.0)], tp.last.v);
@@ -325,6 +379,7 @@ pub fn merit(p: &MpcParams, tp: &TickProblem<'_>, u: &[Command], x: &[State]) ->
         );
         j += p.q_rpd * q.distance_squared(segment_closest(q, ra, rb));
         j += p.q_vel * (u[k].v - tp.local.v_ref).powi(2);
+        j += p.q_reverse * u[k].v.min(0.0).powi(2);
         let prev = if k == 0 { tp.last } else { u[k - 1] };
         j += p.q_acc_lin * ((u[k].v - prev.v) / ts).powi(2)
             + p.q_acc_ang * ((u[k].omega - prev.omega) / ts).powi(2);
@@ -347,6 +402,9 @@ pub fn merit(p: &MpcParams, tp: &TickProblem<'_>, u: &[Command], x: &[State]) ->
                 j += hard_price(h.gap);
             }
         }
+        j += hard_discs(p, tp, kk)
+            .map(|(c, r, price)| price / HARD_PRICE * hard_price(q.distance(c) - r))
+            .sum::<f64>();
         for poly in tp.statics {
             j += hard_price(obstacles::polygon(poly, q).gap);
         }
@@ -372,6 +430,7 @@ fn hard_price(gap: f64) -> f64 {
     HARD_PRICE * (v + v * v)
 }
 
-fn wrap(a: f64) -> f64 {
+/// `a` wrapped into [−π, π).
+pub(crate) fn wrap(a: f64) -> f64 {
     (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
 }

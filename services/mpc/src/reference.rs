@@ -1,9 +1,10 @@
 //! The local reference for one tick (§5.6): N + 1 points spaced v_ref·ts along the base
 //! reference from the docking point, and the speed reference v_ref.
 
+use crate::dynamics::{State, step};
 use crate::params::MpcParams;
-use fonav_shared_types::ReferenceSample;
 use fonav_shared_types::reference::Progress;
+use fonav_shared_types::{Command, ReferenceSample};
 use glam::DVec2;
 
 /// Points r_0 … r_N along the base reference and the speed reference for this tick.
@@ -88,6 +89,30 @@ impl LocalReference {
         }
         self.final_heading = reference.get(seg).map_or(start.heading, |r| r.heading);
     }
+
+    /// A warm start without a previous plan (first tick, or a restarted MPC): `p.n` commands
+    /// that steer from `s0` towards r_1, r_2, … at v_ref, within the limits from `last`.
+    ///
+    /// Cruising straight ahead instead sends the first iterate into the shelf beside a robot
+    /// that was turning, and a linearisation inside a polygon can push the plan through it.
+    pub fn steer_along(&self, s0: State, last: Command, p: &MpcParams, out: &mut Vec<Command>) {
+        out.clear();
+        let (mut s, mut prev) = (s0, last);
+        for k in 1..=p.n {
+            let Some(target) = self.points.get(k).or(self.points.last()) else {
+                break;
+            };
+            let to = *target - DVec2::new(s[0], s[1]);
+            let turn = crate::problem::wrap(to.y.atan2(to.x) - s[2]);
+            let u = p
+                .limits
+                .clamp(Command::new(self.v_ref, turn / p.ts), prev, p.ts);
+            s = step(s, u, p.ts);
+            out.push(u);
+            prev = u;
+        }
+        out.resize(p.n, Command::new(self.v_ref, 0.0));
+    }
 }
 
 #[cfg(test)]
@@ -158,5 +183,29 @@ mod tests {
         // 1 m from the goal: 2·1/4 = 0.5 m/s; the points stop at the goal.
         assert!((l.v_ref - 0.5).abs() < 1e-12);
         assert!((l.points[20] - DVec2::new(2.0, 0.0)).length() < 1e-9);
+    }
+
+    #[test]
+    fn a_cold_start_turns_towards_the_reference_within_the_limits() {
+        // At rest at the origin facing +y, the reference along +x: the first command turns
+        // right as hard as allowed, min(π/2 / 0.2 s, ω_max 0.5, α_max 3 · 0.2 = 0.6) = 0.5 rad/s,
+        // and speeds up by acc_max · ts = 0.2 m/s; the heading then comes round towards +x.
+        let p = params();
+        let l = LocalReference {
+            points: (0..=20).map(|k| DVec2::new(0.24 * k as f64, 0.0)).collect(),
+            final_heading: 0.0,
+            v_ref: 1.2,
+        };
+        let mut u = Vec::new();
+        let s0 = [0.0, 0.0, std::f64::consts::FRAC_PI_2];
+        l.steer_along(s0, Command::default(), &p, &mut u);
+        assert_eq!(u.len(), 20);
+        assert!((u[0].omega + 0.5).abs() < 1e-12, "{:?}", u[0]);
+        assert!((u[0].v - 0.2).abs() < 1e-12, "{:?}", u[0]);
+        let mut xs = Vec::new();
+        crate::dynamics::rollout(s0, &u, p.ts, &mut xs);
+        let end = xs[20];
+        assert!(end[2].abs() < 0.5, "heading {}", end[2]);
+        assert!(end[0] > 2.0, "{end:?}");
     }
 }

@@ -1,0 +1,365 @@
+//! Keeping out of people's way: near people, the local reference moves sideways off the route
+//! line, to the side with room.
+//!
+//! The reference runs along the route graph's edges, and so do the people: a robot that follows
+//! it meets a person head-on on the same line, or waits on the line a person turns onto at a
+//! junction. A social-force pedestrian sidesteps away from a robot that is clearly to one side,
+//! but one met on their own line zig-zags (the force's side flips with the heading) and walks
+//! into it. Near people, the reference is therefore offset by up to `offset` to one side for
+//! the whole horizon, fading in with proximity and limited in slope so it does not jump. The
+//! side: the one taken last tick while it still has room; else away from people beside the
+//! route (who come in from that side), if that side has room; else the one whose narrowest point
+//! near people has more room, the right on a tie. It fits each point into the free space (the
+//! map inflated by the static margin), so in a passage too narrow for it the route is kept.
+
+use crate::neighbours::Walker;
+use fonav_shared_types::StaticMap;
+use glam::DVec2;
+
+/// Bisection steps when fitting an offset into the free space (resolution offset / 2^steps).
+const FIT_STEPS: usize = 5;
+/// Sides whose narrowest room differs by less than this are equally good, metres.
+const SIDE_TIE_M: f64 = 0.1;
+/// Most change of offset per metre along the path (keeps the reference smooth).
+const SLOPE: f64 = 0.5;
+/// A lane whose narrowest room near people is at least this share of the offset has room: it
+/// sets the passing side alone (no lean of the predicted tangents on top).
+pub const ROOMY: f64 = 0.5;
+/// Points weighted at least this much decide the side (the stretch nearest people).
+const DECIDING_WEIGHT: f64 = 0.5;
+/// A person this far to one side of the path is beside it, not on it, m.
+const BESIDE_M: f64 = 0.3;
+/// Where a person is taken to be when deciding whether they are beside the path, s ahead.
+const BESIDE_LOOKAHEAD_S: f64 = 1.0;
+
+/// The nearest point index and signed distance (positive to the right of travel) of `q` from
+/// the polyline `points`.
+fn lateral(points: &[DVec2], q: DVec2) -> Option<(usize, f64)> {
+    let mut best: Option<(f64, usize, f64)> = None;
+    for (i, w) in points.windows(2).enumerate() {
+        let ab = w[1] - w[0];
+        let l2 = ab.length_squared();
+        if l2 < 1e-12 {
+            continue;
+        }
+        let t = ((q - w[0]).dot(ab) / l2).clamp(0.0, 1.0);
+        let foot = w[0] + t * ab;
+        let d2 = foot.distance_squared(q);
+        if best.is_none_or(|(b, _, _)| d2 < b) {
+            let right = DVec2::new(ab.y, -ab.x) / l2.sqrt();
+            best = Some((d2, i, (q - foot).dot(right)));
+        }
+    }
+    best.map(|(_, i, lat)| (i, lat))
+}
+
+/// Which side of the route the reference keeps to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Side {
+    /// Right of the direction of travel.
+    #[default]
+    Right,
+    /// Left of it.
+    Left,
+}
+
+impl Side {
+    fn sign(self) -> f64 {
+        match self {
+            Side::Right => 1.0,
+            Side::Left => -1.0,
+        }
+    }
+}
+
+/// How far to keep off the route near people.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LaneParams {
+    /// Largest offset, m (0 switches the lane off).
+    pub offset: f64,
+    /// Full offset at points this close to a person, m.
+    pub near: f64,
+    /// No offset at points farther than this from every person, m.
+    pub far: f64,
+}
+
+/// Weight of the offset at a reference point `d` metres from the nearest person: 1 within
+/// `near`, 0 beyond `far`, linear between.
+fn ramp(d: f64, near: f64, far: f64) -> f64 {
+    if far <= near {
+        return if d <= near { 1.0 } else { 0.0 };
+    }
+    ((far - d) / (far - near)).clamp(0.0, 1.0)
+}
+
+/// The largest s in [0, want] with the segment p → p + s·n in `free` (monotone in s, so a
+/// bisection finds it).
+fn fit(free: &StaticMap, p: DVec2, n: DVec2, want: f64) -> f64 {
+    let ok = |s: f64| {
+        let q = p + s * n;
+        free.is_free(q) && free.segment_clear(p, q)
+    };
+    if ok(want) {
+        return want;
+    }
+    let (mut lo, mut hi) = (0.0, want);
+    for _ in 0..FIT_STEPS {
+        let mid = 0.5 * (lo + hi);
+        if ok(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+/// The side to keep to, given the narrowest room on the right and on the left near people and
+/// `beside`, the weighted sum of the sides people are on (positive: right). The side taken
+/// before is kept while it has room (at least `roomy`): a side that flips as a person's
+/// offset from the route crosses a threshold swings the reference across their line. Else
+/// away from people beside the route unless that side has less than half the room of the other;
+/// else the roomier side, on a tie the right.
+fn choose_side(room: [f64; 2], beside: f64, previous: Option<Side>, roomy: f64) -> Side {
+    let [r, l] = room;
+    if let Some(p) = previous
+        && room[usize::from(p == Side::Left)] >= roomy
+    {
+        return p;
+    }
+    let roomier = if (r - l).abs() < SIDE_TIE_M {
+        previous.unwrap_or_default()
+    } else if r > l {
+        Side::Right
+    } else {
+        Side::Left
+    };
+    if beside == 0.0 {
+        return roomier;
+    }
+    let (away, its_room) = if beside > 0.0 {
+        (Side::Left, l)
+    } else {
+        (Side::Right, r)
+    };
+    if its_room + SIDE_TIE_M >= 0.5 * r.max(l) {
+        away
+    } else {
+        roomier
+    }
+}
+
+/// Moves `points` sideways off the route near `walkers` (see the module documentation) within
+/// `free` (the map inflated by the static margin). `previous` is the side taken last tick, in
+/// this encounter (`None` after a tick without anyone near). Returns the side taken and its
+/// narrowest room near people, or `None` when no point moved.
+pub fn keep_aside(
+    points: &mut [DVec2],
+    walkers: &[Walker],
+    lp: &LaneParams,
+    free: &StaticMap,
+    previous: Option<Side>,
+) -> Option<(Side, f64)> {
+    let n = points.len();
+    if n < 2 || lp.offset <= 0.0 || walkers.is_empty() {
+        return None;
+    }
+    // Per point: weight, right-hand normal, and the room on each side.
+    let mut weight = vec![0.0; n];
+    let mut right = vec![DVec2::ZERO; n];
+    let mut room = vec![[0.0f64; 2]; n];
+    for k in 0..n {
+        let d = walkers
+            .iter()
+            .map(|w| w.position.distance(points[k]))
+            .fold(f64::INFINITY, f64::min);
+        let (a, b) = (points[k.saturating_sub(1)], points[(k + 1).min(n - 1)]);
+        let Some(t) = (b - a).try_normalize() else {
+            continue;
+        };
+        weight[k] = ramp(d, lp.near, lp.far);
+        if weight[k] <= 0.0 {
+            continue;
+        }
+        right[k] = DVec2::new(t.y, -t.x);
+        let want = lp.offset * weight[k];
+        room[k] = [
+            fit(free, points[k], right[k], want),
+            fit(free, points[k], -right[k], want),
+        ];
+    }
+    let deciding = if weight.iter().any(|&w| w >= DECIDING_WEIGHT) {
+        DECIDING_WEIGHT
+    } else {
+        f64::MIN_POSITIVE
+    };
+    let narrowest = |i: usize| {
+        (0..n)
+            .filter(|&k| weight[k] >= deciding)
+            .map(|k| room[k][i])
+            .fold(f64::INFINITY, f64::min)
+    };
+    let (r, l) = (narrowest(0), narrowest(1));
+    if !r.is_finite() {
+        return None;
+    }
+    // People beside the path (where they will be in a moment) push the lane to the other side:
+    // stepping aside towards someone who is coming in from that side meets them.
+    let mut beside = 0.0;
+    for w in walkers {
+        let q = w.at(BESIDE_LOOKAHEAD_S);
+        let Some((k, lat)) = lateral(points, q) else {
+            continue;
+        };
+        if lat.abs() >= BESIDE_M {
+            beside += lat.signum() * ramp(points[k].distance(q), lp.near, lp.far);
+        }
+    }
+    let side = choose_side([r, l], beside, previous, ROOMY * lp.offset);
+    let i = usize::from(side == Side::Left);
+    let mut offset: Vec<f64> = room.iter().map(|r| r[i]).collect();
+    // Limit the slope by shrinking only: a smaller offset on the same side stays in free space.
+    for k in 1..n {
+        let step = SLOPE * points[k].distance(points[k - 1]);
+        offset[k] = offset[k].min(offset[k - 1] + step);
+    }
+    for k in (0..n - 1).rev() {
+        let step = SLOPE * points[k].distance(points[k + 1]);
+        offset[k] = offset[k].min(offset[k + 1] + step);
+    }
+    let mut moved = false;
+    for k in 0..n {
+        if offset[k] > 0.0 {
+            points[k] += side.sign() * offset[k] * right[k];
+            moved = true;
+        }
+    }
+    moved.then_some((side, if side == Side::Right { r } else { l }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fonav_shared_types::geometry::MapSpec;
+
+    /// A corridor along x, free for the robot's centre between y = 0 and y = 2 (walls already
+    /// inflated), 20 m long.
+    fn corridor() -> StaticMap {
+        StaticMap::from_spec(&MapSpec {
+            name: "corridor".into(),
+            boundary: vec![[-1.0, -2.0], [21.0, -2.0], [21.0, 4.0], [-1.0, 4.0]],
+            obstacles: vec![
+                vec![[-1.0, -2.0], [21.0, -2.0], [21.0, 0.0], [-1.0, 0.0]],
+                vec![[-1.0, 2.0], [21.0, 2.0], [21.0, 4.0], [-1.0, 4.0]],
+            ],
+        })
+        .unwrap()
+    }
+
+    /// 21 points 0.2 m apart along y = `y` from x = 0, travelling +x.
+    fn line(y: f64) -> Vec<DVec2> {
+        (0..=20).map(|k| DVec2::new(0.2 * k as f64, y)).collect()
+    }
+
+    fn standing_at(x: f64, y: f64) -> Walker {
+        Walker {
+            position: DVec2::new(x, y),
+            velocity: DVec2::ZERO,
+        }
+    }
+
+    const LANE: LaneParams = LaneParams {
+        offset: 0.6,
+        near: 3.0,
+        far: 5.0,
+    };
+
+    #[test]
+    fn someone_on_the_route_ahead_is_passed_on_the_right() {
+        // Mid-corridor, a person on the path 3 m ahead: every point is within `near` of them,
+        // both sides have the full 0.6 m, so the right (−y) wins: y = 1 − 0.6.
+        let mut pts = line(1.0);
+        let side = keep_aside(&mut pts, &[standing_at(3.0, 1.0)], &LANE, &corridor(), None);
+        assert_eq!(side, Some((Side::Right, 0.6)));
+        assert!(pts.iter().all(|p| (p.y - 0.4).abs() < 1e-9), "{pts:?}");
+        // The shift is across the path only.
+        assert!(
+            pts.iter()
+                .zip(line(1.0))
+                .all(|(p, q)| (p.x - q.x).abs() < 1e-12)
+        );
+    }
+
+    #[test]
+    fn the_side_with_room_wins_and_what_does_not_fit_shrinks() {
+        // Along y = 0.3: 0.3 m of room on the right, 0.6 m on the left → left, y = 0.9.
+        let mut pts = line(0.3);
+        let side = keep_aside(&mut pts, &[standing_at(3.0, 0.3)], &LANE, &corridor(), None);
+        assert_eq!(side, Some((Side::Left, 0.6)));
+        assert!((pts[10].y - 0.9).abs() < 1e-9, "{}", pts[10]);
+        // Along y = 1.75 with the last side "left": the left's 0.25 m is no tie with the
+        // right's 0.6 m, so right it is.
+        let mut pts = line(1.75);
+        let side = keep_aside(
+            &mut pts,
+            &[standing_at(3.0, 1.75)],
+            &LANE,
+            &corridor(),
+            Some(Side::Left),
+        );
+        assert_eq!(side.map(|(s, _)| s), Some(Side::Right));
+        assert!((pts[10].y - 1.15).abs() < 1e-9, "{}", pts[10]);
+    }
+
+    #[test]
+    fn someone_beside_the_route_is_given_the_other_side() {
+        // A person 0.7 m right of the path: stepping right would meet them, so left, y = 1.6.
+        let mut pts = line(1.0);
+        let side = keep_aside(&mut pts, &[standing_at(2.0, 0.3)], &LANE, &corridor(), None);
+        assert_eq!(side.map(|(s, _)| s), Some(Side::Left));
+        assert!((pts[10].y - 1.6).abs() < 1e-9, "{}", pts[10]);
+        // …but a side taken in this encounter is kept while it has room: flipping as people's
+        // offsets cross a threshold swings the reference across their line.
+        let mut pts = line(1.0);
+        let side = keep_aside(
+            &mut pts,
+            &[standing_at(2.0, 0.3)],
+            &LANE,
+            &corridor(),
+            Some(Side::Right),
+        );
+        assert_eq!(side.map(|(s, _)| s), Some(Side::Right));
+        // Where they will be in a second counts: walking in from the left at 1 m/s, they are
+        // 0.7 m left of the path in a second → right.
+        let mut pts = line(1.0);
+        let walker = Walker {
+            position: DVec2::new(2.0, 2.7),
+            velocity: DVec2::new(0.0, -1.0),
+        };
+        let side = keep_aside(&mut pts, &[walker], &LANE, &corridor(), None);
+        assert_eq!(side.map(|(s, _)| s), Some(Side::Right));
+    }
+
+    #[test]
+    fn far_from_everyone_the_route_is_kept_and_the_offset_fades_in() {
+        let mut pts = line(1.0);
+        let none = keep_aside(
+            &mut pts,
+            &[standing_at(15.0, 1.0)],
+            &LANE,
+            &corridor(),
+            None,
+        );
+        assert_eq!(none, None);
+        assert_eq!(pts, line(1.0));
+        // A person at x = 8: points within 3 m of them (x ≥ 5) get the full offset, the start
+        // (8 m away) none, and the ramp between rises by at most 0.5 m per metre.
+        let mut pts = line(1.0);
+        keep_aside(&mut pts, &[standing_at(8.0, 1.0)], &LANE, &corridor(), None);
+        assert_eq!(pts[0], DVec2::new(0.0, 1.0));
+        for w in pts.windows(2) {
+            assert!((w[1].y - w[0].y).abs() <= 0.5 * 0.2 + 1e-9, "{w:?}");
+        }
+        assert!(pts[20].y < 1.0);
+    }
+}
