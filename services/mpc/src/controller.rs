@@ -5,7 +5,7 @@
 use crate::detour;
 use crate::dynamics::state_of;
 use crate::instance::{Instance, Recorder};
-use crate::lane::{self, Side};
+use crate::lane::Lane;
 use crate::neighbours::{self, Lean, Neighbours};
 use crate::params::MpcParams;
 use crate::parked::ParkedFleet;
@@ -40,8 +40,8 @@ pub struct Mpc {
     recorder: Option<Recorder>,
     /// This tick's people with velocities, parked robots and lean.
     neighbours: Neighbours,
-    /// The side the keep-aside lane took last tick (kept while it has room).
-    lane_side: Option<Side>,
+    /// The keep-aside lane (the side it took last tick is kept while it has room).
+    lane: Lane,
     /// Other robots' last positions, for those that stop planning.
     fleet_memory: ParkedFleet,
 }
@@ -80,7 +80,7 @@ impl Mpc {
             work: Workspace::default(),
             recorder: None,
             neighbours: Neighbours::default(),
-            lane_side: None,
+            lane: Lane::default(),
             fleet_memory: ParkedFleet::default(),
         }
     }
@@ -172,7 +172,7 @@ impl Controller for Mpc {
         self.collision = Some(map.inflated(self.p.radius));
         self.previous = None;
         self.warned_inside = false;
-        self.lane_side = None;
+        self.lane.reset();
         self.fleet_memory.clear();
     }
 
@@ -204,15 +204,13 @@ impl Controller for Mpc {
         let nb = &mut self.neighbours;
         neighbours::from_tracks(obs.people, self.p.ts, &mut nb.walkers);
         let aside = self.free.as_ref().and_then(|free| {
-            lane::keep_aside(
+            self.lane.keep_aside(
                 &mut self.local.points,
                 &nb.walkers,
                 &self.p.keep_aside,
                 free,
-                self.lane_side,
             )
         });
-        self.lane_side = aside.map(|(side, _)| side);
         // A lane that moved the reference already says where to pass; only without one (nobody
         // near, or no room on either side) do the predicted tangents lean to the right.
         nb.lean = if aside.is_some() {

@@ -149,92 +149,136 @@ fn choose_side(room: [f64; 2], beside: f64, previous: Option<Side>, roomy: f64) 
     }
 }
 
-/// Moves `points` sideways off the route near `walkers` (see the module documentation) within
-/// `free` (the map inflated by the static margin). `previous` is the side taken last tick, in
-/// this encounter (`None` after a tick without anyone near). Returns the side taken and its
-/// narrowest room near people, or `None` when no point moved.
-pub fn keep_aside(
-    points: &mut [DVec2],
-    walkers: &[Walker],
-    lp: &LaneParams,
-    free: &StaticMap,
-    previous: Option<Side>,
-) -> Option<(Side, f64)> {
-    let n = points.len();
-    if n < 2 || lp.offset <= 0.0 || walkers.is_empty() {
-        return None;
+/// The keep-aside lane of one robot: the side it took last tick and the buffers it reuses.
+#[derive(Debug, Clone, Default)]
+pub struct Lane {
+    side: Option<Side>,
+    weight: Vec<f64>,
+    right: Vec<DVec2>,
+    room: Vec<[f64; 2]>,
+    offset: Vec<f64>,
+}
+
+impl Lane {
+    /// A lane that took `side` last tick.
+    pub fn with_side(side: Side) -> Self {
+        Self {
+            side: Some(side),
+            ..Self::default()
+        }
     }
-    // Per point: weight, right-hand normal, and the room on each side.
-    let mut weight = vec![0.0; n];
-    let mut right = vec![DVec2::ZERO; n];
-    let mut room = vec![[0.0f64; 2]; n];
-    for k in 0..n {
-        let d = walkers
-            .iter()
-            .map(|w| w.position.distance(points[k]))
-            .fold(f64::INFINITY, f64::min);
-        let (a, b) = (points[k.saturating_sub(1)], points[(k + 1).min(n - 1)]);
-        let Some(t) = (b - a).try_normalize() else {
-            continue;
+
+    /// Forgets the side (a new episode).
+    pub fn reset(&mut self) {
+        self.side = None;
+    }
+
+    /// Moves `points` sideways off the route near `walkers` (see the module documentation)
+    /// within `free` (the map inflated by the static margin). Returns the side taken and its
+    /// narrowest room near people, or `None` when no point moved (which also forgets the side,
+    /// so the next encounter chooses afresh).
+    pub fn keep_aside(
+        &mut self,
+        points: &mut [DVec2],
+        walkers: &[Walker],
+        lp: &LaneParams,
+        free: &StaticMap,
+    ) -> Option<(Side, f64)> {
+        let taken = self.place(points, walkers, lp, free);
+        self.side = taken.map(|(side, _)| side);
+        taken
+    }
+
+    fn place(
+        &mut self,
+        points: &mut [DVec2],
+        walkers: &[Walker],
+        lp: &LaneParams,
+        free: &StaticMap,
+    ) -> Option<(Side, f64)> {
+        let n = points.len();
+        if n < 2 || lp.offset <= 0.0 || walkers.is_empty() {
+            return None;
+        }
+        // Per point: weight, right-hand normal, and the room on each side.
+        let (weight, right, room) = (&mut self.weight, &mut self.right, &mut self.room);
+        weight.clear();
+        weight.resize(n, 0.0);
+        right.clear();
+        right.resize(n, DVec2::ZERO);
+        room.clear();
+        room.resize(n, [0.0; 2]);
+        for k in 0..n {
+            let d = walkers
+                .iter()
+                .map(|w| w.position.distance(points[k]))
+                .fold(f64::INFINITY, f64::min);
+            let (a, b) = (points[k.saturating_sub(1)], points[(k + 1).min(n - 1)]);
+            let Some(t) = (b - a).try_normalize() else {
+                continue;
+            };
+            weight[k] = ramp(d, lp.near, lp.far);
+            if weight[k] <= 0.0 {
+                continue;
+            }
+            right[k] = DVec2::new(t.y, -t.x);
+            let want = lp.offset * weight[k];
+            room[k] = [
+                fit(free, points[k], right[k], want),
+                fit(free, points[k], -right[k], want),
+            ];
+        }
+        let deciding = if weight.iter().any(|&w| w >= DECIDING_WEIGHT) {
+            DECIDING_WEIGHT
+        } else {
+            f64::MIN_POSITIVE
         };
-        weight[k] = ramp(d, lp.near, lp.far);
-        if weight[k] <= 0.0 {
-            continue;
-        }
-        right[k] = DVec2::new(t.y, -t.x);
-        let want = lp.offset * weight[k];
-        room[k] = [
-            fit(free, points[k], right[k], want),
-            fit(free, points[k], -right[k], want),
-        ];
-    }
-    let deciding = if weight.iter().any(|&w| w >= DECIDING_WEIGHT) {
-        DECIDING_WEIGHT
-    } else {
-        f64::MIN_POSITIVE
-    };
-    let narrowest = |i: usize| {
-        (0..n)
-            .filter(|&k| weight[k] >= deciding)
-            .map(|k| room[k][i])
-            .fold(f64::INFINITY, f64::min)
-    };
-    let (r, l) = (narrowest(0), narrowest(1));
-    if !r.is_finite() {
-        return None;
-    }
-    // People beside the path (where they will be in a moment) push the lane to the other side:
-    // stepping aside towards someone who is coming in from that side meets them.
-    let mut beside = 0.0;
-    for w in walkers {
-        let q = w.at(BESIDE_LOOKAHEAD_S);
-        let Some((k, lat)) = lateral(points, q) else {
-            continue;
+        let narrowest = |i: usize| {
+            (0..n)
+                .filter(|&k| weight[k] >= deciding)
+                .map(|k| room[k][i])
+                .fold(f64::INFINITY, f64::min)
         };
-        if lat.abs() >= BESIDE_M {
-            beside += lat.signum() * ramp(points[k].distance(q), lp.near, lp.far);
+        let (r, l) = (narrowest(0), narrowest(1));
+        if !r.is_finite() {
+            return None;
         }
-    }
-    let side = choose_side([r, l], beside, previous, ROOMY * lp.offset);
-    let i = usize::from(side == Side::Left);
-    let mut offset: Vec<f64> = room.iter().map(|r| r[i]).collect();
-    // Limit the slope by shrinking only: a smaller offset on the same side stays in free space.
-    for k in 1..n {
-        let step = SLOPE * points[k].distance(points[k - 1]);
-        offset[k] = offset[k].min(offset[k - 1] + step);
-    }
-    for k in (0..n - 1).rev() {
-        let step = SLOPE * points[k].distance(points[k + 1]);
-        offset[k] = offset[k].min(offset[k + 1] + step);
-    }
-    let mut moved = false;
-    for k in 0..n {
-        if offset[k] > 0.0 {
-            points[k] += side.sign() * offset[k] * right[k];
-            moved = true;
+        // People beside the path (where they will be in a moment) push the lane to the other
+        // side: stepping aside towards someone who is coming in from that side meets them.
+        let mut beside = 0.0;
+        for w in walkers {
+            let q = w.at(BESIDE_LOOKAHEAD_S);
+            let Some((k, lat)) = lateral(points, q) else {
+                continue;
+            };
+            if lat.abs() >= BESIDE_M {
+                beside += lat.signum() * ramp(points[k].distance(q), lp.near, lp.far);
+            }
         }
+        let side = choose_side([r, l], beside, self.side, ROOMY * lp.offset);
+        let i = usize::from(side == Side::Left);
+        let offset = &mut self.offset;
+        offset.clear();
+        offset.extend(room.iter().map(|r| r[i]));
+        // Limit the slope by shrinking only: a smaller offset on the same side stays in free
+        // space.
+        for k in 1..n {
+            let step = SLOPE * points[k].distance(points[k - 1]);
+            offset[k] = offset[k].min(offset[k - 1] + step);
+        }
+        for k in (0..n - 1).rev() {
+            let step = SLOPE * points[k].distance(points[k + 1]);
+            offset[k] = offset[k].min(offset[k + 1] + step);
+        }
+        let mut moved = false;
+        for k in 0..n {
+            if offset[k] > 0.0 {
+                points[k] += side.sign() * offset[k] * right[k];
+                moved = true;
+            }
+        }
+        moved.then_some((side, if side == Side::Right { r } else { l }))
     }
-    moved.then_some((side, if side == Side::Right { r } else { l }))
 }
 
 #[cfg(test)]
@@ -279,7 +323,8 @@ mod tests {
         // Mid-corridor, a person on the path 3 m ahead: every point is within `near` of them,
         // both sides have the full 0.6 m, so the right (−y) wins: y = 1 − 0.6.
         let mut pts = line(1.0);
-        let side = keep_aside(&mut pts, &[standing_at(3.0, 1.0)], &LANE, &corridor(), None);
+        let side =
+            Lane::default().keep_aside(&mut pts, &[standing_at(3.0, 1.0)], &LANE, &corridor());
         assert_eq!(side, Some((Side::Right, 0.6)));
         assert!(pts.iter().all(|p| (p.y - 0.4).abs() < 1e-9), "{pts:?}");
         // The shift is across the path only.
@@ -294,18 +339,18 @@ mod tests {
     fn the_side_with_room_wins_and_what_does_not_fit_shrinks() {
         // Along y = 0.3: 0.3 m of room on the right, 0.6 m on the left → left, y = 0.9.
         let mut pts = line(0.3);
-        let side = keep_aside(&mut pts, &[standing_at(3.0, 0.3)], &LANE, &corridor(), None);
+        let side =
+            Lane::default().keep_aside(&mut pts, &[standing_at(3.0, 0.3)], &LANE, &corridor());
         assert_eq!(side, Some((Side::Left, 0.6)));
         assert!((pts[10].y - 0.9).abs() < 1e-9, "{}", pts[10]);
         // Along y = 1.75 with the last side "left": the left's 0.25 m is no tie with the
         // right's 0.6 m, so right it is.
         let mut pts = line(1.75);
-        let side = keep_aside(
+        let side = Lane::with_side(Side::Left).keep_aside(
             &mut pts,
             &[standing_at(3.0, 1.75)],
             &LANE,
             &corridor(),
-            Some(Side::Left),
         );
         assert_eq!(side.map(|(s, _)| s), Some(Side::Right));
         assert!((pts[10].y - 1.15).abs() < 1e-9, "{}", pts[10]);
@@ -315,18 +360,18 @@ mod tests {
     fn someone_beside_the_route_is_given_the_other_side() {
         // A person 0.7 m right of the path: stepping right would meet them, so left, y = 1.6.
         let mut pts = line(1.0);
-        let side = keep_aside(&mut pts, &[standing_at(2.0, 0.3)], &LANE, &corridor(), None);
+        let side =
+            Lane::default().keep_aside(&mut pts, &[standing_at(2.0, 0.3)], &LANE, &corridor());
         assert_eq!(side.map(|(s, _)| s), Some(Side::Left));
         assert!((pts[10].y - 1.6).abs() < 1e-9, "{}", pts[10]);
         // …but a side taken in this encounter is kept while it has room: flipping as people's
         // offsets cross a threshold swings the reference across their line.
         let mut pts = line(1.0);
-        let side = keep_aside(
+        let side = Lane::with_side(Side::Right).keep_aside(
             &mut pts,
             &[standing_at(2.0, 0.3)],
             &LANE,
             &corridor(),
-            Some(Side::Right),
         );
         assert_eq!(side.map(|(s, _)| s), Some(Side::Right));
         // Where they will be in a second counts: walking in from the left at 1 m/s, they are
@@ -336,26 +381,21 @@ mod tests {
             position: DVec2::new(2.0, 2.7),
             velocity: DVec2::new(0.0, -1.0),
         };
-        let side = keep_aside(&mut pts, &[walker], &LANE, &corridor(), None);
+        let side = Lane::default().keep_aside(&mut pts, &[walker], &LANE, &corridor());
         assert_eq!(side.map(|(s, _)| s), Some(Side::Right));
     }
 
     #[test]
     fn far_from_everyone_the_route_is_kept_and_the_offset_fades_in() {
         let mut pts = line(1.0);
-        let none = keep_aside(
-            &mut pts,
-            &[standing_at(15.0, 1.0)],
-            &LANE,
-            &corridor(),
-            None,
-        );
+        let none =
+            Lane::default().keep_aside(&mut pts, &[standing_at(15.0, 1.0)], &LANE, &corridor());
         assert_eq!(none, None);
         assert_eq!(pts, line(1.0));
         // A person at x = 8: points within 3 m of them (x ≥ 5) get the full offset, the start
         // (8 m away) none, and the ramp between rises by at most 0.5 m per metre.
         let mut pts = line(1.0);
-        keep_aside(&mut pts, &[standing_at(8.0, 1.0)], &LANE, &corridor(), None);
+        Lane::default().keep_aside(&mut pts, &[standing_at(8.0, 1.0)], &LANE, &corridor());
         assert_eq!(pts[0], DVec2::new(0.0, 1.0));
         for w in pts.windows(2) {
             assert!((w[1].y - w[0].y).abs() <= 0.5 * 0.2 + 1e-9, "{w:?}");
