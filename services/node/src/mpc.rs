@@ -225,7 +225,9 @@ pub fn run(args: &MpcArgs) -> Result<()> {
         }
         cmd_pub
             .send_copy(
-                CommandMsg::new(header, me, out.command, out.outcome).with_degraded(degraded),
+                CommandMsg::new(header, me, out.command, out.outcome)
+                    .with_degraded(degraded)
+                    .with_docking(mpc.docking()),
             )
             .map_err(|e| ipc("sending the command", &e))?;
         if let Err(e) = cmd_n.notify() {
