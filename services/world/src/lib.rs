@@ -76,6 +76,10 @@ pub struct WorldTotals {
     /// end of an episode (fault injection).
     #[serde(default)]
     pub resumed: u32,
+    /// Each robot's docking index on its reference path as its MPC last reported it, in the
+    /// last episode stepped (what the base hands a restarted MPC).
+    #[serde(default)]
+    pub docking: Vec<u32>,
 }
 
 impl WorldTotals {
@@ -324,12 +328,14 @@ pub fn run(args: &WorldArgs) -> Result<WorldTotals> {
             .map_err(|e| NodeError::Usage(format!("{}: {e}", records_path.display())))?;
         totals.episodes += 1;
         with_watchdog(&mut totals, &watchdog);
+        totals.docking.clone_from(&docking);
         totals.save(&args.node.run_dir)?;
         if out_of_time(global) || !ctx.running() {
             break;
         }
     }
     with_watchdog(&mut totals, &watchdog);
+    totals.docking.clone_from(&docking);
     totals.save(&args.node.run_dir)?;
     Ok(totals)
 }

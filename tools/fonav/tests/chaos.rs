@@ -51,7 +51,54 @@ fn six_kills_in_forty_seconds_all_recover_with_no_hang_and_no_leftovers() {
     assert!((195.0..=205.0).contains(&n("ticks")), "{r}");
     let log = r["kill_log"].as_array().expect("kill log");
     assert!(log.iter().all(|k| k["name"] != "world"), "{r}");
+    assert!(
+        log.iter()
+            .any(|k| k["name"].as_str().is_some_and(|n| n.starts_with("mpc")))
+    );
+    let run_dir = std::path::Path::new(r["run_dir"].as_str().expect("run_dir"));
+    every_base_knows_where_its_robot_is_on_its_route(run_dir);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// What a restarted MPC resumes from: the docking index each base keeps (world.json) must point
+/// at the reference sample where its robot is. (When the MPCs never sent theirs, every base
+/// kept 0, and a robot whose MPC restarted mid-lap drove back towards its route's start.)
+fn every_base_knows_where_its_robot_is_on_its_route(run_dir: &std::path::Path) {
+    let world: Value = serde_json::from_str(
+        &std::fs::read_to_string(run_dir.join("world.json")).expect("world.json"),
+    )
+    .expect("world.json is JSON");
+    let docking = world["docking"].as_array().expect("docking per robot");
+    let records = std::fs::read_to_string(run_dir.join("records.jsonl")).expect("records");
+    let last: Value =
+        serde_json::from_str(records.lines().last().expect("a record")).expect("a record per line");
+    let scenario = fonav_sim::Scenario::load("long-term").expect("built-in scenario");
+    let config = fonav_rt_config::Config::builder()
+        .preset("ral2025-s4-longterm")
+        .build()
+        .expect("preset");
+    let stepper = fonav_sim::Stepper::new(&scenario, &config, 0, 1);
+    assert_eq!(docking.len(), stepper.tasks().len(), "{world}");
+    for (i, task) in stepper.tasks().iter().enumerate() {
+        let d = docking[i].as_u64().expect("an index") as usize;
+        let pose = last["robots"][i]["poses"]
+            .as_array()
+            .and_then(|p| p.last())
+            .expect("a pose");
+        let at = glam::DVec2::new(pose["x"].as_f64().unwrap(), pose["y"].as_f64().unwrap());
+        let docked = task
+            .reference
+            .get(d)
+            .expect("index within the reference")
+            .position;
+        // 40 s in, every robot is metres along its route; the lane and detours keep it within
+        // about a metre of the reference.
+        assert!(d > 10, "robot {i}: docking {d} ({world})");
+        assert!(
+            docked.distance(at) < 1.5,
+            "robot {i} at {at} but its base keeps docking {d} at {docked}"
+        );
+    }
 }
 
 /// The degraded mode: the grouper or the predictor kept down 2 s at a time, so the MPCs get no
