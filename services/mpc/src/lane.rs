@@ -22,9 +22,9 @@ const FIT_STEPS: usize = 5;
 const SIDE_TIE_M: f64 = 0.1;
 /// Most change of offset per metre along the path (keeps the reference smooth).
 const SLOPE: f64 = 0.5;
-/// A lane whose narrowest room near people is at least this share of the offset has room: it
-/// sets the passing side alone (no lean of the predicted tangents on top).
-pub const ROOMY: f64 = 0.5;
+/// The side taken last tick is kept while its narrowest room near people is at least this
+/// share of the offset.
+const ROOMY: f64 = 0.5;
 /// Points weighted at least this much decide the side (the stretch nearest people).
 const DECIDING_WEIGHT: f64 = 0.5;
 /// A person this far to one side of the path is beside it, not on it, m.
