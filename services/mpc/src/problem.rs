@@ -16,10 +16,6 @@ use glam::DVec2;
 
 /// Price of a unit of violation of a "hard" constraint (per metre, linear and quadratic).
 pub const HARD_PRICE: f64 = 1e3;
-/// Price of the constant-velocity discs: a tenth of [`HARD_PRICE`], so where they conflict with
-/// a wall (a person met head-on in a corridor) the plan gives way to the wall, which is certain,
-/// not to where the person would be if they walked on unchanged.
-pub const CVM_PRICE: f64 = 1e3;
 /// Half-planes farther than this from the iterate (beyond the trust region) are left out.
 const PRUNE_BEYOND_M: f64 = 1.0;
 /// How far a half-plane's normal leans to the robot's right when another robot or a moving
@@ -105,7 +101,7 @@ pub fn fleet_at(plan: &Plan, k: usize) -> Option<DVec2> {
     Some(s.position())
 }
 
-/// The hard discs (centre, radius, price) that hold position p_k off people and parked robots beyond
+/// The hard discs (centre, radius) that hold position p_k off people and parked robots beyond
 /// the slot-0 ellipses. The paper's critical constraint is p_{t_k} ∉ D_{t_k} for
 /// t_k ≤ k + N_crit (last row of its MPC problem; eq. 1 is the sufficient condition behind it):
 /// the people *at t_k*. The authors hold p_k off where people stand now, which lets a robot stop
@@ -115,7 +111,7 @@ fn hard_discs<'a>(
     p: &'a MpcParams,
     tp: &'a TickProblem<'_>,
     k: usize,
-) -> impl Iterator<Item = (DVec2, f64, f64)> + 'a {
+) -> impl Iterator<Item = (DVec2, f64)> + 'a {
     let nb = tp.neighbours;
     let walking: &[Walker] = if p.cvm_critical && k <= p.n_crit {
         &nb.walkers
@@ -125,12 +121,8 @@ fn hard_discs<'a>(
     let t = k as f64 * p.ts;
     walking
         .iter()
-        .map(move |w| (w.at(t), p.person_radius + p.extra_hard, CVM_PRICE))
-        .chain(
-            nb.parked
-                .iter()
-                .map(|&c| (c, p.parked_distance, HARD_PRICE)),
-        )
+        .map(move |w| (w.at(t), p.person_radius + p.extra_hard))
+        .chain(nb.parked.iter().map(|&c| (c, p.parked_distance)))
 }
 
 /// Calls `f(k, half-plane, weight_quadratic, weight_linear)` for every obstacle constraint that
@@ -198,10 +190,10 @@ fn for_each_constraint(
                 }
             }
         }
-        for (c, r, price) in hard_discs(p, tp, k) {
+        for (c, r) in hard_discs(p, tp, k) {
             let h = obstacles::disc(c, r, pb, -heading);
             if h.gap < near {
-                f(k, h, price, price);
+                f(k, h, HARD_PRICE, HARD_PRICE);
             }
         }
         for poly in tp.statics {
@@ -403,7 +395,7 @@ pub fn merit(p: &MpcParams, tp: &TickProblem<'_>, u: &[Command], x: &[State]) ->
             }
         }
         j += hard_discs(p, tp, kk)
-            .map(|(c, r, price)| price / HARD_PRICE * hard_price(q.distance(c) - r))
+            .map(|(c, r)| hard_price(q.distance(c) - r))
             .sum::<f64>();
         for poly in tp.statics {
             j += hard_price(obstacles::polygon(poly, q).gap);
