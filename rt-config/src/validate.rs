@@ -195,36 +195,12 @@ fn mpc(c: &Check, cfg: &Config) -> Result<(), Error> {
     for (k, &b) in m.beta.iter().enumerate() {
         c.weight(&format!("mpc.beta[{k}]"), b)?;
     }
-    let crit = m.fleet_crit_distance_m.get();
-    c.real(
-        "mpc.fleet_crit_distance_m",
-        crit,
-        Interval::cc(0.0, 10.0),
+    c.ordered(
+        ("mpc.fleet_crit_distance_m", m.fleet_crit_distance_m.get()),
+        ("mpc.fleet_safe_distance_m", m.fleet_safe_distance_m.get()),
+        10.0,
         "m",
     )?;
-    let safe = m.fleet_safe_distance_m.get();
-    c.real(
-        "mpc.fleet_safe_distance_m",
-        safe,
-        Interval::cc(0.0, 10.0),
-        "m",
-    )?;
-    if safe < crit {
-        return Err(c.conflict(
-            Side {
-                key: "mpc.fleet_safe_distance_m",
-                value: num(safe),
-                allowed: format!("[{}, 10] m", num(crit)),
-                note: format!("at least mpc.fleet_crit_distance_m = {}", num(crit)),
-            },
-            Side {
-                key: "mpc.fleet_crit_distance_m",
-                value: num(crit),
-                allowed: format!("[0, {}] m", num(safe)),
-                note: format!("at most mpc.fleet_safe_distance_m = {}", num(safe)),
-            },
-        ));
-    }
     c.real(
         "mpc.obstacle_extra_m",
         m.obstacle_extra_m.get(),
@@ -281,27 +257,12 @@ fn mpc(c: &Check, cfg: &Config) -> Result<(), Error> {
         Interval::cc(0.0, 2.0),
         "m",
     )?;
-    let near = m.keep_aside_near_m.get();
-    c.real("mpc.keep_aside_near_m", near, Interval::cc(0.0, 20.0), "m")?;
-    let far = m.keep_aside_far_m.get();
-    c.real("mpc.keep_aside_far_m", far, Interval::cc(0.0, 20.0), "m")?;
-    if far < near {
-        return Err(c.conflict(
-            Side {
-                key: "mpc.keep_aside_far_m",
-                value: num(far),
-                allowed: format!("[{}, 20] m", num(near)),
-                note: format!("at least mpc.keep_aside_near_m = {}", num(near)),
-            },
-            Side {
-                key: "mpc.keep_aside_near_m",
-                value: num(near),
-                allowed: format!("[0, {}] m", num(far)),
-                note: format!("at most mpc.keep_aside_far_m = {}", num(far)),
-            },
-        ));
-    }
-    Ok(())
+    c.ordered(
+        ("mpc.keep_aside_near_m", m.keep_aside_near_m.get()),
+        ("mpc.keep_aside_far_m", m.keep_aside_far_m.get()),
+        20.0,
+        "m",
+    )
 }
 
 fn perception(c: &Check, cfg: &Config) -> Result<(), Error> {

@@ -56,6 +56,15 @@ impl Track {
     pub fn current(&self) -> Option<DVec2> {
         self.history.last().copied()
     }
+
+    /// The last displacement (one tick), zero with fewer than two positions: the step the
+    /// constant-velocity model repeats.
+    pub fn last_step(&self) -> DVec2 {
+        match self.history.as_slice() {
+            [.., a, b] => *b - *a,
+            _ => DVec2::ZERO,
+        }
+    }
 }
 
 /// Future positions of every tracked person: `samples[person][step]` holds the sample set for

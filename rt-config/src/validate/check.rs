@@ -177,6 +177,36 @@ impl Check<'_> {
         self.fail(this.key, this.value, allowed)
     }
 
+    /// Two lengths, each in [0, `max`] `unit`, with `lower` ≤ `upper` (a near/far or
+    /// critical/safe pair): `(key, value)` each.
+    pub(crate) fn ordered(
+        &self,
+        (lo_key, lo): (&str, f64),
+        (hi_key, hi): (&str, f64),
+        max: f64,
+        unit: &str,
+    ) -> Result<(), Error> {
+        self.real(lo_key, lo, Interval::cc(0.0, max), unit)?;
+        self.real(hi_key, hi, Interval::cc(0.0, max), unit)?;
+        if hi >= lo {
+            return Ok(());
+        }
+        Err(self.conflict(
+            Side {
+                key: hi_key,
+                value: num(hi),
+                allowed: with_unit(format!("[{}, {}]", num(lo), num(max)), unit),
+                note: format!("at least {lo_key} = {}", num(lo)),
+            },
+            Side {
+                key: lo_key,
+                value: num(lo),
+                allowed: with_unit(format!("[0, {}]", num(hi)), unit),
+                note: format!("at most {hi_key} = {}", num(hi)),
+            },
+        ))
+    }
+
     pub(crate) fn real(
         &self,
         key: &str,

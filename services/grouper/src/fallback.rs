@@ -82,10 +82,7 @@ impl Fallback {
             let Some(&now) = t.history.last() else {
                 continue;
             };
-            let d = match t.history.len() {
-                n if n >= 2 => now - t.history[n - 2],
-                _ => DVec2::ZERO,
-            };
+            let d = t.last_step();
             if !now.is_finite() || !d.is_finite() {
                 continue;
             }

@@ -200,27 +200,9 @@ pub fn around_standing(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fixtures::{corridor, line};
     use fonav_shared_types::geometry::MapSpec;
     use fonav_shared_types::{Ellipse, ObstacleForecast};
-
-    /// A corridor along x, free for the robot's centre between y = 0 and y = 2 (walls already
-    /// inflated), 20 m long.
-    fn corridor() -> StaticMap {
-        StaticMap::from_spec(&MapSpec {
-            name: "corridor".into(),
-            boundary: vec![[-1.0, -2.0], [21.0, -2.0], [21.0, 4.0], [-1.0, 4.0]],
-            obstacles: vec![
-                vec![[-1.0, -2.0], [21.0, -2.0], [21.0, 0.0], [-1.0, 0.0]],
-                vec![[-1.0, 2.0], [21.0, 2.0], [21.0, 4.0], [-1.0, 4.0]],
-            ],
-        })
-        .unwrap()
-    }
-
-    /// 21 points 0.2 m apart along y = `y` from x = 0.
-    fn line(y: f64) -> Vec<DVec2> {
-        (0..=20).map(|k| DVec2::new(0.2 * k as f64, y)).collect()
-    }
 
     #[test]
     fn a_person_standing_near_the_upper_wall_is_passed_below() {

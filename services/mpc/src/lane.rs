@@ -13,6 +13,7 @@
 //! map inflated by the static margin), so in a passage too narrow for it the route is kept.
 
 use crate::neighbours::Walker;
+use crate::problem::segment_closest;
 use fonav_shared_types::StaticMap;
 use glam::DVec2;
 
@@ -42,8 +43,7 @@ fn lateral(points: &[DVec2], q: DVec2) -> Option<(usize, f64)> {
         if l2 < 1e-12 {
             continue;
         }
-        let t = ((q - w[0]).dot(ab) / l2).clamp(0.0, 1.0);
-        let foot = w[0] + t * ab;
+        let foot = segment_closest(q, w[0], w[1]);
         let d2 = foot.distance_squared(q);
         if best.is_none_or(|(b, _, _)| d2 < b) {
             let right = DVec2::new(ab.y, -ab.x) / l2.sqrt();
@@ -160,8 +160,9 @@ pub struct Lane {
 }
 
 impl Lane {
-    /// A lane that took `side` last tick.
-    pub fn with_side(side: Side) -> Self {
+    /// A lane that took `side` last tick (for tests; the controller's lane learns its side).
+    #[cfg(test)]
+    fn with_side(side: Side) -> Self {
         Self {
             side: Some(side),
             ..Self::default()
@@ -284,26 +285,7 @@ impl Lane {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use fonav_shared_types::geometry::MapSpec;
-
-    /// A corridor along x, free for the robot's centre between y = 0 and y = 2 (walls already
-    /// inflated), 20 m long.
-    fn corridor() -> StaticMap {
-        StaticMap::from_spec(&MapSpec {
-            name: "corridor".into(),
-            boundary: vec![[-1.0, -2.0], [21.0, -2.0], [21.0, 4.0], [-1.0, 4.0]],
-            obstacles: vec![
-                vec![[-1.0, -2.0], [21.0, -2.0], [21.0, 0.0], [-1.0, 0.0]],
-                vec![[-1.0, 2.0], [21.0, 2.0], [21.0, 4.0], [-1.0, 4.0]],
-            ],
-        })
-        .unwrap()
-    }
-
-    /// 21 points 0.2 m apart along y = `y` from x = 0, travelling +x.
-    fn line(y: f64) -> Vec<DVec2> {
-        (0..=20).map(|k| DVec2::new(0.2 * k as f64, y)).collect()
-    }
+    use crate::fixtures::{corridor, line};
 
     fn standing_at(x: f64, y: f64) -> Walker {
         Walker {
@@ -318,13 +300,18 @@ mod tests {
         far: 5.0,
     };
 
+    /// `lane` along y = `y` past `walkers` in the corridor: what it returned and the points.
+    fn aside(mut lane: Lane, y: f64, walkers: &[Walker]) -> (Option<(Side, f64)>, Vec<DVec2>) {
+        let mut pts = line(y);
+        let side = lane.keep_aside(&mut pts, walkers, &LANE, &corridor());
+        (side, pts)
+    }
+
     #[test]
     fn someone_on_the_route_ahead_is_passed_on_the_right() {
         // Mid-corridor, a person on the path 3 m ahead: every point is within `near` of them,
         // both sides have the full 0.6 m, so the right (−y) wins: y = 1 − 0.6.
-        let mut pts = line(1.0);
-        let side =
-            Lane::default().keep_aside(&mut pts, &[standing_at(3.0, 1.0)], &LANE, &corridor());
+        let (side, pts) = aside(Lane::default(), 1.0, &[standing_at(3.0, 1.0)]);
         assert_eq!(side, Some((Side::Right, 0.6)));
         assert!(pts.iter().all(|p| (p.y - 0.4).abs() < 1e-9), "{pts:?}");
         // The shift is across the path only.
@@ -338,20 +325,12 @@ mod tests {
     #[test]
     fn the_side_with_room_wins_and_what_does_not_fit_shrinks() {
         // Along y = 0.3: 0.3 m of room on the right, 0.6 m on the left → left, y = 0.9.
-        let mut pts = line(0.3);
-        let side =
-            Lane::default().keep_aside(&mut pts, &[standing_at(3.0, 0.3)], &LANE, &corridor());
+        let (side, pts) = aside(Lane::default(), 0.3, &[standing_at(3.0, 0.3)]);
         assert_eq!(side, Some((Side::Left, 0.6)));
         assert!((pts[10].y - 0.9).abs() < 1e-9, "{}", pts[10]);
         // Along y = 1.75 with the last side "left": the left's 0.25 m is no tie with the
         // right's 0.6 m, so right it is.
-        let mut pts = line(1.75);
-        let side = Lane::with_side(Side::Left).keep_aside(
-            &mut pts,
-            &[standing_at(3.0, 1.75)],
-            &LANE,
-            &corridor(),
-        );
+        let (side, pts) = aside(Lane::with_side(Side::Left), 1.75, &[standing_at(3.0, 1.75)]);
         assert_eq!(side.map(|(s, _)| s), Some(Side::Right));
         assert!((pts[10].y - 1.15).abs() < 1e-9, "{}", pts[10]);
     }
@@ -359,43 +338,31 @@ mod tests {
     #[test]
     fn someone_beside_the_route_is_given_the_other_side() {
         // A person 0.7 m right of the path: stepping right would meet them, so left, y = 1.6.
-        let mut pts = line(1.0);
-        let side =
-            Lane::default().keep_aside(&mut pts, &[standing_at(2.0, 0.3)], &LANE, &corridor());
+        let (side, pts) = aside(Lane::default(), 1.0, &[standing_at(2.0, 0.3)]);
         assert_eq!(side.map(|(s, _)| s), Some(Side::Left));
         assert!((pts[10].y - 1.6).abs() < 1e-9, "{}", pts[10]);
         // …but a side taken in this encounter is kept while it has room: flipping as people's
         // offsets cross a threshold swings the reference across their line.
-        let mut pts = line(1.0);
-        let side = Lane::with_side(Side::Right).keep_aside(
-            &mut pts,
-            &[standing_at(2.0, 0.3)],
-            &LANE,
-            &corridor(),
-        );
+        let (side, _) = aside(Lane::with_side(Side::Right), 1.0, &[standing_at(2.0, 0.3)]);
         assert_eq!(side.map(|(s, _)| s), Some(Side::Right));
         // Where they will be in a second counts: walking in from the left at 1 m/s, they are
         // 0.7 m left of the path in a second → right.
-        let mut pts = line(1.0);
         let walker = Walker {
             position: DVec2::new(2.0, 2.7),
             velocity: DVec2::new(0.0, -1.0),
         };
-        let side = Lane::default().keep_aside(&mut pts, &[walker], &LANE, &corridor());
+        let (side, _) = aside(Lane::default(), 1.0, &[walker]);
         assert_eq!(side.map(|(s, _)| s), Some(Side::Right));
     }
 
     #[test]
     fn far_from_everyone_the_route_is_kept_and_the_offset_fades_in() {
-        let mut pts = line(1.0);
-        let none =
-            Lane::default().keep_aside(&mut pts, &[standing_at(15.0, 1.0)], &LANE, &corridor());
+        let (none, pts) = aside(Lane::default(), 1.0, &[standing_at(15.0, 1.0)]);
         assert_eq!(none, None);
         assert_eq!(pts, line(1.0));
         // A person at x = 8: points within 3 m of them (x ≥ 5) get the full offset, the start
         // (8 m away) none, and the ramp between rises by at most 0.5 m per metre.
-        let mut pts = line(1.0);
-        Lane::default().keep_aside(&mut pts, &[standing_at(8.0, 1.0)], &LANE, &corridor());
+        let (_, pts) = aside(Lane::default(), 1.0, &[standing_at(8.0, 1.0)]);
         assert_eq!(pts[0], DVec2::new(0.0, 1.0));
         for w in pts.windows(2) {
             assert!((w[1].y - w[0].y).abs() <= 0.5 * 0.2 + 1e-9, "{w:?}");

@@ -6,6 +6,8 @@
 pub mod controller;
 pub mod detour;
 pub mod dynamics;
+#[cfg(test)]
+mod fixtures;
 pub mod instance;
 pub mod lane;
 pub mod neighbours;

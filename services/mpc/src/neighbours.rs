@@ -57,13 +57,10 @@ impl Walker {
 pub fn from_tracks(tracks: &[Track], ts: f64, out: &mut Vec<Walker>) {
     out.clear();
     out.extend(tracks.iter().filter_map(|t| {
-        let h = &t.history;
-        let position = *h.last()?;
-        let velocity = match h.len() {
-            n if n >= 2 => (position - h[n - 2]) / ts,
-            _ => DVec2::ZERO,
-        };
-        Some(Walker { position, velocity })
+        Some(Walker {
+            position: t.current()?,
+            velocity: t.last_step() / ts,
+        })
     }));
 }
 

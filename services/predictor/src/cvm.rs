@@ -17,16 +17,12 @@ impl Predictor for ConstantVelocity {
         out.samples.resize_with(tracks.len(), Vec::new);
         for (track, steps) in tracks.iter().zip(out.samples.iter_mut()) {
             out.ids.push(track.id);
-            let h = &track.history;
             // A track with no position yet gets no samples (never a phantom at the origin).
-            let (current, delta) = match h.len() {
-                0 => {
-                    steps.clear();
-                    continue;
-                }
-                1 => (h[0], glam::DVec2::ZERO),
-                n => (h[n - 1], h[n - 1] - h[n - 2]),
+            let Some(current) = track.current() else {
+                steps.clear();
+                continue;
             };
+            let delta = track.last_step();
             steps.resize_with(horizon, Vec::new);
             for (k, s) in steps.iter_mut().enumerate() {
                 s.clear();

@@ -82,12 +82,10 @@ impl Predictor for NoisyConstantVelocity {
             out.ids.push(track.id);
             steps.resize_with(horizon, Vec::new);
             steps.iter_mut().for_each(Vec::clear);
-            let h = &track.history;
-            let (current, delta) = match h.len() {
-                0 => continue,
-                1 => (h[0], DVec2::ZERO),
-                n => (h[n - 1], h[n - 1] - h[n - 2]),
+            let Some(current) = track.current() else {
+                continue;
             };
+            let delta = track.last_step();
             for sample in 0..self.samples {
                 // Standing still has no heading to perturb; skipping the draw changes nothing
                 // but the generator's position.

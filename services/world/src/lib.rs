@@ -200,11 +200,15 @@ pub fn run(args: &WorldArgs) -> Result<WorldTotals> {
     let mut global = first_global;
     let start_ns = monotonic_ns();
     let out_of_time = |g: u64| limit_ticks.is_some_and(|l| g >= l);
-    let with_watchdog = |totals: &mut WorldTotals, w: &CommandWatchdog| {
+    // What `world.json` gets beyond the running counts: the watchdog's (on top of what earlier
+    // worlds of this run counted) and the bases' docking indices.
+    let settle = |totals: &mut WorldTotals, w: &CommandWatchdog, docking: &[u32]| {
         let c = w.counts();
         totals.held_commands = base.0 + c.held;
         totals.brake_events = base.1 + c.brake_events;
         totals.braked_ticks = base.2 + c.braked;
+        totals.docking.clear();
+        totals.docking.extend_from_slice(docking);
     };
     'episodes: for ep in first_episode..max_episodes {
         let mut stepper = Stepper::new(&scenario, &config, ep, run_seed(args.node.seed, ep));
@@ -327,15 +331,13 @@ pub fn run(args: &WorldArgs) -> Result<WorldTotals> {
         writeln!(records, "{line}")
             .map_err(|e| NodeError::Usage(format!("{}: {e}", records_path.display())))?;
         totals.episodes += 1;
-        with_watchdog(&mut totals, &watchdog);
-        totals.docking.clone_from(&docking);
+        settle(&mut totals, &watchdog, &docking);
         totals.save(&args.node.run_dir)?;
         if out_of_time(global) || !ctx.running() {
             break;
         }
     }
-    with_watchdog(&mut totals, &watchdog);
-    totals.docking.clone_from(&docking);
+    settle(&mut totals, &watchdog, &docking);
     totals.save(&args.node.run_dir)?;
     Ok(totals)
 }
