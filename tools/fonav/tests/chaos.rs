@@ -61,7 +61,7 @@ fn six_kills_in_forty_seconds_all_recover_with_no_hang_and_no_leftovers() {
 }
 
 /// What a restarted MPC resumes from: the docking index each base keeps (world.json) must point
-/// at the reference sample where its robot is. (When the MPCs never sent theirs, every base
+/// at the reference sample nearest its robot. (When the MPCs never sent theirs, every base
 /// kept 0, and a robot whose MPC restarted mid-lap drove back towards its route's start.)
 fn every_base_knows_where_its_robot_is_on_its_route(run_dir: &std::path::Path) {
     let world: Value = serde_json::from_str(
@@ -91,12 +91,21 @@ fn every_base_knows_where_its_robot_is_on_its_route(run_dir: &std::path::Path) {
             .get(d)
             .expect("index within the reference")
             .position;
-        // 40 s in, every robot is metres along its route; the lane and detours keep it within
-        // about a metre of the reference.
+        // 40 s in, every robot is metres along its route. It may stand well off it (a robot
+        // giving way to a person at a T-junction turns 2 m into the side aisle), so the docked
+        // sample need not be near the robot, only about as near as any sample of the route is
+        // (0.5 m: the command's docking is one tick older than the pose).
+        let nearest = task
+            .reference
+            .iter()
+            .map(|s| s.position.distance(at))
+            .fold(f64::INFINITY, f64::min);
         assert!(d > 10, "robot {i}: docking {d} ({world})");
         assert!(
-            docked.distance(at) < 1.5,
-            "robot {i} at {at} but its base keeps docking {d} at {docked}"
+            docked.distance(at) < nearest + 0.5,
+            "robot {i} at {at}: its base keeps docking {d} at {docked}, {:.2} m off, but the \
+             route passes {nearest:.2} m from it",
+            docked.distance(at)
         );
     }
 }
