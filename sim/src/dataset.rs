@@ -3,7 +3,7 @@
 //! 20-future samples and written in fonav's CSV format (world metres).
 //!
 //! The authors' `all_data.csv` files are missing (§11 J), so fonav regenerates them with the
-//! generators' rules from [MSC] (`warehouse_object.py`, `zospital_object.py`, `sid_object_v2.py`,
+//! generators' rules from \[MSC\] (`warehouse_object.py`, `zospital_object.py`, `sid_object_v2.py`,
 //! `utils_data.py`). Unlike the authors', every random draw here comes from the seed.
 
 mod continuations;

@@ -19,7 +19,7 @@ pub struct Gait {
     pub stagger: f64,
     /// Social-force parameters, or `None` for a pedestrian that ignores robots.
     pub social_force: Option<SocialForceParams>,
-    /// Blend the heading used by the force clamp towards the goal direction ([EBM2]).
+    /// Blend the heading used by the force clamp towards the goal direction (\[EBM2\]).
     pub blend_desired_heading: bool,
 }
 

@@ -1,5 +1,5 @@
 //! The regenerated warehouse dataset (seed 1) against the authors' 580 WSD trajectories
-//! ([WTA] `data/WSD_1t20_train/<start>/data.csv`, copied under `shared/reference`): step
+//! (\[WTA\] `data/WSD_1t20_train/<start>/data.csv`, copied under `shared/reference`): step
 //! lengths, per-trajectory mean speeds and trajectory lengths must match in distribution.
 //!
 //! Run with `-- --nocapture` to see both sides' statistics.

@@ -24,7 +24,7 @@ struct Args {
     /// Evaluation seed (run r uses run_seed(seed, r), as `fonav eval`).
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Output folder: instances-<scenario>.jsonl, rows-<scenario>.csv, summary.json.
+    /// Output folder: instances-SCENARIO.jsonl, rows-SCENARIO.csv, summary.json.
     #[arg(long, default_value = "runs/bench-mpc")]
     out: PathBuf,
     /// Most instances re-solved per scenario (evenly spaced over the recording).

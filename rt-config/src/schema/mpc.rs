@@ -13,7 +13,7 @@ pub struct MpcConfig {
     pub q_rpd: f64,
     /// Weight on the deviation from the reference speed (`q_vel`).
     pub q_vel: f64,
-    /// Weight on reverse speed, min(0, v)² (`q_reverse`; [EBM2]: 10·`q_vel`).
+    /// Weight on reverse speed, min(0, v)² (`q_reverse`; \[EBM2\] uses 10·`q_vel`).
     pub q_reverse: f64,
     /// Weight on linear acceleration.
     pub q_acc_lin: f64,

@@ -1,4 +1,4 @@
-//! Dynamic Window Approach with constant-velocity predictions, the [WTA] DWA-CVM baseline (§8 of
+//! Dynamic Window Approach with constant-velocity predictions, the \[WTA\] DWA-CVM baseline (§8 of
 //! the reference notes; the paper copies its starred numbers).
 //!
 //! Each tick samples (v, ω) on a grid inside the dynamic window, holds each constant for N ticks
@@ -6,7 +6,7 @@
 //! q_speed·|v − v_target| + q_goal·|end heading error| + q_ref·end deviation from the reference
 //! + q_stc/static clearance + q_dyn/dynamic clearance + q_social·personal-space intrusion.
 //!
-//! The [WTA] thresholds ("static thre 0.5, dynamic thre 0.2") are read as follows. Static: the
+//! The \[WTA\] thresholds ("static thre 0.5, dynamic thre 0.2") are read as follows. Static: the
 //! distance from the robot's centre to an obstacle's surface (0.25 m beyond the 0.25 m radius),
 //! because 0.5 m beyond the radius would close the 1.1 m passages of the warehouse graph (edges
 //! 2–9, 3–10, 16–27). Dynamic: the gap between the robot's and the person's bodies, because 0.2 m
@@ -20,7 +20,7 @@ use fonav_shared_types::{
 };
 use glam::DVec2;
 
-/// Tuning of [`Dwa`]: the [WTA] `dwa_test.yaml` values, plus the thresholds of its cost notes.
+/// Tuning of [`Dwa`]: the \[WTA\] `dwa_test.yaml` values, plus the thresholds of its cost notes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DwaParams {
     /// Rollout length N, ticks.
@@ -48,7 +48,7 @@ pub struct DwaParams {
     pub static_threshold_m: f64,
     /// Smallest gap a rollout may keep between the robot's body and a person's or robot's, m.
     pub dynamic_threshold_m: f64,
-    /// Gap to a person or robot below which the social term counts (fonav's, not [WTA]), m.
+    /// Gap to a person or robot below which the social term counts (fonav's, not \[WTA\]), m.
     pub personal_space_m: f64,
     /// Static clearance beyond which walls and shelves cost nothing, m (fonav's: without it the
     /// 1/d term pulls the robot off its reference towards the widest free space).
@@ -257,7 +257,7 @@ impl Dwa {
     }
 }
 
-/// 1/d − 1/influence inside the influence distance, 0 beyond: the [WTA] 1/d term made continuous
+/// 1/d − 1/influence inside the influence distance, 0 beyond: the \[WTA\] 1/d term made continuous
 /// and local.
 fn inverse_within(d: f64, influence: f64) -> f64 {
     if d < influence {

@@ -15,7 +15,7 @@ const OWN_ELLIPSE_M: f64 = 0.2;
 /// Length over which the reference returns to the path on either side of the detour's flat part.
 const RAMP_M: f64 = 1.5;
 /// Offsets of less than this count as equal when choosing a side.
-const SIDE_TIE_M: f64 = 0.05;
+const OFFSET_TIE_M: f64 = 0.05;
 
 /// A person standing still, as the detour sees them.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -182,8 +182,8 @@ pub fn around_standing(
         let mut sides = [lateral + r, lateral - r];
         // Smaller shift first; on a tie the robot's side, then the right (negative normal).
         sides.sort_by(|a, b| a.abs().total_cmp(&b.abs()));
-        if (sides[0].abs() - sides[1].abs()).abs() < SIDE_TIE_M {
-            let prefer_left = side_of_robot > SIDE_TIE_M;
+        if (sides[0].abs() - sides[1].abs()).abs() < OFFSET_TIE_M {
+            let prefer_left = side_of_robot > OFFSET_TIE_M;
             sides.sort_by_key(|o| (*o > 0.0) != prefer_left);
         }
         for offset in sides {

@@ -20,7 +20,7 @@ use glam::DVec2;
 /// Bisection steps when fitting an offset into the free space (resolution offset / 2^steps).
 const FIT_STEPS: usize = 5;
 /// Sides whose narrowest room differs by less than this are equally good, metres.
-const SIDE_TIE_M: f64 = 0.1;
+const ROOM_TIE_M: f64 = 0.1;
 /// Most change of offset per metre along the path (keeps the reference smooth).
 const SLOPE: f64 = 0.5;
 /// The side taken last tick is kept while its narrowest room near people is at least this
@@ -127,7 +127,7 @@ fn choose_side(room: [f64; 2], beside: f64, previous: Option<Side>, roomy: f64) 
     {
         return p;
     }
-    let roomier = if (r - l).abs() < SIDE_TIE_M {
+    let roomier = if (r - l).abs() < ROOM_TIE_M {
         previous.unwrap_or_default()
     } else if r > l {
         Side::Right
@@ -142,7 +142,7 @@ fn choose_side(room: [f64; 2], beside: f64, previous: Option<Side>, roomy: f64) 
     } else {
         (Side::Right, r)
     };
-    if its_room + SIDE_TIE_M >= 0.5 * r.max(l) {
+    if its_room + ROOM_TIE_M >= 0.5 * r.max(l) {
         away
     } else {
         roomier

@@ -2,7 +2,7 @@
 //! fleet's plans: the people with their velocities, robots parked out of the fleet, and the side
 //! on which people are passed.
 //!
-//! The hard N_crit constraints of [EBM] hold the plan off each person's *current* position. A
+//! The hard N_crit constraints of \[EBM\] hold the plan off each person's *current* position. A
 //! person walking at 1.5 m/s covers 1.5 m of the 1 s critical horizon, so a plan that keeps
 //! exactly the collision distance from where they are now is driven, or stands, where they will
 //! be. Extrapolating each track at constant velocity over N_crit (CVM, the paper's own baseline

@@ -1,6 +1,10 @@
 //! A small QP assembler over Clarabel: minimise ½zᵀPz + qᵀz subject to equality rows and
-//! inequality rows (`aᵀz ≤ b`), built from triplets each SCP iteration. The buffers are kept
-//! between ticks so assembly allocates nothing once warm.
+//! inequality rows (`aᵀz ≤ b`), built from triplets each SCP iteration. The triplet buffers are
+//! kept between ticks, so building a QP allocates nothing once warm; solving it does. Each solve
+//! converts to CSC and sets up a fresh Clarabel solver (about 130 allocations per QP, measured
+//! with a counting allocator). Clarabel's `update_*` calls would avoid that only for an unchanged
+//! sparsity pattern, and ours changes between SCP iterations: half-planes beyond the trust region
+//! are pruned, and zero Jacobian entries are left out.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};

@@ -29,7 +29,7 @@ pub(super) struct WalkRules {
     jitter_px: i32,
 }
 
-/// [MSC] `save_WSD_data`: start nodes `range(1, 30)`, `choice(range(8, 12))` edges,
+/// \[MSC\] `save_WSD_data`: start nodes `range(1, 30)`, `choice(range(8, 12))` edges,
 /// vmax = 10 + randint(1, 5), stagger = 3 + randint(1, 5), 0.1 m/px.
 pub(super) const WAREHOUSE: WalkRules = WalkRules {
     map: "warehouse",
@@ -42,7 +42,7 @@ pub(super) const WAREHOUSE: WalkRules = WalkRules {
     jitter_px: 0,
 };
 
-/// [MSC] `save_ZPD_data` + `zospital_object.return_path`: `choice(range(5, 10))` edges,
+/// \[MSC\] `save_ZPD_data` + `zospital_object.return_path`: `choice(range(5, 10))` edges,
 /// vmax = 8 + randint(1, 14), stagger = 1 + randint(1, 5), ±10 px jitter, 0.05 m/px.
 ///
 /// The authors' script runs 21 start nodes (630 trajectories); the paper says 660, which is all
@@ -60,7 +60,7 @@ pub(super) const HOSPITAL: WalkRules = WalkRules {
     jitter_px: 10,
 };
 
-/// [MSC] `save_SID_data_v2` case 5: 100 per track, speed √1 = 1 m/s, stagger 0.2 m/s.
+/// \[MSC\] `save_SID_data_v2` case 5: 100 per track, speed √1 = 1 m/s, stagger 0.2 m/s.
 pub(super) const CROSSROAD_PER_TRACK: usize = 100;
 pub(super) const CROSSROAD_SPEED: f64 = 1.0;
 pub(super) const CROSSROAD_STAGGER: f64 = 0.2;
