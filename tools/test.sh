@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # Every test of fonav, from a fresh clone (CI runs exactly this via .ci/run): formatting, lints,
-# the Python training package's tests, a smoke training run whose model the Rust tests load,
-# then the whole workspace's tests, sharing one target directory.
+# the docs (rustdoc warnings are errors), the Python training package's tests, a smoke training
+# run whose model the Rust tests load, then the whole workspace's tests, sharing one target
+# directory.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/python-env.sh
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -- -D warnings
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 (cd tools/train && ../../.venv/bin/python -m pytest -q tests)
 
 # Smoke run: a few training steps on a tiny crossroad dataset, exported like a real model.
