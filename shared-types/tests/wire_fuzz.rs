@@ -173,10 +173,13 @@ proptest! {
         let verdict = msg.validate();
         check_common(&msg.header, "Tracks", &verdict)?;
         let mut out = Vec::new();
-        same(&verdict, &msg.to_tracks(&mut out))?;
+        let read = msg.to_tracks(&mut out);
+        same(&verdict, &read)?;
         if verdict.is_ok() {
-            prop_assert_eq!(out.len(), msg.valid_people().count());
-            for (track, slot) in out.iter().zip(msg.valid_people()) {
+            let usable = || msg.valid_people().filter(|s| s.is_finite());
+            prop_assert_eq!(read, Ok(msg.valid_people().count() - usable().count()));
+            prop_assert_eq!(out.len(), usable().count());
+            for (track, slot) in out.iter().zip(usable()) {
                 prop_assert_eq!(track.id, slot.id);
                 prop_assert_eq!(track.history.len(), slot.len as usize);
                 prop_assert!(track.history.iter().all(|p| p.is_finite()));

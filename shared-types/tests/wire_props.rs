@@ -137,7 +137,7 @@ proptest! {
     ) {
         let msg = Tracks::from_tracks(h, &tracks).unwrap();
         let mut out = Vec::new();
-        prop_assert_eq!(msg.to_tracks(&mut out), Ok(()));
+        prop_assert_eq!(msg.to_tracks(&mut out), Ok(0));
         let kept: Vec<Track> = tracks
             .iter()
             .map(|t| Track { id: t.id, history: t.history[t.history.len().saturating_sub(HISTORY)..].to_vec() })
@@ -155,7 +155,13 @@ proptest! {
             let mut m = msg;
             let last = m.people[i].len as usize - 1;
             m.people[i].history[last][1] = bad;
-            prop_assert!(non_finite(m.validate(), i));
+            // One person's bad position drops that person, not the message.
+            prop_assert_eq!(m.validate(), Ok(()));
+            let mut out = Vec::new();
+            prop_assert_eq!(m.to_tracks(&mut out), Ok(1));
+            prop_assert_eq!(m.non_finite_ids().collect::<Vec<_>>(), vec![tracks[i].id]);
+            let others: Vec<u32> = tracks.iter().map(|t| t.id).filter(|&id| id != tracks[i].id).collect();
+            prop_assert_eq!(out.iter().map(|t| t.id).collect::<Vec<_>>(), others);
         }
     }
 

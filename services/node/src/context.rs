@@ -1,12 +1,16 @@
 //! What every service process has: its arguments, the run's configuration and mission, an
-//! iceoryx2 node, a shutdown flag set by SIGTERM/SIGINT, heartbeats, and the wait loop.
+//! iceoryx2 node, a shutdown flag set by SIGTERM/SIGINT, heartbeats, the wait loop, and reading
+//! the tracks every service takes in.
 
 use crate::error::{NodeError, Result, ipc};
 use crate::ports::{self, Ipc};
 use fonav_rt_config::Config;
 use fonav_shared_types::StaticMap;
+use fonav_shared_types::Track;
 use fonav_shared_types::mission::Mission;
-use fonav_shared_types::wire::{Header, Heartbeat, ProcessKind, ServicePrefix, monotonic_ns};
+use fonav_shared_types::wire::{
+    Header, Heartbeat, ProcessKind, ServicePrefix, Tracks, WireError, monotonic_ns,
+};
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::prelude::*;
@@ -172,4 +176,20 @@ pub fn attach<'a>(
 ) -> Result<WaitSetGuard<'a, 'a, Ipc>> {
     ws.attach_notification(listener)
         .map_err(|e| ipc("attaching a listener", &e))
+}
+
+/// Reads a tracks message into `out` (see [`Tracks::to_tracks`]), warning about the people it
+/// left out for a NaN or infinite position: one bad measurement drops that person, not the
+/// tick. Fails only when the message itself is refused.
+pub fn read_tracks(msg: &Tracks, out: &mut Vec<Track>) -> std::result::Result<(), WireError> {
+    if msg.to_tracks(out)? > 0 {
+        // Collecting the ids allocates, but only on a bad tick.
+        let ids: Vec<u32> = msg.non_finite_ids().collect();
+        tracing::warn!(
+            tick = msg.header.tick,
+            ?ids,
+            "people left out: position not finite"
+        );
+    }
+    Ok(())
 }

@@ -3,7 +3,7 @@
 //! and publishes the horizon's ellipses to every MPC.
 
 use crate::by_tick::ByTick;
-use crate::context::{NodeArgs, NodeContext, attach, drain, wait_once, waitset};
+use crate::context::{NodeArgs, NodeContext, attach, drain, read_tracks, wait_once, waitset};
 use crate::error::{Result, ipc};
 use crate::ports;
 use fonav_grouper::Cgf;
@@ -61,7 +61,7 @@ pub fn run(args: &NodeArgs) -> Result<()> {
             .receive()
             .map_err(|e| ipc("receiving tracks", &e))?
         {
-            if let Err(e) = tracks.fill(s.header.tick, |t| s.to_tracks(t)) {
+            if let Err(e) = tracks.fill(s.header.tick, |t| read_tracks(&s, t)) {
                 tracing::warn!("tracks refused: {e}");
             }
         }

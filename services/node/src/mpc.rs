@@ -4,7 +4,7 @@
 //! the fleet they see at tick k+1 is exactly the in-process one.
 
 use crate::by_tick::ByTick;
-use crate::context::{NodeArgs, NodeContext, attach, drain, wait_once, waitset};
+use crate::context::{NodeArgs, NodeContext, attach, drain, read_tracks, wait_once, waitset};
 use crate::error::{NodeError, Result, ipc};
 use crate::ports;
 use fonav_grouper::{Fallback, Freshness};
@@ -131,7 +131,7 @@ pub fn run(args: &MpcArgs) -> Result<()> {
             .receive()
             .map_err(|e| ipc("receiving tracks", &e))?
         {
-            if let Err(e) = tracks.fill(s.header.tick, |t| s.to_tracks(t)) {
+            if let Err(e) = tracks.fill(s.header.tick, |t| read_tracks(&s, t)) {
                 tracing::warn!("tracks refused: {e}");
             }
         }

@@ -2,7 +2,7 @@
 //! straight into the loaned shared-memory sample, which is then converted to probabilities in
 //! place and sent: no copy of a map stack between inference and the grouper.
 
-use crate::context::{NodeArgs, NodeContext, attach, drain, wait_once, waitset};
+use crate::context::{NodeArgs, NodeContext, attach, drain, read_tracks, wait_once, waitset};
 use crate::error::{NodeError, Result, ipc};
 use crate::ports::{self, MAX_STACK_LEN};
 use fonav_latency::LatencyRecorder;
@@ -91,7 +91,7 @@ pub fn run(args: &PredictorArgs) -> Result<()> {
             if let Some(id) = s_hop {
                 rec.record(id, sample.header.age_ns(monotonic_ns()));
             }
-            match sample.to_tracks(&mut tracks) {
+            match read_tracks(&sample, &mut tracks) {
                 Ok(()) => fresh = Some(sample.header.tick),
                 Err(e) => tracing::warn!("tracks refused: {e}"),
             }

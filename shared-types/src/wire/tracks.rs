@@ -1,6 +1,6 @@
 //! `Tracks`: the tracker's people, each with a short position history.
 
-use super::{HISTORY, Header, MAX_PEOPLE, WireError, check_capacity, check_finite, decode_flag};
+use super::{HISTORY, Header, MAX_PEOPLE, WireError, check_capacity, decode_flag};
 use crate::domain::Track;
 use glam::DVec2;
 use iceoryx2::prelude::ZeroCopySend;
@@ -29,6 +29,14 @@ impl TrackSlot {
     /// The used part of the history.
     pub fn positions(&self) -> &[[f64; 2]] {
         &self.history[..(self.len as usize).min(HISTORY)]
+    }
+
+    /// True when every used position is finite (entries at `len..` do not count).
+    pub fn is_finite(&self) -> bool {
+        self.positions()
+            .as_flattened()
+            .iter()
+            .all(|v| v.is_finite())
     }
 }
 
@@ -82,7 +90,9 @@ impl Tracks {
         Ok(())
     }
 
-    /// Checks schema, flags, lengths, finiteness and unique ids. Empty slots are not inspected.
+    /// Checks schema, flags, lengths and unique ids. Empty slots are not inspected. A NaN or
+    /// infinite position is not the message's fault but one person's bad measurement:
+    /// [`to_tracks`](Self::to_tracks) leaves that person out and keeps the others.
     pub fn validate(&self) -> Result<(), WireError> {
         self.header.validate(MESSAGE)?;
         for (i, slot) in self.people.iter().enumerate() {
@@ -99,7 +109,6 @@ impl Tracks {
                     expected: "at least one position",
                 });
             }
-            check_finite(MESSAGE, "history", i, slot.positions().as_flattened())?;
             // Quadratic, but over at most 16 slots: cheaper than any set.
             let repeated = self.people[..i]
                 .iter()
@@ -119,21 +128,29 @@ impl Tracks {
         self.people.iter().filter(|s| s.valid == 1)
     }
 
-    /// Validates, then writes the valid people into `out` in slot order, reusing the `Track`s
-    /// and their history vectors already there. On error `out` is left untouched.
-    pub fn to_tracks(&self, out: &mut Vec<Track>) -> Result<(), WireError> {
+    /// The ids of the valid people whose used history holds a NaN or an infinity.
+    pub fn non_finite_ids(&self) -> impl Iterator<Item = u32> + '_ {
+        self.valid_people().filter(|s| !s.is_finite()).map(|s| s.id)
+    }
+
+    /// Validates, then writes the valid people with finite positions into `out` in slot order,
+    /// reusing the `Track`s and their history vectors already there, and returns how many people
+    /// it left out for a non-finite position (see [`non_finite_ids`](Self::non_finite_ids)). On
+    /// error `out` is left untouched.
+    pub fn to_tracks(&self, out: &mut Vec<Track>) -> Result<usize, WireError> {
         self.validate()?;
-        let n = self.valid_people().count();
+        let usable = || self.valid_people().filter(|s| s.is_finite());
+        let n = usable().count();
         out.truncate(n);
         out.resize_with(n, Track::default);
-        for (track, slot) in out.iter_mut().zip(self.valid_people()) {
+        for (track, slot) in out.iter_mut().zip(usable()) {
             track.id = slot.id;
             track.history.clear();
             track
                 .history
                 .extend(slot.positions().iter().map(|&[x, y]| DVec2::new(x, y)));
         }
-        Ok(())
+        Ok(self.valid_people().count() - n)
     }
 }
 
@@ -175,7 +192,7 @@ mod tests {
 
         // Receiving into a buffer with stale content: it is reused and overwritten.
         let mut out = vec![track(1, &[(0.0, 0.0)]); 5];
-        msg.to_tracks(&mut out).unwrap();
+        assert_eq!(msg.to_tracks(&mut out), Ok(0));
         assert_eq!(out.len(), 2);
         assert_eq!(out[0], tracks[0]);
         assert_eq!(out[1], track(3, &long[2..]));
@@ -235,18 +252,10 @@ mod tests {
         ));
 
         let mut m = good;
-        m.people[0].history[0][1] = f64::NAN;
+        m.header.schema += 1;
         let mut out = vec![track(9, &[(9.0, 9.0)])];
-        assert!(matches!(
-            m.to_tracks(&mut out),
-            Err(WireError::NonFinite { index: 0, .. })
-        ));
+        assert!(m.to_tracks(&mut out).is_err());
         assert_eq!(out, vec![track(9, &[(9.0, 9.0)])], "untouched on error");
-
-        // NaN beyond `len` is not part of the message and is ignored.
-        let mut m = good;
-        m.people[0].history[5][0] = f64::NAN;
-        assert!(m.validate().is_ok());
 
         let mut m = good;
         m.people[0].len = 9;
@@ -272,5 +281,28 @@ mod tests {
         let mut m = good;
         m.people[0].len = 0;
         assert!(matches!(m.validate(), Err(WireError::OutOfRange { .. })));
+    }
+
+    #[test]
+    fn a_person_with_a_non_finite_position_is_left_out_and_the_others_kept() {
+        let tracks = [
+            track(1, &[(0.0, 0.0), (0.5, 0.0)]),
+            track(2, &[(3.0, 1.0), (3.0, 1.5)]),
+            track(3, &[(6.0, 2.0)]),
+        ];
+        let mut m = Tracks::from_tracks(Header::at(0, 0, 0), &tracks).unwrap();
+        m.people[1].history[0][1] = f64::NAN;
+        m.people[2].history[0][0] = f64::NEG_INFINITY;
+        assert!(m.validate().is_ok());
+        let mut out = Vec::new();
+        assert_eq!(m.to_tracks(&mut out), Ok(2));
+        assert_eq!(out, vec![tracks[0].clone()]);
+        assert_eq!(m.non_finite_ids().collect::<Vec<_>>(), vec![2, 3]);
+
+        // NaN beyond `len` is not part of the message and is ignored.
+        let mut m = Tracks::from_tracks(Header::at(0, 0, 0), &tracks).unwrap();
+        m.people[0].history[5][0] = f64::NAN;
+        assert_eq!(m.to_tracks(&mut out), Ok(0));
+        assert_eq!(out.len(), 3);
     }
 }
