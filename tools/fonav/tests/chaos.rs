@@ -81,26 +81,28 @@ fn every_base_knows_where_its_robot_is_on_its_route(run_dir: &std::path::Path) {
     assert_eq!(docking.len(), stepper.tasks().len(), "{world}");
     for (i, task) in stepper.tasks().iter().enumerate() {
         let d = docking[i].as_u64().expect("an index") as usize;
-        let pose = last["robots"][i]["poses"]
-            .as_array()
-            .and_then(|p| p.last())
-            .expect("a pose");
+        let poses = last["robots"][i]["poses"].as_array().expect("poses");
+        let pose = poses.last().expect("a pose");
         let at = glam::DVec2::new(pose["x"].as_f64().unwrap(), pose["y"].as_f64().unwrap());
         let docked = task
             .reference
             .get(d)
             .expect("index within the reference")
             .position;
-        // 40 s in, every robot is metres along its route. It may stand well off it (a robot
-        // giving way to a person at a T-junction turns 2 m into the side aisle), so the docked
-        // sample need not be near the robot, only about as near as any sample of the route is
-        // (0.5 m: the command's docking is one tick older than the pose).
+        // A robot may stand well off its route (giving way to a person at a T-junction it
+        // turns 2 m into the side aisle), so the docked sample need not be near the robot, only
+        // about as near as any sample of the route is (0.5 m: the command's docking is one tick
+        // older than the pose).
         let nearest = task
             .reference
             .iter()
             .map(|s| s.position.distance(at))
             .fold(f64::INFINITY, f64::min);
-        assert!(d > 10, "robot {i}: docking {d} ({world})");
+        // 10 s into an episode every robot is metres along its route. (A collision ends an
+        // episode, and the next one starts from each route's start.)
+        if poses.len() > 50 {
+            assert!(d > 10, "robot {i}: docking {d} ({world})");
+        }
         assert!(
             docked.distance(at) < nearest + 0.5,
             "robot {i} at {at}: its base keeps docking {d} at {docked}, {:.2} m off, but the \
