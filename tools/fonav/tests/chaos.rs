@@ -77,12 +77,15 @@ fn every_base_knows_where_its_robot_is_on_its_route(run_dir: &std::path::Path) {
         .preset("ral2025-s4-longterm")
         .build()
         .expect("preset");
+    let episode_ticks = last["ticks"].as_u64().expect("the episode's ticks");
     let stepper = fonav_sim::Stepper::new(&scenario, &config, 0, 1);
     assert_eq!(docking.len(), stepper.tasks().len(), "{world}");
     for (i, task) in stepper.tasks().iter().enumerate() {
         let d = docking[i].as_u64().expect("an index") as usize;
-        let poses = last["robots"][i]["poses"].as_array().expect("poses");
-        let pose = poses.last().expect("a pose");
+        let pose = last["robots"][i]["poses"]
+            .as_array()
+            .and_then(|p| p.last())
+            .expect("a pose");
         let at = glam::DVec2::new(pose["x"].as_f64().unwrap(), pose["y"].as_f64().unwrap());
         let docked = task
             .reference
@@ -98,9 +101,9 @@ fn every_base_knows_where_its_robot_is_on_its_route(run_dir: &std::path::Path) {
             .iter()
             .map(|s| s.position.distance(at))
             .fold(f64::INFINITY, f64::min);
-        // 10 s into an episode every robot is metres along its route. (A collision ends an
-        // episode, and the next one starts from each route's start.)
-        if poses.len() > 50 {
+        // 10 s (50 ticks) into an episode every robot is metres along its route. (A collision
+        // ends an episode, and the next one starts from each route's start.)
+        if episode_ticks > 50 {
             assert!(d > 10, "robot {i}: docking {d} ({world})");
         }
         assert!(
