@@ -1,58 +1,46 @@
 //! The crate's one error type.
 
-use fonav_shared_types::wire::WireError;
-
-/// What can stop a service process.
+/// What can stop an on-robot service shell.
 #[derive(Debug, thiserror::Error)]
 pub enum NodeError {
-    /// An iceoryx2 call failed.
-    #[error("iceoryx2: {what}: {message}")]
-    Ipc {
-        /// What was being done.
-        what: String,
-        /// iceoryx2's message.
-        message: String,
-    },
-    /// The configuration in the run directory is unusable.
-    #[error("config: {0}")]
-    Config(#[from] fonav_rt_config::Error),
-    /// The mission file is unusable.
-    #[error("mission: {0}")]
-    Mission(#[from] fonav_shared_types::mission::MissionError),
+    /// The iceoryx2 layer, the run directory or a message failed.
+    #[error(transparent)]
+    Ipc(#[from] fonav_ipc::Error),
     /// The predictor could not start.
     #[error("predictor: {0}")]
     Predictor(#[from] fonav_predictor::Error),
-    /// A message could not be built.
-    #[error("wire: {0}")]
-    Wire(#[from] WireError),
-    /// The latency recorder could not start.
-    #[error("latency: {0}")]
-    Latency(#[from] fonav_latency::LatencyError),
-    /// Bad arguments.
+    /// Bad arguments or a model that does not fit the pipeline.
     #[error("{0}")]
     Usage(String),
-    /// A peer did not show up in time.
-    #[error("timed out: {0}")]
-    Timeout(String),
 }
 
 impl NodeError {
     /// The process exit code: 2 for bad input (arguments, config, mission, model), 1 otherwise.
     pub fn exit_code(&self) -> i32 {
         match self {
-            Self::Config(_) | Self::Mission(_) | Self::Usage(_) => 2,
+            Self::Ipc(e) => e.exit_code(),
             Self::Predictor(e) if e.is_bad_input() => 2,
-            _ => 1,
+            Self::Predictor(_) => 1,
+            Self::Usage(_) => 2,
         }
     }
 }
 
-/// An [`NodeError::Ipc`] for a failed iceoryx2 call while doing `what`.
-pub fn ipc(what: &str, e: &dyn std::fmt::Display) -> NodeError {
-    NodeError::Ipc {
-        what: what.into(),
-        message: e.to_string(),
+impl From<fonav_latency::LatencyError> for NodeError {
+    fn from(e: fonav_latency::LatencyError) -> Self {
+        Self::Ipc(e.into())
     }
+}
+
+impl From<fonav_shared_types::wire::WireError> for NodeError {
+    fn from(e: fonav_shared_types::wire::WireError) -> Self {
+        Self::Ipc(e.into())
+    }
+}
+
+/// An iceoryx2 failure while doing `what`, as a [`NodeError`].
+pub(crate) fn ipc(what: &str, e: &dyn std::fmt::Display) -> NodeError {
+    fonav_ipc::ipc(what, e).into()
 }
 
 /// Results of this crate.

@@ -2,11 +2,11 @@
 //! samples the stack where the predictor left it in shared memory, clusters the samples (CGF)
 //! and publishes the horizon's ellipses to every MPC.
 
-use crate::by_tick::ByTick;
-use crate::context::{NodeArgs, NodeContext, attach, drain, read_tracks, wait_once, waitset};
 use crate::error::{Result, ipc};
-use crate::ports;
 use fonav_grouper::Cgf;
+use fonav_ipc::ByTick;
+use fonav_ipc::ports;
+use fonav_ipc::{NodeArgs, NodeContext, attach, drain, read_tracks, wait_once, waitset};
 use fonav_latency::LatencyRecorder;
 use fonav_predictor::energy::{MapSampler, MapStack, PersonMaps};
 use fonav_shared_types::raster::Grid;

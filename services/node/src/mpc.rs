@@ -3,11 +3,11 @@
 //! the world has every command of tick k, every plan of tick k is in the other MPCs' queues —
 //! the fleet they see at tick k+1 is exactly the in-process one.
 
-use crate::by_tick::ByTick;
-use crate::context::{NodeArgs, NodeContext, attach, drain, read_tracks, wait_once, waitset};
 use crate::error::{NodeError, Result, ipc};
-use crate::ports;
 use fonav_grouper::{Fallback, Freshness};
+use fonav_ipc::ByTick;
+use fonav_ipc::ports;
+use fonav_ipc::{NodeArgs, NodeContext, attach, drain, read_tracks, wait_once, waitset};
 use fonav_latency::LatencyRecorder;
 use fonav_mpc::{Mpc, MpcParams};
 use fonav_shared_types::wire::{CommandMsg, PlanMsg, ProcessKind, monotonic_ns};
@@ -55,7 +55,7 @@ pub fn run(args: &MpcArgs) -> Result<()> {
     let plan_pub = ports::robot_plan(node, prefix, me)?.publisher()?;
     let plan_subs = (0..robots)
         .map(|j| ports::robot_plan(node, prefix, j).and_then(|c| c.subscriber()))
-        .collect::<Result<Vec<_>>>()?;
+        .collect::<fonav_ipc::Result<Vec<_>>>()?;
     let process = format!("mpc-{me}");
     let rec = LatencyRecorder::builder()
         .stage("mpc_tick", 100.0)

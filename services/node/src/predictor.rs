@@ -2,9 +2,9 @@
 //! straight into the loaned shared-memory sample, which is then converted to probabilities in
 //! place and sent: no copy of a map stack between inference and the grouper.
 
-use crate::context::{NodeArgs, NodeContext, attach, drain, read_tracks, wait_once, waitset};
 use crate::error::{NodeError, Result, ipc};
-use crate::ports::{self, MAX_STACK_LEN};
+use fonav_ipc::ports::{self, MAX_STACK_LEN};
+use fonav_ipc::{NodeArgs, NodeContext, attach, drain, read_tracks, wait_once, waitset};
 use fonav_latency::LatencyRecorder;
 use fonav_predictor::energy::{MapInference, PersonMaps};
 use fonav_shared_types::Track;

@@ -17,7 +17,7 @@ struct Cli {
 }
 
 fn main() {
-    fonav_node::init_logging();
+    fonav_ipc::init_logging();
     let cli = Cli::parse();
     let spec = match LaunchSpec::load(&cli.launch) {
         Ok(s) => s,

@@ -7,9 +7,9 @@
 //! killed and restarted). Every service exists before the first child starts (notes §3.6).
 
 use crate::launch::{LaunchSpec, ProcessSpec};
-use fonav_node::error::ipc;
-use fonav_node::ports::{self, AllServices, Ipc};
-use fonav_node::{NodeError, Result};
+use fonav_ipc::ipc;
+use fonav_ipc::ports::{self, AllServices, Ipc};
+use fonav_ipc::{Error as NodeError, Result};
 use fonav_shared_types::wire::{Heartbeat, ServicePrefix};
 use iceoryx2::node::NodeState;
 use iceoryx2::port::subscriber::Subscriber;

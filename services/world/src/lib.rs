@@ -17,10 +17,10 @@
 mod ready;
 pub mod watchdog;
 
+use fonav_ipc::ipc;
+use fonav_ipc::{Error as NodeError, NodeArgs, NodeContext, Result, ports};
+use fonav_ipc::{attach, drain, wait_once, waitset};
 use fonav_latency::LatencyRecorder;
-use fonav_node::context::{attach, drain, wait_once, waitset};
-use fonav_node::error::ipc;
-use fonav_node::{NodeArgs, NodeContext, NodeError, Result, ports};
 use fonav_shared_types::wire::{ProcessKind, RobotState, monotonic_ns};
 use fonav_shared_types::{Command, Outcome, Track};
 use fonav_sim::{Scenario, Stepper, run_seed};

@@ -12,7 +12,7 @@ struct Cli {
 }
 
 fn main() {
-    fonav_node::init_logging();
+    fonav_ipc::init_logging();
     if let Err(e) = fonav_world::run(&Cli::parse().args) {
         eprintln!("fonav-world: {e}");
         std::process::exit(e.exit_code());

@@ -16,9 +16,12 @@ pub enum CliError {
     /// The learned predictor could not start.
     #[error("predictor: {0}")]
     Predictor(#[from] fonav_predictor::Error),
-    /// A pipeline service failed.
+    /// An on-robot pipeline service failed.
     #[error("{0}")]
     Node(#[from] fonav_node::NodeError),
+    /// The iceoryx2 layer (world, supervisor) failed.
+    #[error("{0}")]
+    Ipc(#[from] fonav_ipc::Error),
     /// A file could not be written or read.
     #[error("{context}: {source}")]
     Io {
@@ -40,6 +43,7 @@ impl CliError {
             Self::Predictor(e) if e.is_bad_input() => 2,
             Self::Predictor(_) => 1,
             Self::Node(e) => e.exit_code(),
+            Self::Ipc(e) => e.exit_code(),
             Self::Io { .. } | Self::Run(_) => 1,
         }
     }

@@ -21,11 +21,10 @@ pub enum NodeCommand {
 /// Runs the service until it is done or stopped.
 pub fn run(cmd: &NodeCommand) -> Result<(), CliError> {
     iceoryx2::prelude::set_log_level(iceoryx2::prelude::LogLevel::Error);
-    let result = match cmd {
-        NodeCommand::World(a) => fonav_world::run(a).map(|_| ()),
-        NodeCommand::Predictor(a) => predictor::run(a),
-        NodeCommand::Grouper(a) => grouper::run(a),
-        NodeCommand::Mpc(a) => mpc::run(a),
-    };
-    result.map_err(CliError::from)
+    match cmd {
+        NodeCommand::World(a) => fonav_world::run(a).map(|_| ()).map_err(CliError::from),
+        NodeCommand::Predictor(a) => predictor::run(a).map_err(CliError::from),
+        NodeCommand::Grouper(a) => grouper::run(a).map_err(CliError::from),
+        NodeCommand::Mpc(a) => mpc::run(a).map_err(CliError::from),
+    }
 }

@@ -2,7 +2,7 @@
 //! iceoryx2 node, a shutdown flag set by SIGTERM/SIGINT, heartbeats, the wait loop, and reading
 //! the tracks every service takes in.
 
-use crate::error::{NodeError, Result, ipc};
+use crate::error::{Error, Result, ipc};
 use crate::ports::{self, Ipc};
 use fonav_rt_config::Config;
 use fonav_shared_types::StaticMap;
@@ -75,10 +75,10 @@ impl NodeContext {
         let shutdown = Arc::new(AtomicBool::new(false));
         for sig in [signal_hook::consts::SIGTERM, signal_hook::consts::SIGINT] {
             signal_hook::flag::register(sig, Arc::clone(&shutdown))
-                .map_err(|e| NodeError::Usage(format!("installing a signal handler: {e}")))?;
+                .map_err(|e| Error::Usage(format!("installing a signal handler: {e}")))?;
         }
-        let prefix = ServicePrefix::new(&args.prefix)
-            .map_err(|e| NodeError::Usage(format!("--prefix: {e}")))?;
+        let prefix =
+            ServicePrefix::new(&args.prefix).map_err(|e| Error::Usage(format!("--prefix: {e}")))?;
         let config = Config::builder()
             .file(args.run_dir.join("config.toml"))
             .build()?;

@@ -7,7 +7,7 @@
 //! everywhere: with it off, a subscriber killed while its queue is full blocks `send()` (notes
 //! §3.5). Every topic is paired with an event service of the same name for the wake-up.
 
-use crate::error::{NodeError, Result, ipc};
+use crate::error::{Error, Result, ipc};
 use fonav_shared_types::wire::services as names;
 use fonav_shared_types::wire::{
     CommandMsg, EllipseSet, Heartbeat, PlanMsg, ProbMapStackHeader, RobotState, ServicePrefix,
@@ -281,7 +281,7 @@ impl AllServices {
     /// Opens or creates them all.
     pub fn open(node: &Node<Ipc>, p: &ServicePrefix, robots: usize) -> Result<Self> {
         if robots > MAX_ROBOTS {
-            return Err(NodeError::Usage(format!(
+            return Err(Error::Usage(format!(
                 "{robots} robots; the pipeline supports at most {MAX_ROBOTS}"
             )));
         }
