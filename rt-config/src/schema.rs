@@ -140,8 +140,22 @@ pub struct EvalConfig {
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Deadlines {
-    /// Prediction budget per pedestrian in seconds, > 0.
+    /// Prediction budget per pedestrian in seconds, > 0 (latency reports).
     pub inference_per_person_s: Seconds,
+    /// Budget of a whole predictor tick (all people), seconds, > 0 (latency reports).
+    pub predict_tick_s: Seconds,
+    /// Budget of each predictor stage outside ONNX Runtime (input tensor, probabilities),
+    /// seconds, > 0 (latency reports).
+    pub predictor_stage_s: Seconds,
+    /// Budget of a grouper tick (sampling, DBSCAN, Gaussian fits), seconds, > 0 (latency reports).
+    pub grouping_s: Seconds,
+    /// Budget of one shared-memory hop (stamp to receipt), seconds, > 0 (latency reports).
+    pub hop_s: Seconds,
+    /// Budget from the tracks of a tick to the last command of that tick, seconds, > 0
+    /// (latency reports).
+    pub tracks_to_command_s: Seconds,
+    /// Budget of the world's lateness at a tick boundary, seconds, > 0 (latency reports).
+    pub tick_jitter_s: Seconds,
     /// The world/base brakes if no fresh command arrives within this, seconds, > 0.
     pub command_timeout_s: Seconds,
     /// A prediction older than this many ticks is stale, >= 0.

@@ -333,12 +333,17 @@ fn eval_and_deadlines(c: &Check, cfg: &Config) -> Result<(), Error> {
     c.count("eval.warmup_ticks", e.warmup_ticks, 0, 1000)?;
 
     let d = &cfg.deadlines;
-    c.real(
-        "deadlines.inference_per_person_s",
-        d.inference_per_person_s.get(),
-        Interval::gt(0.0),
-        "s",
-    )?;
+    for (key, v) in [
+        ("deadlines.inference_per_person_s", d.inference_per_person_s),
+        ("deadlines.predict_tick_s", d.predict_tick_s),
+        ("deadlines.predictor_stage_s", d.predictor_stage_s),
+        ("deadlines.grouping_s", d.grouping_s),
+        ("deadlines.hop_s", d.hop_s),
+        ("deadlines.tracks_to_command_s", d.tracks_to_command_s),
+        ("deadlines.tick_jitter_s", d.tick_jitter_s),
+    ] {
+        c.real(key, v.get(), Interval::gt(0.0), "s")?;
+    }
     c.real(
         "deadlines.command_timeout_s",
         d.command_timeout_s.get(),
