@@ -55,6 +55,62 @@ pub struct Proc {
     consecutive: usize,
 }
 
+impl Proc {
+    /// The instance exited with `code` (None: killed by a signal): the run ends if it was the
+    /// main process, else a restart is scheduled after its backoff.
+    fn exited(
+        &mut self,
+        code: Option<i32>,
+        now: Instant,
+        backoff_s: &[f64],
+        events: &mut Vec<Event>,
+    ) {
+        self.child = None;
+        self.last_exit = code;
+        events.push(Event::Died {
+            name: self.spec.name.clone(),
+            code,
+        });
+        // The main process ends the run, unless fault injection killed it.
+        if self.spec.main && self.down_until.is_none() {
+            self.state = ProcState::Exited;
+            events.push(Event::MainExited { code });
+            return;
+        }
+        // Backoff is for crash loops: an instance that got as far as a heartbeat (or ran for a
+        // while) died of something else, such as a fault-injection kill, and is restarted at once.
+        let was_ready = self.last_beat.is_some_and(|b| b >= self.started);
+        if was_ready || now.saturating_duration_since(self.started) > Duration::from_secs(10) {
+            self.consecutive = 0;
+        }
+        let wait = backoff_s[self.consecutive.min(backoff_s.len() - 1)];
+        self.consecutive += 1;
+        self.died_at.get_or_insert(now);
+        let backoff = now + Duration::from_secs_f64(wait);
+        self.restart_at = Some(self.down_until.take().map_or(backoff, |d| d.max(backoff)));
+        self.state = ProcState::Restarting;
+    }
+
+    /// Kills the instance if it has been silent longer than allowed (`hang_s` once running;
+    /// start-up, which loads models, gets at least 30 s).
+    fn check_hang(&mut self, hang_s: f64, now: Instant, events: &mut Vec<Event>) {
+        let silent = now.saturating_duration_since(self.last_beat.unwrap_or(self.started));
+        let allowed = if self.last_beat.is_some() {
+            hang_s
+        } else {
+            hang_s.max(30.0)
+        };
+        if silent.as_secs_f64() > allowed {
+            tracing::warn!("{} silent for {silent:?}: killing it", self.spec.name);
+            // SAFETY: kill(2) on our own unreaped child.
+            unsafe { libc::kill(self.pid as libc::pid_t, libc::SIGKILL) };
+            events.push(Event::Hung {
+                name: self.spec.name.clone(),
+            });
+        }
+    }
+}
+
 /// Something that happened during [`Supervisor::poll`].
 #[derive(Debug, Clone, PartialEq)]
 pub enum Event {
@@ -213,7 +269,33 @@ impl Supervisor {
     pub fn poll(&mut self) -> Result<Vec<Event>> {
         let mut events = Vec::new();
         let now = Instant::now();
-        // Heartbeats, by pid: a restarted process has a new one.
+        self.read_heartbeats(now, &mut events)?;
+        let hang = self.spec.hang_timeout_s;
+        for i in 0..self.procs.len() {
+            let p = &mut self.procs[i];
+            if let Some(child) = p.child.as_mut() {
+                match child.try_wait() {
+                    Ok(Some(status)) => {
+                        p.exited(status.code(), now, &self.spec.backoff_s, &mut events)
+                    }
+                    Ok(None) => p.check_hang(hang, now, &mut events),
+                    Err(e) => tracing::warn!("waiting for {}: {e}", p.spec.name),
+                }
+            } else if p.state == ProcState::Restarting && p.restart_at.is_some_and(|t| now >= t) {
+                p.restarts += 1;
+                self.janitor();
+                self.spawn(i)?;
+            }
+        }
+        if self.last_janitor.elapsed() > Duration::from_millis(500) {
+            self.janitor();
+        }
+        Ok(events)
+    }
+
+    /// Marks every process that heartbeated (matched by pid: a restarted process has a new one)
+    /// alive; a restarted one's first heartbeat ends its recovery.
+    fn read_heartbeats(&mut self, now: Instant, events: &mut Vec<Event>) -> Result<()> {
         while let Some(s) = self
             .heartbeats
             .receive()
@@ -238,71 +320,7 @@ impl Supervisor {
                 }
             }
         }
-        for i in 0..self.procs.len() {
-            let hang = self.spec.hang_timeout_s;
-            let p = &mut self.procs[i];
-            if let Some(child) = p.child.as_mut() {
-                match child.try_wait() {
-                    Ok(Some(status)) => {
-                        p.child = None;
-                        p.last_exit = status.code();
-                        events.push(Event::Died {
-                            name: p.spec.name.clone(),
-                            code: status.code(),
-                        });
-                        // The main process ends the run, unless fault injection killed it.
-                        if p.spec.main && p.down_until.is_none() {
-                            p.state = ProcState::Exited;
-                            events.push(Event::MainExited {
-                                code: status.code(),
-                            });
-                            continue;
-                        }
-                        // Backoff is for crash loops: an instance that got as far as a
-                        // heartbeat (or ran for a while) died of something else, such as a
-                        // fault-injection kill, and is restarted at once.
-                        let was_ready = p.last_beat.is_some_and(|b| b >= p.started);
-                        if was_ready || p.started.elapsed() > Duration::from_secs(10) {
-                            p.consecutive = 0;
-                        }
-                        let b = &self.spec.backoff_s;
-                        let wait = b[p.consecutive.min(b.len() - 1)];
-                        p.consecutive += 1;
-                        p.died_at.get_or_insert(now);
-                        let backoff = now + Duration::from_secs_f64(wait);
-                        p.restart_at =
-                            Some(p.down_until.take().map_or(backoff, |d| d.max(backoff)));
-                        p.state = ProcState::Restarting;
-                    }
-                    Ok(None) => {
-                        let silent = p.last_beat.map_or(p.started, |b| b).elapsed();
-                        // Start-up (model loading) gets a longer allowance than a running tick.
-                        let allowed = if p.last_beat.is_some() {
-                            hang
-                        } else {
-                            hang.max(30.0)
-                        };
-                        if silent.as_secs_f64() > allowed {
-                            tracing::warn!("{} silent for {silent:?}: killing it", p.spec.name);
-                            // SAFETY: kill(2) on our own unreaped child.
-                            unsafe { libc::kill(p.pid as libc::pid_t, libc::SIGKILL) };
-                            events.push(Event::Hung {
-                                name: p.spec.name.clone(),
-                            });
-                        }
-                    }
-                    Err(e) => tracing::warn!("waiting for {}: {e}", p.spec.name),
-                }
-            } else if p.state == ProcState::Restarting && p.restart_at.is_some_and(|t| now >= t) {
-                p.restarts += 1;
-                self.janitor();
-                self.spawn(i)?;
-            }
-        }
-        if self.last_janitor.elapsed() > Duration::from_millis(500) {
-            self.janitor();
-        }
-        Ok(events)
+        Ok(())
     }
 
     /// Removes what dead nodes left behind (nothing is freed until someone does, notes §3.8).
@@ -381,5 +399,95 @@ impl Drop for Supervisor {
         if self.procs.iter().any(|p| p.child.is_some()) {
             self.stop_all();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn proc(main: bool, started: Instant) -> Proc {
+        Proc {
+            spec: ProcessSpec {
+                name: "mpc-0".into(),
+                program: "fonav".into(),
+                args: vec![],
+                core: None,
+                main,
+            },
+            state: ProcState::Running,
+            restarts: 0,
+            tick: 0,
+            last_exit: None,
+            child: None,
+            // No such process: check_hang's kill(2) must not hit anything real.
+            pid: u32::MAX / 2,
+            started,
+            last_beat: None,
+            restart_at: None,
+            died_at: None,
+            down_until: None,
+            consecutive: 0,
+        }
+    }
+
+    const BACKOFF: [f64; 3] = [0.05, 0.2, 1.0];
+
+    #[test]
+    fn a_crash_loop_backs_off_and_a_ready_instance_restarts_at_once() {
+        let t0 = Instant::now();
+        let mut p = proc(false, t0);
+        let mut ev = Vec::new();
+        // Dies 1 s after start without a heartbeat: 1st restart in a row waits 0.05 s.
+        let t1 = t0 + Duration::from_secs(1);
+        p.exited(Some(1), t1, &BACKOFF, &mut ev);
+        assert_eq!(p.state, ProcState::Restarting);
+        assert_eq!(p.restart_at, Some(t1 + Duration::from_millis(50)));
+        // Again without a heartbeat: 0.2 s, then 1 s, and 1 s from then on.
+        p.started = t1;
+        p.exited(Some(1), t1, &BACKOFF, &mut ev);
+        assert_eq!(p.restart_at, Some(t1 + Duration::from_millis(200)));
+        p.exited(Some(1), t1, &BACKOFF, &mut ev);
+        p.exited(Some(1), t1, &BACKOFF, &mut ev);
+        assert_eq!(p.restart_at, Some(t1 + Duration::from_secs(1)));
+        // An instance that heartbeated is restarted after the first backoff step only.
+        p.last_beat = Some(t1);
+        p.exited(None, t1, &BACKOFF, &mut ev);
+        assert_eq!(p.restart_at, Some(t1 + Duration::from_millis(50)));
+        // Recovery is timed from the first death of the outage.
+        assert_eq!(p.died_at, Some(t1));
+        assert_eq!(ev.len(), 5);
+    }
+
+    #[test]
+    fn the_main_process_ends_the_run_unless_fault_injection_killed_it() {
+        let t0 = Instant::now();
+        let mut p = proc(true, t0);
+        let mut ev = Vec::new();
+        p.exited(Some(0), t0, &BACKOFF, &mut ev);
+        assert_eq!(p.state, ProcState::Exited);
+        assert_eq!(ev[1], Event::MainExited { code: Some(0) });
+        // Killed for a 2 s outage: restarted after the outage, not after the 0.05 s backoff.
+        let mut p = proc(true, t0);
+        p.down_until = Some(t0 + Duration::from_secs(2));
+        p.exited(None, t0, &BACKOFF, &mut Vec::new());
+        assert_eq!(p.state, ProcState::Restarting);
+        assert_eq!(p.restart_at, Some(t0 + Duration::from_secs(2)));
+    }
+
+    #[test]
+    fn silence_is_a_hang_after_30_s_at_start_up_and_hang_s_once_running() {
+        let t0 = Instant::now();
+        let mut p = proc(false, t0);
+        let mut ev = Vec::new();
+        p.check_hang(2.0, t0 + Duration::from_secs(29), &mut ev);
+        assert!(ev.is_empty());
+        p.check_hang(2.0, t0 + Duration::from_secs(31), &mut ev);
+        assert_eq!(ev.len(), 1);
+        p.last_beat = Some(t0 + Duration::from_secs(40));
+        p.check_hang(2.0, t0 + Duration::from_millis(41_900), &mut ev);
+        assert_eq!(ev.len(), 1);
+        p.check_hang(2.0, t0 + Duration::from_millis(42_100), &mut ev);
+        assert_eq!(ev.len(), 2);
     }
 }
