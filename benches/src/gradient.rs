@@ -6,10 +6,11 @@
 //! tests): merit's hinge has a linear part, which is not smooth, so PANOC sees the squared
 //! violations through OpEn's penalty c/2·‖F2‖² instead, and the result is priced with `merit`.
 
-use fonav_mpc::dynamics::{State, jacobians};
+use fonav_mpc::dynamics::jacobians;
 use fonav_mpc::obstacles;
 use fonav_mpc::{Instance, MpcParams};
-use fonav_shared_types::{Command, Ellipse, Polygon};
+use fonav_shared_types::kinematics::wrap_angle_diff;
+use fonav_shared_types::{Command, Ellipse, Polygon, Pose};
 use glam::DVec2;
 use std::cell::RefCell;
 
@@ -30,7 +31,7 @@ enum Hard {
 #[derive(Debug)]
 pub struct TickCost {
     p: MpcParams,
-    s0: State,
+    s0: Pose,
     last: Command,
     points: Vec<DVec2>,
     final_heading: f64,
@@ -50,7 +51,7 @@ pub struct TickCost {
 #[derive(Debug, Default)]
 struct Scratch {
     cmds: Vec<Command>,
-    xs: Vec<State>,
+    xs: Vec<Pose>,
     /// ∂ψ/∂p_k, k = 0..=N.
     gq: Vec<DVec2>,
     f1: Vec<f64>,
@@ -171,7 +172,7 @@ impl TickCost {
         let xs = &sc.xs;
         let mut j = 0;
         for (k, hs) in self.hard.iter().enumerate() {
-            let q = DVec2::new(xs[k + 1][0], xs[k + 1][1]);
+            let q = xs[k + 1].position();
             for h in hs {
                 out[j] = (-self.gap(h, q).0).max(0.0);
                 j += 1;
@@ -202,7 +203,7 @@ impl TickCost {
         gq.resize(n + 1, DVec2::ZERO);
         let mut j = 0.0;
         for k in 0..n {
-            let q = DVec2::new(xs[k + 1][0], xs[k + 1][1]);
+            let q = xs[k + 1].position();
             let mut g = DVec2::ZERO;
             let (ra, rb) = (
                 self.points[k],
@@ -262,8 +263,8 @@ impl TickCost {
         }
         let goal = self.points[self.points.len() - 1];
         let xn = xs[n];
-        let dn = DVec2::new(xn[0], xn[1]) - goal;
-        let eh = wrap(self.final_heading - xn[2]);
+        let dn = xn.position() - goal;
+        let eh = wrap_angle_diff(self.final_heading - xn.theta);
         j += p.q_terminal_pos * dn.length_squared() + p.q_terminal_heading * eh * eh;
         let Some(g) = grad else { return j };
         gq[n] += 2.0 * p.q_terminal_pos * dn;
@@ -384,10 +385,6 @@ fn ellipse_gap(e: &Ellipse, extra: f64, q: DVec2) -> (f64, DVec2) {
     let dmn = DVec2::new(l.x / a.powi(4), l.y / b.powi(4)) / mn;
     let gl = ((2.0 * rho - 1.0) * drho * mn - rho * (rho - 1.0) * dmn) / (mn * mn);
     (gap, DVec2::new(c * gl.x - s * gl.y, s * gl.x + c * gl.y))
-}
-
-fn wrap(a: f64) -> f64 {
-    (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
 }
 
 #[cfg(test)]

@@ -24,6 +24,11 @@ impl Pose {
     pub fn position(&self) -> DVec2 {
         DVec2::new(self.x, self.y)
     }
+
+    /// As the state vector [x, y, θ] (for the linear algebra of a linearisation).
+    pub const fn to_array(self) -> [f64; 3] {
+        [self.x, self.y, self.theta]
+    }
 }
 
 /// A unicycle command: linear speed v (m/s) and angular speed ω (rad/s).

@@ -1,10 +1,11 @@
 //! fonav's shared vocabulary: units, domain types (poses, tracks, ellipses, plans, commands),
-//! static-map geometry and its rasteriser, reference-path helpers, and the `Predictor` /
-//! `Grouper` / `Controller` traits that join an algorithm to a world. Every other crate builds on
-//! this one; it depends on nothing of fonav's.
+//! the unicycle's kinematics, static-map geometry and its rasteriser, reference-path helpers,
+//! and the `Predictor` / `Grouper` / `Controller` traits that join an algorithm to a world.
+//! Every other crate builds on this one; it depends on nothing of fonav's.
 
 pub mod domain;
 pub mod geometry;
+pub mod kinematics;
 pub mod limits;
 pub mod mission;
 pub mod raster;

@@ -52,7 +52,7 @@ fn synthetic(p: &MpcParams) -> Instance {
     Instance {
         robot_id: 0,
         tick: 3,
-        s0: [0.0, 0.0, 0.05],
+        s0: Pose::new(0.0, 0.0, 0.05),
         last: Command::new(0.8, 0.1),
         local: LocalReference {
             points,

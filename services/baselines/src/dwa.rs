@@ -13,6 +13,7 @@
 //! between centres would already be a collision.
 
 use fonav_rt_config::Config;
+use fonav_shared_types::kinematics::wrap_angle;
 use fonav_shared_types::reference::Progress;
 use fonav_shared_types::{
     Command, ControlOutput, Controller, Observation, Outcome, Plan, Pose, ReferenceSample,
@@ -217,7 +218,7 @@ impl Dwa {
         let steps = poses.len().saturating_sub(1).max(1) as f64;
         Some(
             p.q_speed * (v - t.v_target).abs()
-                + p.q_goal_dir * wrap(bearing - end.theta).abs()
+                + p.q_goal_dir * wrap_angle(bearing - end.theta).abs()
                 + p.q_ref_deviation * if deviation.is_finite() { deviation } else { 0.0 }
                 // Clearance can only be ≤ 0 when the robot already is that close.
                 + p.q_stc_obstacle * inverse_within(stc, p.static_influence_m)
@@ -298,7 +299,7 @@ fn arc(p: Pose, u: Command, dt: f64) -> Pose {
             -r * (theta.cos() - p.theta.cos()),
         )
     };
-    Pose::new(p.x + x, p.y + y, wrap(theta))
+    Pose::new(p.x + x, p.y + y, wrap_angle(theta))
 }
 
 /// N + 1 poses of `u` held constant from `start`, into `out`.
@@ -309,11 +310,6 @@ fn roll_out(start: Pose, u: Command, dt: f64, n: usize, out: &mut Vec<Pose>) {
         let last = out[out.len() - 1];
         out.push(arc(last, u, dt));
     }
-}
-
-/// An angle wrapped to (−π, π].
-fn wrap(a: f64) -> f64 {
-    a.sin().atan2(a.cos())
 }
 
 impl Controller for Dwa {
@@ -382,7 +378,7 @@ impl Controller for Dwa {
             // Facing a blocked path, the cost keeps the robot still forever; turning in place
             // towards the reference changes what the next window can reach.
             let d = aim.position() - pos;
-            let side = wrap(d.y.atan2(d.x) - obs.pose.theta).signum();
+            let side = wrap_angle(d.y.atan2(d.x) - obs.pose.theta).signum();
             if let Some(&turn) = standing
                 .iter()
                 .max_by(|a, b| (side * a.omega).total_cmp(&(side * b.omega)))

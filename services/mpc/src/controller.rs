@@ -3,7 +3,6 @@
 //! shifted previous plan → brake.
 
 use crate::detour;
-use crate::dynamics::state_of;
 use crate::instance::{Instance, Recorder};
 use crate::lane::Lane;
 use crate::neighbours::{self, Lean, Neighbours};
@@ -243,7 +242,7 @@ impl Controller for Mpc {
             .filter(|p| p.robot_id != self.robot_id)
             .collect();
         let tp = TickProblem {
-            s0: state_of(obs.pose),
+            s0: obs.pose,
             last: obs.last_command,
             local: &self.local,
             forecast: obs.obstacles,
@@ -299,12 +298,7 @@ impl Controller for Mpc {
         }
         let plan = Plan {
             robot_id: self.robot_id,
-            states: self
-                .work
-                .best_x
-                .iter()
-                .map(|s| Pose::new(s[0], s[1], s[2]))
-                .collect(),
+            states: self.work.best_x.clone(),
         };
         self.previous = Some(self.work.best_u.clone());
         ControlOutput {

@@ -1,29 +1,13 @@
-//! The RK4 unicycle (§4) and its Jacobians, for rolling plans out and linearising them.
+//! The MPC's prediction model (§4): the shared RK4 unicycle of
+//! [`fonav_shared_types::kinematics`] (the simulator's base steps with the same function), and
+//! its Jacobians for linearising plans.
 
+use fonav_shared_types::kinematics::rk4_step;
 use fonav_shared_types::{Command, Pose};
 
-/// State [x, y, θ].
-pub type State = [f64; 3];
-
-fn f(s: State, u: Command) -> State {
-    [u.v * s[2].cos(), u.v * s[2].sin(), u.omega]
-}
-
-fn axpy(s: State, h: f64, k: State) -> State {
-    [s[0] + h * k[0], s[1] + h * k[1], s[2] + h * k[2]]
-}
-
-/// One RK4 step over `ts` with a constant command (the same integrator as the simulator's base).
-pub fn step(s: State, u: Command, ts: f64) -> State {
-    let k1 = f(s, u);
-    let k2 = f(axpy(s, ts / 2.0, k1), u);
-    let k3 = f(axpy(s, ts / 2.0, k2), u);
-    let k4 = f(axpy(s, ts, k3), u);
-    std::array::from_fn(|i| s[i] + ts / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
-}
-
-/// ∂step/∂s (3×3, row-major) and ∂step/∂u (3×2) at (s, u), by the chain rule through the stages.
-pub fn jacobians(s: State, u: Command, ts: f64) -> ([[f64; 3]; 3], [[f64; 2]; 3]) {
+/// ∂step/∂s (3×3, row-major over [x, y, θ]) and ∂step/∂u (3×2) at (s, u), by the chain rule
+/// through the stages.
+pub fn jacobians(s: Pose, u: Command, ts: f64) -> ([[f64; 3]; 3], [[f64; 2]; 3]) {
     // f depends on θ alone and θ at stage i is exactly θ + c_i·ts·ω, so
     // x' = x + ts/6 Σ w_i v cos θ_i (likewise y) and θ' = θ + ts·ω differentiate in closed form.
     let stages = [(0.0, 1.0), (0.5, 2.0), (0.5, 2.0), (1.0, 1.0)];
@@ -34,7 +18,7 @@ pub fn jacobians(s: State, u: Command, ts: f64) -> ([[f64; 3]; 3], [[f64; 2]; 3]
     a[2][2] = 1.0;
     b[2][1] = ts;
     for (c, w) in stages {
-        let th = s[2] + c * ts * u.omega;
+        let th = s.theta + c * ts * u.omega;
         let (sn, cs) = th.sin_cos();
         let g = ts / 6.0 * w;
         // ∂(v cos θ_i)/∂θ = −v sin θ_i · 1 ; ∂/∂ω = −v sin θ_i · c·ts ; ∂/∂v = cos θ_i.
@@ -49,19 +33,14 @@ pub fn jacobians(s: State, u: Command, ts: f64) -> ([[f64; 3]; 3], [[f64; 2]; 3]
 }
 
 /// Rolls `u` out from `s0`: states 0..=N into `out` (`out[0] = s0`).
-pub fn rollout(s0: State, u: &[Command], ts: f64, out: &mut Vec<State>) {
+pub fn rollout(s0: Pose, u: &[Command], ts: f64, out: &mut Vec<Pose>) {
     out.clear();
     out.push(s0);
     let mut s = s0;
     for &c in u {
-        s = step(s, c, ts);
+        s = rk4_step(s, c, ts);
         out.push(s);
     }
-}
-
-/// A pose as a state.
-pub fn state_of(p: Pose) -> State {
-    [p.x, p.y, p.theta]
 }
 
 #[cfg(test)]
@@ -71,17 +50,18 @@ mod tests {
     #[test]
     #[allow(clippy::needless_range_loop)] // matrix indices read clearer than iterators here
     fn jacobians_match_finite_differences() {
-        let s = [1.0, -2.0, 0.7];
+        let s = Pose::new(1.0, -2.0, 0.7);
         let u = Command::new(1.1, 0.4);
         let ts = 0.2;
         let (a, b) = jacobians(s, u, ts);
         let h = 1e-6;
+        let moved = |j: usize, by: f64| {
+            let mut v = s.to_array();
+            v[j] += by;
+            rk4_step(Pose::new(v[0], v[1], v[2]), u, ts).to_array()
+        };
         for j in 0..3 {
-            let mut sp = s;
-            sp[j] += h;
-            let mut sm = s;
-            sm[j] -= h;
-            let (p, m) = (step(sp, u, ts), step(sm, u, ts));
+            let (p, m) = (moved(j, h), moved(j, -h));
             for i in 0..3 {
                 let fd = (p[i] - m[i]) / (2.0 * h);
                 assert!(
@@ -99,7 +79,7 @@ mod tests {
                 } else {
                     c.omega += sign * h;
                 }
-                step(s, c, ts)
+                rk4_step(s, c, ts).to_array()
             };
             let (p, m) = (d(1.0), d(-1.0));
             for i in 0..3 {

@@ -1,9 +1,8 @@
 //! A recorded MPC problem: everything one tick's solve depends on, owned and serialisable, so
 //! benchmarks can re-solve real ticks (fonav's recorder writes them as JSON lines).
 
-use crate::dynamics::State;
 use crate::reference::LocalReference;
-use fonav_shared_types::{Command, ObstacleForecast, Plan};
+use fonav_shared_types::{Command, ObstacleForecast, Plan, Pose};
 use serde::{Deserialize, Serialize};
 use std::sync::{Arc, Mutex};
 
@@ -14,8 +13,9 @@ pub struct Instance {
     pub robot_id: u32,
     /// Tick within its episode.
     pub tick: u64,
-    /// x_0.
-    pub s0: State,
+    /// x_0 (recorded as [x, y, θ]).
+    #[serde(with = "state_array")]
+    pub s0: Pose,
     /// u_{−1}.
     pub last: Command,
     /// Local reference and v_ref.
@@ -60,5 +60,47 @@ impl Instance {
             fleet: &fleet,
             neighbours: &self.neighbours,
         })
+    }
+}
+
+/// x_0 as the array [x, y, θ] in which recordings have always stored it, so that older
+/// recordings still load.
+mod state_array {
+    use fonav_shared_types::Pose;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(s: &Pose, ser: S) -> Result<S::Ok, S::Error> {
+        s.to_array().serialize(ser)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(de: D) -> Result<Pose, D::Error> {
+        let [x, y, theta] = <[f64; 3]>::deserialize(de)?;
+        Ok(Pose::new(x, y, theta))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn x0_is_recorded_as_an_array() {
+        let inst = Instance {
+            robot_id: 1,
+            tick: 2,
+            s0: Pose::new(1.5, -2.0, 0.25),
+            last: Command::default(),
+            local: LocalReference::default(),
+            forecast: ObstacleForecast::default(),
+            statics: Vec::new(),
+            fleet: Vec::new(),
+            warm: Vec::new(),
+            had_previous: false,
+            neighbours: Default::default(),
+        };
+        let json = serde_json::to_string(&inst).expect("serialises");
+        assert!(json.contains(r#""s0":[1.5,-2.0,0.25]"#), "{json}");
+        let back: Instance = serde_json::from_str(&json).expect("deserialises");
+        assert_eq!(back, inst);
     }
 }

@@ -5,13 +5,14 @@
 //! exact penalties (a slack with a large linear price), so the QP is always feasible and the
 //! robot still gets a command when a person steps into its critical zone.
 
-use crate::dynamics::{State, jacobians};
+use crate::dynamics::jacobians;
 use crate::neighbours::{Lean, Neighbours, Walker};
 use crate::obstacles::{self, HalfPlane};
 use crate::params::MpcParams;
 use crate::qp::Qp;
 use crate::reference::LocalReference;
-use fonav_shared_types::{Command, Ellipse, ObstacleForecast, Plan, Polygon};
+use fonav_shared_types::kinematics::wrap_angle_diff;
+use fonav_shared_types::{Command, Ellipse, ObstacleForecast, Plan, Polygon, Pose};
 use glam::DVec2;
 
 /// Price of a unit of violation of a "hard" constraint (per metre, linear and quadratic).
@@ -27,7 +28,7 @@ const STANDING_M: f64 = 0.2;
 /// Everything fixed during one tick's solve.
 pub struct TickProblem<'a> {
     /// Current state x_0.
-    pub s0: State,
+    pub s0: Pose,
     /// Command applied over the last tick, u_{−1}.
     pub last: Command,
     /// Local reference r_0 … r_N and v_ref.
@@ -130,13 +131,13 @@ fn hard_discs<'a>(
 fn for_each_constraint(
     p: &MpcParams,
     tp: &TickProblem<'_>,
-    xbar: &[State],
+    xbar: &[Pose],
     mut f: impl FnMut(usize, HalfPlane, f64, f64),
 ) {
     let near = p.trust_region + PRUNE_BEYOND_M;
     for (k, xk) in xbar.iter().enumerate().take(p.n + 1).skip(1) {
-        let pb = DVec2::new(xk[0], xk[1]);
-        let heading = DVec2::new(xk[2].cos(), xk[2].sin());
+        let pb = xk.position();
+        let heading = DVec2::new(xk.theta.cos(), xk.theta.sin());
         let beta = p.beta.get(k - 1).copied().unwrap_or(0.0);
         // Eq. (5): predicted ellipses at the same time as x_k, weighted β_k·α_m.
         // Keep right of people ahead too: lean the predicted tangents' normals to the right, so a
@@ -237,31 +238,26 @@ fn for_each_constraint(
 }
 
 /// Builds the convex model of the problem around the iterate (ū, x̄), x̄ = rollout(ū).
-pub fn build_qp(
-    p: &MpcParams,
-    tp: &TickProblem<'_>,
-    ubar: &[Command],
-    xbar: &[State],
-    qp: &mut Qp,
-) {
+pub fn build_qp(p: &MpcParams, tp: &TickProblem<'_>, ubar: &[Command], xbar: &[Pose], qp: &mut Qp) {
     let l = Layout::new(p.n);
     let ts = p.ts;
     qp.reset(l.base());
     // Linearised RK4: x_{k+1} = x̄_{k+1} + A_k (x_k − x̄_k) + B_k (u_k − ū_k); x_0 is fixed.
     for k in 0..p.n {
         let (a, b) = jacobians(xbar[k], ubar[k], ts);
+        let (xk, xk1) = (xbar[k].to_array(), xbar[k + 1].to_array());
         for i in 0..3 {
             let mut row: [(usize, f64); 6] = [(0, 0.0); 6];
             let mut len = 0;
             row[len] = (l.x(k + 1) + i, 1.0);
             len += 1;
-            let mut rhs = xbar[k + 1][i] - b[i][0] * ubar[k].v - b[i][1] * ubar[k].omega;
+            let mut rhs = xk1[i] - b[i][0] * ubar[k].v - b[i][1] * ubar[k].omega;
             if k > 0 {
                 for j in 0..3 {
                     if a[i][j] != 0.0 {
                         row[len] = (l.x(k) + j, -a[i][j]);
                         len += 1;
-                        rhs -= a[i][j] * xbar[k][j];
+                        rhs -= a[i][j] * xk[j];
                     }
                 }
             }
@@ -277,7 +273,7 @@ pub fn build_qp(
     let prox = 1.0 / (p.trust_region * p.trust_region);
     for k in 0..p.n {
         let (xi, yi) = (l.x(k + 1), l.x(k + 1) + 1);
-        let pb = DVec2::new(xbar[k + 1][0], xbar[k + 1][1]);
+        let pb = xbar[k + 1].position();
         // Eq. (3), the authors' form: distance of p_{k+1} to the segment [r_k, r_{k+1}], convexified
         // at the iterate as the distance to its closest point's supporting line (or endpoint).
         let (ra, rb) = (
@@ -344,8 +340,8 @@ pub fn build_qp(
     let goal = tp.local.points[tp.local.points.len() - 1];
     qp.square(p.q_terminal_pos, &[(xn, 1.0)], goal.x);
     qp.square(p.q_terminal_pos, &[(xn + 1, 1.0)], goal.y);
-    let th = xbar[p.n][2];
-    let target = th + wrap(tp.local.final_heading - th);
+    let th = xbar[p.n].theta;
+    let target = th + wrap_angle_diff(tp.local.final_heading - th);
     qp.square(p.q_terminal_heading, &[(xn + 2, 1.0)], target);
     // Obstacles: n·p_k + s ≥ d, s ≥ 0, priced w_q·s² + w_l·s.
     for_each_constraint(p, tp, xbar, |k, h, wq, wl| {
@@ -360,11 +356,11 @@ pub fn build_qp(
 
 /// The true (non-convexified) cost of a rolled-out plan, with hard constraints priced as in the
 /// QP; used to keep the best iterate.
-pub fn merit(p: &MpcParams, tp: &TickProblem<'_>, u: &[Command], x: &[State]) -> f64 {
+pub fn merit(p: &MpcParams, tp: &TickProblem<'_>, u: &[Command], x: &[Pose]) -> f64 {
     let ts = p.ts;
     let mut j = 0.0;
     for k in 0..p.n {
-        let q = DVec2::new(x[k + 1][0], x[k + 1][1]);
+        let q = x[k + 1].position();
         let (ra, rb) = (
             tp.local.points[k],
             tp.local.points[(k + 1).min(tp.local.points.len() - 1)],
@@ -413,16 +409,11 @@ pub fn merit(p: &MpcParams, tp: &TickProblem<'_>, u: &[Command], x: &[State]) ->
     }
     let g = tp.local.points[tp.local.points.len() - 1];
     let xn = x[p.n];
-    j += p.q_terminal_pos * DVec2::new(xn[0], xn[1]).distance_squared(g);
-    j + p.q_terminal_heading * wrap(tp.local.final_heading - xn[2]).powi(2)
+    j += p.q_terminal_pos * xn.position().distance_squared(g);
+    j + p.q_terminal_heading * wrap_angle_diff(tp.local.final_heading - xn.theta).powi(2)
 }
 
 fn hard_price(gap: f64) -> f64 {
     let v = (-gap).max(0.0);
     HARD_PRICE * (v + v * v)
-}
-
-/// `a` wrapped into [−π, π).
-pub(crate) fn wrap(a: f64) -> f64 {
-    (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
 }

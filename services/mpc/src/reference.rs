@@ -1,10 +1,10 @@
 //! The local reference for one tick (§5.6): N + 1 points spaced v_ref·ts along the base
 //! reference from the docking point, and the speed reference v_ref.
 
-use crate::dynamics::{State, step};
 use crate::params::MpcParams;
+use fonav_shared_types::kinematics::{rk4_step, wrap_angle_diff};
 use fonav_shared_types::reference::Progress;
-use fonav_shared_types::{Command, ReferenceSample};
+use fonav_shared_types::{Command, Pose, ReferenceSample};
 use glam::DVec2;
 
 /// Points r_0 … r_N along the base reference and the speed reference for this tick.
@@ -95,19 +95,19 @@ impl LocalReference {
     ///
     /// Cruising straight ahead instead sends the first iterate into the shelf beside a robot
     /// that was turning, and a linearisation inside a polygon can push the plan through it.
-    pub fn steer_along(&self, s0: State, last: Command, p: &MpcParams, out: &mut Vec<Command>) {
+    pub fn steer_along(&self, s0: Pose, last: Command, p: &MpcParams, out: &mut Vec<Command>) {
         out.clear();
         let (mut s, mut prev) = (s0, last);
         for k in 1..=p.n {
             let Some(target) = self.points.get(k).or(self.points.last()) else {
                 break;
             };
-            let to = *target - DVec2::new(s[0], s[1]);
-            let turn = crate::problem::wrap(to.y.atan2(to.x) - s[2]);
+            let to = *target - s.position();
+            let turn = wrap_angle_diff(to.y.atan2(to.x) - s.theta);
             let u = p
                 .limits
                 .clamp(Command::new(self.v_ref, turn / p.ts), prev, p.ts);
-            s = step(s, u, p.ts);
+            s = rk4_step(s, u, p.ts);
             out.push(u);
             prev = u;
         }
@@ -197,7 +197,7 @@ mod tests {
             v_ref: 1.2,
         };
         let mut u = Vec::new();
-        let s0 = [0.0, 0.0, std::f64::consts::FRAC_PI_2];
+        let s0 = Pose::new(0.0, 0.0, std::f64::consts::FRAC_PI_2);
         l.steer_along(s0, Command::default(), &p, &mut u);
         assert_eq!(u.len(), 20);
         assert!((u[0].omega + 0.5).abs() < 1e-12, "{:?}", u[0]);
@@ -205,7 +205,7 @@ mod tests {
         let mut xs = Vec::new();
         crate::dynamics::rollout(s0, &u, p.ts, &mut xs);
         let end = xs[20];
-        assert!(end[2].abs() < 0.5, "heading {}", end[2]);
-        assert!(end[0] > 2.0, "{end:?}");
+        assert!(end.theta.abs() < 0.5, "heading {}", end.theta);
+        assert!(end.x > 2.0, "{end:?}");
     }
 }

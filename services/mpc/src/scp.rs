@@ -1,12 +1,12 @@
 //! The SCP loop: QPs from the warm start until convergence, the iteration limit or the deadline,
 //! keeping the best iterate by its true merit.
 
-use crate::dynamics::{State, rollout};
+use crate::dynamics::rollout;
 use crate::params::MpcParams;
 use crate::problem::{Layout, TickProblem, build_qp, merit};
 use crate::qp::Qp;
 use clarabel::solver::SolverStatus;
-use fonav_shared_types::{Command, Outcome};
+use fonav_shared_types::{Command, Outcome, Pose};
 use std::time::{Duration, Instant};
 
 /// Time kept back from the deadline for rolling out and publishing the plan.
@@ -20,12 +20,12 @@ const STEP_TOLERANCE: f64 = 1e-3;
 #[derive(Debug, Default)]
 pub struct Workspace {
     qp: Qp,
-    xbar: Vec<State>,
-    trial_x: Vec<State>,
+    xbar: Vec<Pose>,
+    trial_x: Vec<Pose>,
     /// The best inputs found.
     pub best_u: Vec<Command>,
     /// Their roll-out, x_0 … x_N.
-    pub best_x: Vec<State>,
+    pub best_x: Vec<Pose>,
     /// Merit of the best iterate.
     pub best_merit: f64,
     /// QPs solved in the last call.

@@ -5,7 +5,7 @@
 use fonav_mpc::neighbours::{Neighbours, Walker};
 use fonav_mpc::{Instance, Mpc, MpcParams, reference::LocalReference};
 use fonav_rt_config::Config;
-use fonav_shared_types::{Command, Ellipse, ObstacleForecast};
+use fonav_shared_types::{Command, Ellipse, ObstacleForecast, Pose};
 use glam::DVec2;
 
 fn params(cvm_critical: bool) -> MpcParams {
@@ -37,7 +37,7 @@ fn head_on(p: &MpcParams, person: DVec2, velocity: DVec2, parked: Vec<DVec2>) ->
     Instance {
         robot_id: 0,
         tick: 0,
-        s0: [0.0, 0.0, 0.0],
+        s0: Pose::default(),
         last: Command::new(v, 0.0),
         local: LocalReference {
             points,
@@ -68,7 +68,7 @@ fn plan(p: &MpcParams, inst: &Instance) -> Vec<DVec2> {
     let sol = mpc.solve_instance(inst);
     let mut xs = Vec::new();
     fonav_mpc::dynamics::rollout(inst.s0, &sol.u, p.ts, &mut xs);
-    xs[1..].iter().map(|s| DVec2::new(s[0], s[1])).collect()
+    xs[1..].iter().map(|s| s.position()).collect()
 }
 
 /// Closest approach over N_crit between the plan and the person walking on at constant velocity.

@@ -3,7 +3,7 @@
 
 use fonav_mpc::{Instance, Mpc, MpcParams, reference::LocalReference};
 use fonav_rt_config::Config;
-use fonav_shared_types::{Command, ObstacleForecast};
+use fonav_shared_types::{Command, ObstacleForecast, Pose};
 use glam::DVec2;
 
 fn params(q_reverse: f64) -> MpcParams {
@@ -21,7 +21,7 @@ fn route_behind(p: &MpcParams) -> Instance {
     Instance {
         robot_id: 0,
         tick: 0,
-        s0: [0.0, 0.0, 0.0],
+        s0: Pose::default(),
         last: Command::new(0.0, 0.0),
         local: LocalReference {
             points: (0..=p.n)
