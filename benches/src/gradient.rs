@@ -9,6 +9,7 @@
 use fonav_mpc::dynamics::jacobians;
 use fonav_mpc::obstacles;
 use fonav_mpc::{Instance, MpcParams};
+use fonav_shared_types::geometry::closest_on_segment;
 use fonav_shared_types::kinematics::wrap_angle_diff;
 use fonav_shared_types::{Command, Ellipse, Polygon, Pose};
 use glam::DVec2;
@@ -209,7 +210,7 @@ impl TickCost {
                 self.points[k],
                 self.points[(k + 1).min(self.points.len() - 1)],
             );
-            let d = q - fonav_mpc::problem::segment_closest(q, ra, rb);
+            let d = q - closest_on_segment(q, ra, rb);
             j += p.q_rpd * d.length_squared();
             g += 2.0 * p.q_rpd * d;
             for (e, w) in &self.soft[k] {

@@ -1,5 +1,6 @@
 //! Static-map geometry in world metres: convex polygons, inflation, containment, distance and
-//! segment queries, all on `parry2d` (f64) so nothing here re-implements a collision library.
+//! segment queries, all on `parry2d` (f64) so nothing here re-implements a collision library;
+//! and nearest points on segments and polylines (reference paths).
 
 use glam::DVec2;
 use parry2d_f64::math::Pose;
@@ -7,7 +8,10 @@ use parry2d_f64::query::{PointQuery, Ray, RayCast};
 use parry2d_f64::shape::ConvexPolygon;
 use serde::{Deserialize, Serialize};
 
+mod polyline;
 mod validity;
+
+pub use polyline::{Ends, PolylineFoot, closest_on_polyline, closest_on_segment};
 
 use validity::{all_on_one_line, dedup_closed, is_strictly_convex, signed_area, why_not_convex};
 

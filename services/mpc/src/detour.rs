@@ -7,6 +7,7 @@
 //! local reference sideways, to a side that has room, turns the wait into a pass. People who
 //! walk are left to the predicted ellipses: their space changes every tick.
 
+use fonav_shared_types::geometry::{Ends, closest_on_polyline};
 use fonav_shared_types::{ObstacleForecast, StaticMap, Track};
 use glam::DVec2;
 
@@ -70,51 +71,6 @@ fn depth(map: &StaticMap, q: DVec2) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Where a point lies along a polyline: arc length `s` (negative before the start, beyond the
-/// total after the end), the foot point, and the unit tangent there.
-struct Foot {
-    s: f64,
-    at: DVec2,
-    tangent: DVec2,
-}
-
-fn foot(points: &[DVec2], q: DVec2) -> Option<Foot> {
-    let mut best: Option<(f64, Foot)> = None;
-    let mut s0 = 0.0;
-    let last = points.len().checked_sub(2)?;
-    for (i, w) in points.windows(2).enumerate() {
-        let (a, b) = (w[0], w[1]);
-        let len = a.distance(b);
-        if len < 1e-9 {
-            continue;
-        }
-        let tangent = (b - a) / len;
-        let mut t = (q - a).dot(tangent);
-        // The first and last segments extend the path, so a person just behind the robot or
-        // just past the horizon still has a well-defined place along it.
-        if i != 0 {
-            t = t.max(0.0);
-        }
-        if i != last {
-            t = t.min(len);
-        }
-        let at = a + t * tangent;
-        let d = at.distance_squared(q);
-        if best.as_ref().is_none_or(|(bd, _)| d < *bd) {
-            best = Some((
-                d,
-                Foot {
-                    s: s0 + t,
-                    at,
-                    tangent,
-                },
-            ));
-        }
-        s0 += len;
-    }
-    best.map(|(_, f)| f)
-}
-
 /// Moves the reference `points` sideways around every person in `people` it passes closer than
 /// their clearance, on the side where the shifted path stays in `free` space (the map with its
 /// obstacles inflated by the MPC's static margin). With room on both sides the smaller shift
@@ -129,11 +85,13 @@ pub fn around_standing(
     let mut made = 0;
     let mut shifted = Vec::new();
     for person in people {
-        let Some(f) = foot(points, person.centre) else {
+        // The first and last segments extend the path, so a person just behind the robot or
+        // just past the horizon still has a well-defined place along it.
+        let Some(f) = closest_on_polyline(points, person.centre, Ends::Extended) else {
             break;
         };
         let normal = f.tangent.perp();
-        let lateral = (person.centre - f.at).dot(normal);
+        let lateral = f.left_offset(person.centre);
         let r = person.clearance;
         if lateral.abs() >= r {
             continue;

@@ -13,8 +13,8 @@
 //! map inflated by the static margin), so in a passage too narrow for it the route is kept.
 
 use crate::neighbours::Walker;
-use crate::problem::segment_closest;
 use fonav_shared_types::StaticMap;
+use fonav_shared_types::geometry::{Ends, closest_on_polyline};
 use glam::DVec2;
 
 /// Bisection steps when fitting an offset into the free space (resolution offset / 2^steps).
@@ -32,26 +32,6 @@ const DECIDING_WEIGHT: f64 = 0.5;
 const BESIDE_M: f64 = 0.3;
 /// Where a person is taken to be when deciding whether they are beside the path, s ahead.
 const BESIDE_LOOKAHEAD_S: f64 = 1.0;
-
-/// The nearest point index and signed distance (positive to the right of travel) of `q` from
-/// the polyline `points`.
-fn lateral(points: &[DVec2], q: DVec2) -> Option<(usize, f64)> {
-    let mut best: Option<(f64, usize, f64)> = None;
-    for (i, w) in points.windows(2).enumerate() {
-        let ab = w[1] - w[0];
-        let l2 = ab.length_squared();
-        if l2 < 1e-12 {
-            continue;
-        }
-        let foot = segment_closest(q, w[0], w[1]);
-        let d2 = foot.distance_squared(q);
-        if best.is_none_or(|(b, _, _)| d2 < b) {
-            let right = DVec2::new(ab.y, -ab.x) / l2.sqrt();
-            best = Some((d2, i, (q - foot).dot(right)));
-        }
-    }
-    best.map(|(_, i, lat)| (i, lat))
-}
 
 /// Which side of the route the reference keeps to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -249,9 +229,11 @@ impl Lane {
         let mut beside = 0.0;
         for w in walkers {
             let q = w.at(BESIDE_LOOKAHEAD_S);
-            let Some((k, lat)) = lateral(points, q) else {
+            let Some(foot) = closest_on_polyline(points, q, Ends::Clamped) else {
                 continue;
             };
+            // Positive to the right of travel, as `beside`.
+            let (k, lat) = (foot.segment, -foot.left_offset(q));
             if lat.abs() >= BESIDE_M {
                 beside += lat.signum() * ramp(points[k].distance(q), lp.near, lp.far);
             }

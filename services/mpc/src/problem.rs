@@ -11,6 +11,7 @@ use crate::obstacles::{self, HalfPlane};
 use crate::params::MpcParams;
 use crate::qp::Qp;
 use crate::reference::LocalReference;
+use fonav_shared_types::geometry::closest_on_segment;
 use fonav_shared_types::kinematics::wrap_angle_diff;
 use fonav_shared_types::{Command, Ellipse, ObstacleForecast, Plan, Polygon, Pose};
 use glam::DVec2;
@@ -82,16 +83,6 @@ fn inside_measure(e: &Ellipse, extra: f64, q: DVec2) -> f64 {
     let d = q - e.centre;
     let (a, b) = (e.semi_axes.x + extra + 1e-6, e.semi_axes.y + extra + 1e-6);
     1.0 - ((c * d.x + s * d.y) / a).powi(2) - ((-s * d.x + c * d.y) / b).powi(2)
-}
-
-/// The point of the segment [a, b] closest to q.
-pub fn segment_closest(q: DVec2, a: DVec2, b: DVec2) -> DVec2 {
-    let ab = b - a;
-    let l2 = ab.length_squared();
-    if l2 < 1e-16 {
-        return a;
-    }
-    a + ab * ((q - a).dot(ab) / l2).clamp(0.0, 1.0)
 }
 
 /// Fleet position of `plan` at our step k (their plan is one tick older than ours).
@@ -280,7 +271,7 @@ pub fn build_qp(p: &MpcParams, tp: &TickProblem<'_>, ubar: &[Command], xbar: &[P
             tp.local.points[k],
             tp.local.points[(k + 1).min(tp.local.points.len() - 1)],
         );
-        let c = segment_closest(pb, ra, rb);
+        let c = closest_on_segment(pb, ra, rb);
         let ab = rb - ra;
         let t = if ab.length_squared() > 1e-16 {
             (pb - ra).dot(ab) / ab.length_squared()
@@ -365,7 +356,7 @@ pub fn merit(p: &MpcParams, tp: &TickProblem<'_>, u: &[Command], x: &[Pose]) -> 
             tp.local.points[k],
             tp.local.points[(k + 1).min(tp.local.points.len() - 1)],
         );
-        j += p.q_rpd * q.distance_squared(segment_closest(q, ra, rb));
+        j += p.q_rpd * q.distance_squared(closest_on_segment(q, ra, rb));
         j += p.q_vel * (u[k].v - tp.local.v_ref).powi(2);
         j += p.q_reverse * u[k].v.min(0.0).powi(2);
         let prev = if k == 0 { tp.last } else { u[k - 1] };
