@@ -2,25 +2,25 @@
 //! the rate limits as an ALM mapping F1(u) ∈ C and the "hard" obstacle and fleet constraints as a
 //! penalty-method mapping F2(u) = max(0, −gap), all with hand-written adjoint gradients.
 //!
-//! f(u) + HARD_PRICE·Σ_j (F2_j + F2_j²) is exactly `fonav_mpc::problem::merit` (checked in the
-//! tests): merit's hinge has a linear part, which is not smooth, so PANOC sees the squared
-//! violations through OpEn's penalty c/2·‖F2‖² instead, and the result is priced with `merit`.
+//! f(u) + Σ_j w_j·(F2_j + F2_j²) ([`TickCost::hard_prices`]) is exactly the MPC's merit
+//! ([`Instance::merit`], checked in the tests): merit's hinge has a linear part, which is not
+//! smooth, so PANOC sees the squared violations through OpEn's penalty c/2·‖F2‖² instead, and
+//! the result is priced with `merit`.
 
-use fonav_mpc::dynamics::jacobians;
-use fonav_mpc::obstacles;
-use fonav_mpc::{Instance, MpcParams};
+use fonav_mpc::{
+    HARD_PRICE, Instance, MpcParams, ellipse_half_plane, fleet_at, jacobians, polygon_half_plane,
+};
 use fonav_shared_types::geometry::closest_on_segment;
 use fonav_shared_types::kinematics::wrap_angle_diff;
 use fonav_shared_types::{Command, Ellipse, Polygon, Pose};
 use glam::DVec2;
 use std::cell::RefCell;
 
-pub use fonav_mpc::problem::HARD_PRICE;
-
 /// A hard constraint on the position at one step; its gap is ≥ 0 when satisfied.
 #[derive(Debug, Clone)]
 enum Hard {
-    /// A person now (slot 0), grown by `extra_hard`: the tangent-plane gap of `obstacles::ellipse`.
+    /// A person now (slot 0), grown by `extra_hard`: the tangent-plane gap of
+    /// [`ellipse_half_plane`].
     Ellipse(Ellipse),
     /// An inflated static polygon (index into `statics`): its signed distance.
     Polygon(usize),
@@ -69,12 +69,18 @@ impl TickCost {
                 Polygon::new(&v.iter().map(|q| DVec2::from(*q)).collect::<Vec<_>>()).ok()
             })
             .collect();
-        let alpha = |e: &Ellipse| if p.use_mode_weights { e.weight } else { 1.0 };
+        let alpha = |e: &Ellipse| {
+            if p.cfg.use_mode_weights {
+                e.weight
+            } else {
+                1.0
+            }
+        };
         let now = inst.forecast.slots.first();
         let (mut soft, mut fleet_soft, mut hard) = (Vec::new(), Vec::new(), Vec::new());
         for k in 0..n {
             let kk = k + 1;
-            let beta = p.beta.get(k).copied().unwrap_or(0.0);
+            let beta = p.cfg.beta.get(k).copied().unwrap_or(0.0);
             let mut s: Vec<(Ellipse, f64)> = Vec::new();
             if let Some(slot) = inst.forecast.slots.get(kk) {
                 s.extend(slot.iter().map(|e| (*e, beta * alpha(e))));
@@ -83,14 +89,14 @@ impl TickCost {
             if kk <= p.n_crit
                 && let Some(now) = now
             {
-                s.extend(now.iter().map(|e| (*e, p.q_crit_dyn * alpha(e))));
+                s.extend(now.iter().map(|e| (*e, p.cfg.q_crit_dyn * alpha(e))));
                 h.extend(now.iter().map(|e| Hard::Ellipse(*e)));
             }
             h.extend((0..statics.len()).map(Hard::Polygon));
             let at: Vec<DVec2> = inst
                 .fleet
                 .iter()
-                .filter_map(|pl| fonav_mpc::problem::fleet_at(pl, kk))
+                .filter_map(|pl| fleet_at(pl, kk))
                 .collect();
             if kk <= p.n_crit {
                 h.extend(at.iter().map(|c| Hard::Fleet(*c)));
@@ -181,6 +187,17 @@ impl TickCost {
         }
     }
 
+    /// Σ_j w_j·(F2_j + F2_j²) of the violations `f2` (as [`TickCost::f2`] writes them): the
+    /// exact penalties merit adds to f(u), the fleet's critical distance at `mpc.q_fleet_crit`,
+    /// every other hard constraint at [`HARD_PRICE`].
+    pub fn hard_prices(&self, f2: &[f64]) -> f64 {
+        let weights = self.hard.iter().flatten().map(|h| match h {
+            Hard::Fleet(_) => self.p.cfg.q_fleet_crit,
+            Hard::Ellipse(_) | Hard::Polygon(_) => HARD_PRICE,
+        });
+        weights.zip(f2).map(|(w, v)| w * (v + v * v)).sum()
+    }
+
     /// The smooth cost f(u): `merit` without its hard-constraint prices.
     pub fn cost(&self, u: &[f64]) -> f64 {
         self.psi(u, &[], None)
@@ -211,10 +228,10 @@ impl TickCost {
                 self.points[(k + 1).min(self.points.len() - 1)],
             );
             let d = q - closest_on_segment(q, ra, rb);
-            j += p.q_rpd * d.length_squared();
-            g += 2.0 * p.q_rpd * d;
+            j += p.cfg.q_rpd * d.length_squared();
+            g += 2.0 * p.cfg.q_rpd * d;
             for (e, w) in &self.soft[k] {
-                let (i, di) = inside_measure(e, p.extra_soft, q);
+                let (i, di) = inside_measure(e, p.cfg.obstacle_extra_m.get(), q);
                 if i > 0.0 {
                     j += w * i * i;
                     g += 2.0 * w * i * di;
@@ -223,11 +240,11 @@ impl TickCost {
             for c in &self.fleet_soft[k] {
                 let r = q - c;
                 let dist = r.length();
-                let v = p.fleet_safe - dist;
+                let v = p.cfg.fleet_safe_distance_m.get() - dist;
                 if v > 0.0 {
-                    j += p.q_fleet * v * v;
+                    j += p.cfg.q_fleet * v * v;
                     if dist > 0.0 {
-                        g -= 2.0 * p.q_fleet * v * r / dist;
+                        g -= 2.0 * p.cfg.q_fleet * v * r / dist;
                     }
                 }
             }
@@ -249,13 +266,15 @@ impl TickCost {
             };
             let (v, w) = (u[2 * k], u[2 * k + 1]);
             let (av, aw) = ((v - pv) / ts, (w - pw) / ts);
-            j += p.q_vel * (v - self.v_ref).powi(2) + p.q_acc_lin * av * av + p.q_acc_ang * aw * aw;
+            j += p.cfg.q_vel * (v - self.v_ref).powi(2)
+                + p.cfg.q_acc_lin * av * av
+                + p.cfg.q_acc_ang * aw * aw;
             if let Some(g) = grad.as_deref_mut() {
-                g[2 * k] += 2.0 * p.q_vel * (v - self.v_ref) + 2.0 * p.q_acc_lin * av / ts;
-                g[2 * k + 1] += 2.0 * p.q_acc_ang * aw / ts;
+                g[2 * k] += 2.0 * p.cfg.q_vel * (v - self.v_ref) + 2.0 * p.cfg.q_acc_lin * av / ts;
+                g[2 * k + 1] += 2.0 * p.cfg.q_acc_ang * aw / ts;
                 if k > 0 {
-                    g[2 * k - 2] -= 2.0 * p.q_acc_lin * av / ts;
-                    g[2 * k - 1] -= 2.0 * p.q_acc_ang * aw / ts;
+                    g[2 * k - 2] -= 2.0 * p.cfg.q_acc_lin * av / ts;
+                    g[2 * k - 1] -= 2.0 * p.cfg.q_acc_ang * aw / ts;
                 }
             }
         }
@@ -266,11 +285,11 @@ impl TickCost {
         let xn = xs[n];
         let dn = xn.position() - goal;
         let eh = wrap_angle_diff(self.final_heading - xn.theta);
-        j += p.q_terminal_pos * dn.length_squared() + p.q_terminal_heading * eh * eh;
+        j += p.cfg.q_terminal_pos * dn.length_squared() + p.cfg.q_terminal_heading * eh * eh;
         let Some(g) = grad else { return j };
-        gq[n] += 2.0 * p.q_terminal_pos * dn;
+        gq[n] += 2.0 * p.cfg.q_terminal_pos * dn;
         // Adjoint: λ_N = ∂ψ/∂x_N, ∂ψ/∂u_k += B_kᵀ λ_{k+1}, λ_k = ∂ψ/∂x_k + A_kᵀ λ_{k+1}.
-        let mut lam = [gq[n].x, gq[n].y, -2.0 * p.q_terminal_heading * eh];
+        let mut lam = [gq[n].x, gq[n].y, -2.0 * p.cfg.q_terminal_heading * eh];
         for k in (0..n).rev() {
             let uk = Command::new(u[2 * k], u[2 * k + 1]);
             let (a, b) = jacobians(xs[k], uk, ts);
@@ -323,14 +342,14 @@ impl TickCost {
         match h {
             Hard::Ellipse(e) => ellipse_gap(e, self.p.extra_hard, q),
             Hard::Polygon(i) => {
-                let hp = obstacles::polygon(&self.statics[*i], q);
+                let hp = polygon_half_plane(&self.statics[*i], q);
                 (hp.gap, hp.n)
             }
             Hard::Fleet(c) => {
                 let r = q - *c;
                 let d = r.length();
                 let dir = if d > 0.0 { r / d } else { DVec2::ZERO };
-                (d - self.p.fleet_crit, dir)
+                (d - self.p.cfg.fleet_crit_distance_m.get(), dir)
             }
         }
     }
@@ -339,7 +358,7 @@ impl TickCost {
         sc.cmds.clear();
         sc.cmds
             .extend(u.chunks_exact(2).map(|c| Command::new(c[0], c[1])));
-        fonav_mpc::dynamics::rollout(self.s0, &sc.cmds, self.p.ts, &mut sc.xs);
+        fonav_mpc::rollout(self.s0, &sc.cmds, self.p.ts, &mut sc.xs);
     }
 }
 
@@ -366,7 +385,7 @@ fn inside_measure(e: &Ellipse, extra: f64, q: DVec2) -> (f64, DVec2) {
     (i, DVec2::new(c * gx - s * gy, s * gx + c * gy))
 }
 
-/// The gap of `obstacles::ellipse` in closed form: with l the point in the ellipse frame,
+/// The gap of [`ellipse_half_plane`] in closed form: with l the point in the ellipse frame,
 /// ρ² = (l_x/a)² + (l_y/b)² and m = (l_x/a², l_y/b²), the tangent plane at l/ρ gives
 /// gap = ρ(ρ − 1)/|m|. Returns it with its gradient in q.
 fn ellipse_gap(e: &Ellipse, extra: f64, q: DVec2) -> (f64, DVec2) {
@@ -377,7 +396,7 @@ fn ellipse_gap(e: &Ellipse, extra: f64, q: DVec2) -> (f64, DVec2) {
     let rho = ((l.x / a).powi(2) + (l.y / b).powi(2)).sqrt();
     if rho < 1e-9 {
         // At the centre the gap depends on the fallback direction; no useful gradient there.
-        return (obstacles::ellipse(e, extra, q, DVec2::X).gap, DVec2::ZERO);
+        return (ellipse_half_plane(e, extra, q, DVec2::X).gap, DVec2::ZERO);
     }
     let m = DVec2::new(l.x / (a * a), l.y / (b * b));
     let mn = m.length();

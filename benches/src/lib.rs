@@ -51,7 +51,7 @@ pub fn compare(
         let Some((scp, pan)) = last else { continue };
         let (scp_ms, panoc_ms) = (median_ms(scp_t), median_ms(pan_t));
         let mut warm = inst.warm.clone();
-        fonav_mpc::scp::clamp_inputs(p, inst.last, &mut warm);
+        fonav_mpc::clamp_inputs(p, inst.last, &mut warm);
         rows.push(Row {
             scp_ms,
             panoc_ms,

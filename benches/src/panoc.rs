@@ -4,9 +4,7 @@
 //! (F2 = 0, priced c/2·‖F2‖², c from 10, ×5 per outer iteration).
 
 use crate::gradient::{TickCost, from_commands, to_commands};
-use fonav_mpc::dynamics::rollout;
-use fonav_mpc::scp::clamp_inputs;
-use fonav_mpc::{Instance, MpcParams};
+use fonav_mpc::{Instance, MpcParams, clamp_inputs};
 use fonav_shared_types::Command;
 use optimization_engine::FunctionCallResult;
 use optimization_engine::alm::{AlmCache, AlmOptimizer, AlmProblem};
@@ -139,7 +137,7 @@ pub fn solve(p: &MpcParams, inst: &Instance, s: &PanocSettings) -> PanocSolution
     let mut cache = AlmCache::new(PANOCCache::new(nu, s.tolerance, s.lbfgs_memory), n1, n2);
     let max_duration = s
         .max_duration
-        .unwrap_or_else(|| Duration::from_secs_f64(p.deadline))
+        .unwrap_or_else(|| Duration::from_secs_f64(p.cfg.deadline_s.get()))
         .saturating_sub(t0.elapsed());
     let mut opt = AlmOptimizer::new(&mut cache, problem)
         .with_max_outer_iterations(s.max_outer)
@@ -183,9 +181,7 @@ pub fn solve(p: &MpcParams, inst: &Instance, s: &PanocSettings) -> PanocSolution
     }
 }
 
-/// `fonav_mpc::problem::merit` of `u` on `inst`: the one yardstick for both solvers.
+/// The MPC's merit of `u` on `inst` ([`Instance::merit`]): the one yardstick for both solvers.
 pub fn merit_of(p: &MpcParams, inst: &Instance, u: &[Command]) -> f64 {
-    let mut xs = Vec::new();
-    rollout(inst.s0, u, p.ts, &mut xs);
-    inst.with_problem(|tp| fonav_mpc::problem::merit(p, tp, u, &xs))
+    inst.merit(p, u)
 }

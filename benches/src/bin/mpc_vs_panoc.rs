@@ -148,8 +148,8 @@ fn main() -> Result<(), Error> {
         "SCP (Clarabel, Mpc::solve_instance, ≤{} QPs, tol {:e}) vs PANOC (OpEn ALM/PM, \
          ε = δ = {:e}, L-BFGS {}, ≤{} inner × {} outer, c0 {} ×{}), N = {}, deadline {} s; \
          times in ms (median of {} solves each), gap = (merit_SCP − merit_PANOC)/max(|merit_PANOC|, 1)",
-        sp.max_iterations,
-        sp.tolerance,
+        sp.cfg.max_sqp_iterations,
+        sp.cfg.solver_tolerance,
         settings.tolerance,
         settings.lbfgs_memory,
         settings.max_inner,
@@ -157,15 +157,15 @@ fn main() -> Result<(), Error> {
         settings.initial_penalty,
         settings.penalty_factor,
         sp.n,
-        sp.deadline,
+        sp.cfg.deadline_s.get(),
         args.repeat.max(1)
     );
     print!("{}", table(&summaries));
     let json = serde_json::json!({
-        "deadline_s": sp.deadline,
+        "deadline_s": sp.cfg.deadline_s.get(),
         "horizon": sp.n,
         "critical_steps": sp.n_crit,
-        "scp": { "max_qps": sp.max_iterations, "tolerance": sp.tolerance },
+        "scp": { "max_qps": sp.cfg.max_sqp_iterations, "tolerance": sp.cfg.solver_tolerance },
         "repeat": args.repeat,
         "panoc": {
             "tolerance": settings.tolerance,

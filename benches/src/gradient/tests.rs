@@ -1,7 +1,5 @@
 use super::*;
-use fonav_mpc::dynamics::rollout;
-use fonav_mpc::problem::merit;
-use fonav_mpc::reference::LocalReference;
+use fonav_mpc::LocalReference;
 use fonav_shared_types::{ObstacleForecast, Plan, Pose};
 
 fn params() -> MpcParams {
@@ -70,8 +68,8 @@ fn synthetic(p: &MpcParams) -> Instance {
 
 fn with_terminal(mut p: MpcParams) -> MpcParams {
     // The presets zero the terminal weights; the gradient must be right for them too.
-    p.q_terminal_pos = 0.3;
-    p.q_terminal_heading = 0.7;
+    p.cfg.q_terminal_pos = 0.3;
+    p.cfg.q_terminal_heading = 0.7;
     p
 }
 
@@ -89,11 +87,8 @@ fn smooth_cost_plus_prices_is_merit() {
             .collect();
         let u = from_commands(&cmds);
         tc.f2(&u, &mut f2);
-        let priced: f64 = f2.iter().map(|v| HARD_PRICE * (v + v * v)).sum();
-        let mut xs = Vec::new();
-        rollout(inst.s0, &cmds, p.ts, &mut xs);
-        let want = inst.with_problem(|tp| merit(&p, tp, &cmds, &xs));
-        let got = tc.cost(&u) + priced;
+        let want = inst.merit(&p, &cmds);
+        let got = tc.cost(&u) + tc.hard_prices(&f2);
         assert!(
             (got - want).abs() <= 1e-9 * want.abs().max(1.0),
             "scale {scale}: {got} vs merit {want}"
@@ -115,7 +110,7 @@ fn ellipse_gap_matches_obstacles_module() {
             0.5 + 1.5 * t.cos() * (0.1 + (t * 0.3).sin().abs()),
             -0.2 + t.sin(),
         );
-        let want = obstacles::ellipse(&e, 0.5, q, DVec2::X).gap;
+        let want = ellipse_half_plane(&e, 0.5, q, DVec2::X).gap;
         let (got, _) = ellipse_gap(&e, 0.5, q);
         assert!((got - want).abs() < 1e-12, "{q}: {got} vs {want}");
     }

@@ -109,7 +109,7 @@ impl Mpc {
 
     /// Solves a recorded instance exactly as `control` would have (same SCP, same deadline).
     pub fn solve_instance(&mut self, inst: &Instance) -> InstanceSolution {
-        let deadline = Instant::now() + Duration::from_secs_f64(self.p.deadline);
+        let deadline = Instant::now() + Duration::from_secs_f64(self.p.cfg.deadline_s.get());
         self.warm.clone_from(&inst.warm);
         let (p, warm, work) = (&self.p, &mut self.warm, &mut self.work);
         let outcome = inst.with_problem(|tp| scp(p, tp, deadline, inst.had_previous, warm, work));
@@ -134,7 +134,7 @@ impl Mpc {
     fn select_statics(&mut self, pos: glam::DVec2) {
         // The nearest polygons, recomputed every tick ([EBM2]; [EBM] froze the start's 10).
         self.statics.clear();
-        if !self.p.static_constraints {
+        if !self.p.cfg.static_constraints {
             return;
         }
         let mut by_distance: Vec<(f64, usize)> = self
@@ -148,7 +148,7 @@ impl Mpc {
         self.statics.extend(
             by_distance
                 .iter()
-                .take(self.p.max_static)
+                .take(self.p.cfg.max_static_obstacles)
                 .map(|&(_, i)| all[i].clone()),
         );
     }
@@ -165,7 +165,7 @@ impl Controller for Mpc {
         self.route_len = task.route.len();
         self.goal = task.goal;
         self.progress = Progress::new();
-        let free = map.inflated(self.p.static_margin);
+        let free = map.inflated(self.p.cfg.static_margin_m.get());
         self.statics_all = free.obstacles.clone();
         self.free = Some(free);
         self.collision = Some(map.inflated(self.p.radius));
@@ -176,7 +176,7 @@ impl Controller for Mpc {
     }
 
     fn control(&mut self, obs: &Observation<'_>) -> ControlOutput {
-        let deadline = Instant::now() + Duration::from_secs_f64(self.p.deadline);
+        let deadline = Instant::now() + Duration::from_secs_f64(self.p.cfg.deadline_s.get());
         let pos = obs.pose.position();
         if self.collision.as_ref().is_some_and(|m| m.in_obstacle(pos)) {
             if !self.warned_inside {
@@ -219,7 +219,7 @@ impl Controller for Mpc {
         };
         self.fleet_memory
             .update(obs.fleet, self.robot_id, &mut nb.parked);
-        if self.p.standing_detour
+        if self.p.cfg.standing_detour
             && let Some(free) = &self.free
         {
             let mut standing = detour::standing_people(

@@ -1,6 +1,10 @@
 //! A recorded MPC problem: everything one tick's solve depends on, owned and serialisable, so
 //! benchmarks can re-solve real ticks (fonav's recorder writes them as JSON lines).
 
+use crate::cost::merit;
+use crate::dynamics::rollout;
+use crate::params::MpcParams;
+use crate::problem::TickProblem;
 use crate::reference::LocalReference;
 use fonav_shared_types::{Command, ObstacleForecast, Plan, Pose};
 use serde::{Deserialize, Serialize};
@@ -39,8 +43,17 @@ pub struct Instance {
 pub type Recorder = Arc<Mutex<Vec<Instance>>>;
 
 impl Instance {
+    /// The true cost (merit) of the inputs `u` on this instance: what SCP keeps its best
+    /// iterate by, with the hard constraints priced as exact penalties; the yardstick to
+    /// compare other solvers' inputs with. `u` is rolled out from x_0 as given (not clamped).
+    pub fn merit(&self, p: &MpcParams, u: &[Command]) -> f64 {
+        let mut xs = Vec::new();
+        rollout(self.s0, u, p.ts, &mut xs);
+        self.with_problem(|tp| merit(p, tp, u, &xs))
+    }
+
     /// Runs `f` on the instance viewed as the borrowed problem the solvers take.
-    pub fn with_problem<R>(&self, f: impl FnOnce(&crate::problem::TickProblem<'_>) -> R) -> R {
+    pub(crate) fn with_problem<R>(&self, f: impl FnOnce(&TickProblem<'_>) -> R) -> R {
         // The polygons were valid when recorded; a hand-edited bad one is skipped, not fatal.
         let statics: Vec<fonav_shared_types::Polygon> = self
             .statics
@@ -51,7 +64,7 @@ impl Instance {
             })
             .collect();
         let fleet: Vec<&Plan> = self.fleet.iter().collect();
-        f(&crate::problem::TickProblem {
+        f(&TickProblem {
             s0: self.s0,
             last: self.last,
             local: &self.local,

@@ -2,23 +2,41 @@
 //! predicted ellipses and the other robots' plans. Sequential convex programming on Clarabel
 //! (linearised RK4 unicycle, obstacles as half-planes around the previous iterate, soft terms
 //! as slacks), under a hard per-tick deadline with counted fallbacks.
+//!
+//! The crate's surface is [`Mpc`] (the `Controller`) built from [`MpcParams`], and the recorded
+//! [`Instance`]s that benchmarks re-solve; the rest is exported for the benchmarks' second
+//! solver (PANOC on the same cost): the roll-out and its Jacobians, the input clamp, the
+//! obstacle half-planes and the price of the hard constraints.
 
-pub mod controller;
-pub mod detour;
-pub mod dynamics;
+#![deny(missing_docs)]
+
+mod constraints;
+mod controller;
+mod cost;
+mod detour;
+mod dynamics;
 #[cfg(test)]
 mod fixtures;
-pub mod instance;
-pub mod lane;
-pub mod neighbours;
-pub mod obstacles;
-pub mod params;
-pub mod parked;
-pub mod problem;
-pub mod qp;
-pub mod reference;
-pub mod scp;
+mod instance;
+mod lane;
+mod neighbours;
+mod obstacles;
+mod params;
+mod parked;
+mod passing;
+mod problem;
+mod qp;
+mod reference;
+mod scp;
 
+pub use constraints::fleet_at;
 pub use controller::{InstanceSolution, Mpc};
+pub use cost::HARD_PRICE;
+pub use dynamics::{jacobians, rollout};
 pub use instance::{Instance, Recorder};
+pub use lane::LaneParams;
+pub use neighbours::{Lean, Neighbours, Walker};
+pub use obstacles::{HalfPlane, ellipse as ellipse_half_plane, polygon as polygon_half_plane};
 pub use params::MpcParams;
+pub use reference::LocalReference;
+pub use scp::clamp_inputs;

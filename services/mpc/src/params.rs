@@ -1,12 +1,18 @@
-//! The MPC's parameters, read once from the configuration (paper symbols in the names).
+//! The MPC's parameters: the `[mpc]` configuration section as it is, plus what the MPC derives
+//! from it and from the rest of the configuration once (paper symbols in the names).
 
 use crate::lane::LaneParams;
-use fonav_rt_config::Config;
+use fonav_rt_config::{Config, MpcConfig};
 use fonav_shared_types::limits::Limits;
 
-/// Everything the MPC needs from the configuration.
+/// Everything the MPC needs from the configuration. The weights (`q_*`, β_k), solver settings
+/// and switches are read from [`MpcParams::cfg`] as configured; the fields beside it are
+/// derived, and where a derived field gates a configured switch (`cvm_critical`,
+/// `keep_aside.offset`), the derived one is what the solver obeys.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MpcParams {
+    /// The `[mpc]` section.
+    pub cfg: MpcConfig,
     /// Horizon N.
     pub n: usize,
     /// Critical horizon N_crit: steps with hard obstacle constraints.
@@ -19,66 +25,24 @@ pub struct MpcParams {
     pub limits: Limits,
     /// Nominal speed (reference), m/s.
     pub base_speed: f64,
-    /// Q_rpd: reference-path deviation weight (eq. 3).
-    pub q_rpd: f64,
-    /// Q_v: speed-reference weight.
-    pub q_vel: f64,
-    /// Reverse-speed weight on min(0, v)².
-    pub q_reverse: f64,
-    /// Linear acceleration weight.
-    pub q_acc_lin: f64,
-    /// Angular acceleration weight.
-    pub q_acc_ang: f64,
-    /// Terminal position weight.
-    pub q_terminal_pos: f64,
-    /// Terminal heading weight.
-    pub q_terminal_heading: f64,
-    /// Weight of the soft term at the people's current positions over N_crit.
-    pub q_crit_dyn: f64,
-    /// β_k, the time weights of the predicted-obstacle term (eq. 5).
-    pub beta: Vec<f64>,
-    /// Use α_m = cluster share (authors) rather than 1 (paper).
-    pub use_mode_weights: bool,
-    /// Fleet: weight and safe distance of the soft term over the horizon.
-    pub q_fleet: f64,
-    /// Safe fleet distance, m.
-    pub fleet_safe: f64,
-    /// Critical fleet distance kept hard over N_crit, m.
-    pub fleet_crit: f64,
-    /// Added to ellipse semi-axes in the soft term, m.
-    pub extra_soft: f64,
     /// Added to ellipse semi-axes in the hard N_crit constraint, m: `obstacle_hard_extra_m`, but
     /// at least robot radius + `hard_margin_m`.
     pub extra_hard: f64,
-    /// Static polygon constraints on/off.
-    pub static_constraints: bool,
-    /// Polygon inflation for the MPC, m.
-    pub static_margin: f64,
-    /// How many nearest polygons are constrained.
-    pub max_static: usize,
-    /// Hard deadline per tick, s.
-    pub deadline: f64,
-    /// QPs per tick at most.
-    pub max_iterations: usize,
-    /// Clarabel tolerance.
-    pub tolerance: f64,
-    /// Trust region radius (proximal weight 1/Δ² on positions), m.
-    pub trust_region: f64,
-    /// Detour the local reference around standing people.
-    pub standing_detour: bool,
-    /// Clearance of that detour beyond a standing person's largest semi-axis, m
+    /// Clearance of the standing-person detour beyond a standing person's largest semi-axis, m
     /// (`obstacle_extra_m` + `detour_margin_m`).
     pub detour_clearance: f64,
     /// A track that moved less than this per tick over its history is standing, m
     /// (the predictor's `standing_speed_m_s`, so both agree on who stands).
     pub standing_step: f64,
-    /// Hard N_crit constraints at each person's constant-velocity position too.
+    /// Hard N_crit constraints at each person's constant-velocity position too:
+    /// `mpc.cvm_critical`, and only with static constraints (read this, not `cfg.cvm_critical`).
     pub cvm_critical: bool,
     /// A person's radius, m (their slot-0 circle; the constant-velocity discs are as big).
     pub person_radius: f64,
     /// Least centre distance to a parked robot, m (2·radius + `hard_margin_m`).
     pub parked_distance: f64,
-    /// How far the local reference keeps off the route near people (see [`crate::lane`]).
+    /// How far the local reference keeps off the route near people: `mpc.keep_aside_*`, the
+    /// offset 0 without static constraints.
     pub keep_aside: LaneParams,
 }
 
@@ -87,38 +51,17 @@ impl MpcParams {
     pub fn from_config(c: &Config) -> Self {
         let (r, m) = (&c.robot, &c.mpc);
         Self {
+            cfg: m.clone(),
             n: c.timing.horizon_steps,
             n_crit: c.timing.critical_steps,
             ts: c.timing.tick_s.get(),
             radius: r.radius_m.get(),
             limits: r.limits(),
             base_speed: r.nominal_speed_ratio * r.v_max_m_s.get(),
-            q_rpd: m.q_rpd,
-            q_vel: m.q_vel,
-            q_reverse: m.q_reverse,
-            q_acc_lin: m.q_acc_lin,
-            q_acc_ang: m.q_acc_ang,
-            q_terminal_pos: m.q_terminal_pos,
-            q_terminal_heading: m.q_terminal_heading,
-            q_crit_dyn: m.q_crit_dyn,
-            beta: m.beta.clone(),
-            use_mode_weights: m.use_mode_weights,
-            q_fleet: m.q_fleet,
-            fleet_safe: m.fleet_safe_distance_m.get(),
-            fleet_crit: m.fleet_crit_distance_m.get(),
-            extra_soft: m.obstacle_extra_m.get(),
             extra_hard: m
                 .obstacle_hard_extra_m
                 .get()
                 .max(r.radius_m.get() + m.hard_margin_m.get()),
-            static_constraints: m.static_constraints,
-            static_margin: m.static_margin_m.get(),
-            max_static: m.max_static_obstacles,
-            deadline: m.deadline_s.get(),
-            max_iterations: m.max_sqp_iterations,
-            tolerance: m.solver_tolerance,
-            trust_region: m.trust_region_m.get(),
-            standing_detour: m.standing_detour,
             detour_clearance: m.obstacle_extra_m.get() + m.detour_margin_m.get(),
             standing_step: c.predictor.standing_speed_m_s * c.timing.tick_s.get(),
             // Both push the plan sideways, towards walls that only the static constraints
@@ -137,5 +80,36 @@ impl MpcParams {
                 far: m.keep_aside_far_m.get(),
             },
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn with(static_constraints: bool) -> MpcParams {
+        let cfg = Config::builder()
+            .set(
+                "mpc.static_constraints",
+                if static_constraints { "true" } else { "false" },
+            )
+            .set("mpc.cvm_critical", "true")
+            .set("mpc.keep_aside_m", "0.6")
+            .build()
+            .expect("config");
+        MpcParams::from_config(&cfg)
+    }
+
+    #[test]
+    fn the_sideways_switches_need_the_static_constraints() {
+        let on = with(true);
+        assert!(on.cvm_critical && on.cfg.cvm_critical);
+        assert_eq!(on.keep_aside.offset, 0.6);
+        let off = with(false);
+        assert!(!off.cvm_critical && off.cfg.cvm_critical);
+        assert_eq!(
+            (off.keep_aside.offset, off.cfg.keep_aside_m.get()),
+            (0.0, 0.6)
+        );
     }
 }

@@ -43,11 +43,6 @@ impl Qp {
         self.ineq_b.clear();
     }
 
-    /// Number of variables.
-    pub fn vars(&self) -> usize {
-        self.n
-    }
-
     /// Appends a fresh variable (a slack) and returns its index.
     pub fn new_var(&mut self) -> usize {
         self.n += 1;

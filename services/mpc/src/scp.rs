@@ -1,9 +1,10 @@
 //! The SCP loop: QPs from the warm start until convergence, the iteration limit or the deadline,
 //! keeping the best iterate by its true merit.
 
+use crate::cost::merit;
 use crate::dynamics::rollout;
 use crate::params::MpcParams;
-use crate::problem::{Layout, TickProblem, build_qp, merit};
+use crate::problem::{Layout, TickProblem, build_qp};
 use crate::qp::Qp;
 use clarabel::solver::SolverStatus;
 use fonav_shared_types::{Command, Outcome, Pose};
@@ -61,7 +62,7 @@ pub fn scp(
     w.best_x.clone_from(&w.xbar);
     let (mut from_qp, mut converged, mut out_of_time) = (false, false, false);
     let layout = Layout::new(p.n);
-    for _ in 0..p.max_iterations {
+    for _ in 0..p.cfg.max_sqp_iterations {
         let Some(left) =
             deadline.checked_duration_since(Instant::now() + FINISH_RESERVE + QP_OVERSHOOT)
         else {
@@ -69,7 +70,7 @@ pub fn scp(
             break;
         };
         build_qp(p, tp, ubar, &w.xbar, &mut w.qp);
-        let Some(res) = w.qp.solve(left.as_secs_f64(), p.tolerance) else {
+        let Some(res) = w.qp.solve(left.as_secs_f64(), p.cfg.solver_tolerance) else {
             break;
         };
         w.qps += 1;

@@ -2,8 +2,7 @@
 //! hand-built instances of the long-term geometry: a robot driving down an aisle towards
 //! someone walking up it.
 
-use fonav_mpc::neighbours::{Neighbours, Walker};
-use fonav_mpc::{Instance, Mpc, MpcParams, reference::LocalReference};
+use fonav_mpc::{Instance, LocalReference, Mpc, MpcParams, Neighbours, Walker};
 use fonav_rt_config::Config;
 use fonav_shared_types::{Command, Ellipse, ObstacleForecast, Pose};
 use glam::DVec2;
@@ -67,7 +66,7 @@ fn plan(p: &MpcParams, inst: &Instance) -> Vec<DVec2> {
     let mut mpc = Mpc::new(p.clone());
     let sol = mpc.solve_instance(inst);
     let mut xs = Vec::new();
-    fonav_mpc::dynamics::rollout(inst.s0, &sol.u, p.ts, &mut xs);
+    fonav_mpc::rollout(inst.s0, &sol.u, p.ts, &mut xs);
     xs[1..].iter().map(|s| s.position()).collect()
 }
 

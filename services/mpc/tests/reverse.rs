@@ -1,7 +1,7 @@
 //! The reverse-speed price q_reverse (\[EBM2\]'s q_vel·10·min(0, v)²): a robot whose route lies
 //! behind it turns round instead of backing along the route at v_min.
 
-use fonav_mpc::{Instance, Mpc, MpcParams, reference::LocalReference};
+use fonav_mpc::{Instance, LocalReference, Mpc, MpcParams};
 use fonav_rt_config::Config;
 use fonav_shared_types::{Command, ObstacleForecast, Pose};
 use glam::DVec2;

@@ -1,0 +1,137 @@
+//! The obstacle constraints of one tick as half-planes around the iterate x̄: the predicted
+//! ellipses (eq. 5), the people now over N_crit (soft, and hard), the hard discs of people's
+//! constant-velocity positions and of parked robots, the static polygons and the fleet (soft,
+//! and hard over N_crit), each with the weights the QP prices its slack with.
+
+use crate::cost::{HARD_PRICE, alpha};
+use crate::neighbours::Walker;
+use crate::obstacles::{self, HalfPlane};
+use crate::params::MpcParams;
+use crate::passing;
+use crate::problem::TickProblem;
+use fonav_shared_types::{Plan, Pose};
+use glam::DVec2;
+
+/// Half-planes farther than this from the iterate (beyond the trust region) are left out.
+const PRUNE_BEYOND_M: f64 = 1.0;
+
+/// Fleet position of `plan` at our step k (their plan is one tick older than ours).
+pub fn fleet_at(plan: &Plan, k: usize) -> Option<DVec2> {
+    let s = plan
+        .states
+        .get((k + 1).min(plan.states.len().saturating_sub(1)))?;
+    Some(s.position())
+}
+
+/// The hard discs (centre, radius) that hold position p_k off people and parked robots beyond
+/// the slot-0 ellipses. The paper's critical constraint is p_{t_k} ∉ D_{t_k} for
+/// t_k ≤ k + N_crit (last row of its MPC problem; eq. 1 is the sufficient condition behind it):
+/// the people *at t_k*. The authors hold p_k off where people stand now, which lets a robot stop
+/// exactly where a walker will be a second later; each person's constant-velocity position at
+/// t = k·ts is added. Parked robots stand still, so they hold over the whole horizon.
+pub(crate) fn hard_discs<'a>(
+    p: &'a MpcParams,
+    tp: &'a TickProblem<'_>,
+    k: usize,
+) -> impl Iterator<Item = (DVec2, f64)> + 'a {
+    let nb = tp.neighbours;
+    let walking: &[Walker] = if p.cvm_critical && k <= p.n_crit {
+        &nb.walkers
+    } else {
+        &[]
+    };
+    let t = k as f64 * p.ts;
+    walking
+        .iter()
+        .map(move |w| (w.at(t), p.person_radius + p.extra_hard))
+        .chain(nb.parked.iter().map(|&c| (c, p.parked_distance)))
+}
+
+/// Calls `f(k, half-plane, weight_quadratic, weight_linear)` for every obstacle constraint that
+/// the iterate x̄ makes relevant: soft ellipses, hard ellipses, static polygons, the fleet.
+pub(crate) fn for_each_constraint(
+    p: &MpcParams,
+    tp: &TickProblem<'_>,
+    xbar: &[Pose],
+    mut f: impl FnMut(usize, HalfPlane, f64, f64),
+) {
+    let near = p.cfg.trust_region_m.get() + PRUNE_BEYOND_M;
+    let extra_soft = p.cfg.obstacle_extra_m.get();
+    let (fleet_safe, fleet_crit) = (
+        p.cfg.fleet_safe_distance_m.get(),
+        p.cfg.fleet_crit_distance_m.get(),
+    );
+    for (k, xk) in xbar.iter().enumerate().take(p.n + 1).skip(1) {
+        let pb = xk.position();
+        let heading = DVec2::new(xk.theta.cos(), xk.theta.sin());
+        let beta = p.cfg.beta.get(k - 1).copied().unwrap_or(0.0);
+        // Eq. (5): predicted ellipses at the same time as x_k, weighted β_k·α_m, leaned by the
+        // keep-right rule. The people's current positions (the N_crit terms) are not leaned:
+        // leaning those too pinned a robot between a standing person and a shelf on its right.
+        if let Some(slot) = tp.forecast.slots.get(k) {
+            for e in slot {
+                let h = obstacles::ellipse(e, extra_soft, pb, -heading);
+                let h = passing::lean_predicted(tp, h, e, extra_soft, pb, heading);
+                if h.gap < near {
+                    let r2 = (e.semi_axes.x + extra_soft) * (e.semi_axes.y + extra_soft);
+                    // I ≈ 2·depth/r near the boundary, so β·α·I² ≈ β·α·4/r²·depth².
+                    f(k, h, beta * alpha(p, e) * 4.0 / r2.max(1e-6), 0.0);
+                }
+            }
+        }
+        if k <= p.n_crit
+            && let Some(now) = tp.forecast.slots.first()
+        {
+            for e in now {
+                let h = obstacles::ellipse(e, extra_soft, pb, -heading);
+                if h.gap < near {
+                    let r2 = (e.semi_axes.x + extra_soft) * (e.semi_axes.y + extra_soft);
+                    f(
+                        k,
+                        h,
+                        p.cfg.q_crit_dyn * alpha(p, e) * 4.0 / r2.max(1e-6),
+                        0.0,
+                    );
+                }
+                let h = obstacles::ellipse(e, p.extra_hard, pb, -heading);
+                if h.gap < near {
+                    f(k, h, HARD_PRICE, HARD_PRICE);
+                }
+            }
+        }
+        for (c, r) in hard_discs(p, tp, k) {
+            let h = obstacles::disc(c, r, pb, -heading);
+            if h.gap < near {
+                f(k, h, HARD_PRICE, HARD_PRICE);
+            }
+        }
+        for poly in tp.statics {
+            let h = obstacles::polygon(poly, pb);
+            if h.gap < near {
+                f(k, h, HARD_PRICE, HARD_PRICE);
+            }
+        }
+        for plan in tp.fleet {
+            let Some(c) = fleet_at(plan, k) else { continue };
+            let dir = passing::fleet_normal(c, pb, heading);
+            let h = obstacles::disc(c, fleet_safe, c + dir, dir);
+            let h = HalfPlane {
+                gap: h.n.dot(pb) - h.d,
+                ..h
+            };
+            if h.gap < near {
+                f(k, h, p.cfg.q_fleet, 0.0);
+            }
+            if k <= p.n_crit {
+                let h = obstacles::disc(c, fleet_crit, c + dir, dir);
+                let h = HalfPlane {
+                    gap: h.n.dot(pb) - h.d,
+                    ..h
+                };
+                if h.gap < near {
+                    f(k, h, p.cfg.q_fleet_crit, p.cfg.q_fleet_crit);
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,104 @@
+//! The true (non-convexified) cost of a rolled-out plan: eqs. (2)–(6) as the authors implement
+//! them (§5.3), with the "hard" constraints priced as the QP prices their slacks. SCP keeps the
+//! iterate whose merit is lowest.
+
+use crate::constraints::{fleet_at, hard_discs};
+use crate::obstacles;
+use crate::params::MpcParams;
+use crate::problem::TickProblem;
+use fonav_shared_types::geometry::closest_on_segment;
+use fonav_shared_types::kinematics::wrap_angle_diff;
+use fonav_shared_types::{Command, Ellipse, Pose};
+use glam::DVec2;
+
+/// Price of a unit of violation of a "hard" constraint (per metre, linear and quadratic): the
+/// people now and their constant-velocity positions over N_crit, parked robots, static
+/// polygons. (The fleet's critical distance is priced `mpc.q_fleet_crit`, by default the same.)
+pub const HARD_PRICE: f64 = 1e3;
+
+/// The mode weight α_m of an ellipse: its cluster share (authors) or 1 (paper).
+pub(crate) fn alpha(p: &MpcParams, e: &Ellipse) -> f64 {
+    if p.cfg.use_mode_weights {
+        e.weight
+    } else {
+        1.0
+    }
+}
+
+/// The authors' ellipse penetration I = 1 − (d_x'/a)² − (d_y'/b)² (positive inside).
+fn inside_measure(e: &Ellipse, extra: f64, q: DVec2) -> f64 {
+    let (s, c) = e.angle.sin_cos();
+    let d = q - e.centre;
+    let (a, b) = (e.semi_axes.x + extra + 1e-6, e.semi_axes.y + extra + 1e-6);
+    1.0 - ((c * d.x + s * d.y) / a).powi(2) - ((-s * d.x + c * d.y) / b).powi(2)
+}
+
+/// The exact penalty w·(v + v²) of a constraint whose gap is `gap` (violation v = max(0, −gap)).
+fn priced(w: f64, gap: f64) -> f64 {
+    let v = (-gap).max(0.0);
+    w * (v + v * v)
+}
+
+/// The true (non-convexified) cost of a rolled-out plan, with hard constraints priced as in the
+/// QP; used to keep the best iterate.
+pub fn merit(p: &MpcParams, tp: &TickProblem<'_>, u: &[Command], x: &[Pose]) -> f64 {
+    let ts = p.ts;
+    let extra_soft = p.cfg.obstacle_extra_m.get();
+    let (fleet_safe, fleet_crit) = (
+        p.cfg.fleet_safe_distance_m.get(),
+        p.cfg.fleet_crit_distance_m.get(),
+    );
+    let mut j = 0.0;
+    for k in 0..p.n {
+        let q = x[k + 1].position();
+        let (ra, rb) = (
+            tp.local.points[k],
+            tp.local.points[(k + 1).min(tp.local.points.len() - 1)],
+        );
+        j += p.cfg.q_rpd * q.distance_squared(closest_on_segment(q, ra, rb));
+        j += p.cfg.q_vel * (u[k].v - tp.local.v_ref).powi(2);
+        j += p.cfg.q_reverse * u[k].v.min(0.0).powi(2);
+        let prev = if k == 0 { tp.last } else { u[k - 1] };
+        j += p.cfg.q_acc_lin * ((u[k].v - prev.v) / ts).powi(2)
+            + p.cfg.q_acc_ang * ((u[k].omega - prev.omega) / ts).powi(2);
+        let kk = k + 1;
+        let beta = p.cfg.beta.get(k).copied().unwrap_or(0.0);
+        if let Some(slot) = tp.forecast.slots.get(kk) {
+            j += slot
+                .iter()
+                .map(|e| beta * alpha(p, e) * inside_measure(e, extra_soft, q).max(0.0).powi(2))
+                .sum::<f64>();
+        }
+        if kk <= p.n_crit
+            && let Some(now) = tp.forecast.slots.first()
+        {
+            for e in now {
+                j += p.cfg.q_crit_dyn
+                    * alpha(p, e)
+                    * inside_measure(e, extra_soft, q).max(0.0).powi(2);
+                let h = obstacles::ellipse(e, p.extra_hard, q, DVec2::X);
+                j += priced(HARD_PRICE, h.gap);
+            }
+        }
+        j += hard_discs(p, tp, kk)
+            .map(|(c, r)| priced(HARD_PRICE, q.distance(c) - r))
+            .sum::<f64>();
+        for poly in tp.statics {
+            j += priced(HARD_PRICE, obstacles::polygon(poly, q).gap);
+        }
+        for plan in tp.fleet {
+            let Some(c) = fleet_at(plan, kk) else {
+                continue;
+            };
+            let d = q.distance(c);
+            j += p.cfg.q_fleet * (fleet_safe - d).max(0.0).powi(2);
+            if kk <= p.n_crit {
+                j += priced(p.cfg.q_fleet_crit, d - fleet_crit);
+            }
+        }
+    }
+    let g = tp.local.points[tp.local.points.len() - 1];
+    let xn = x[p.n];
+    j += p.cfg.q_terminal_pos * xn.position().distance_squared(g);
+    j + p.cfg.q_terminal_heading * wrap_angle_diff(tp.local.final_heading - xn.theta).powi(2)
+}
