@@ -3,7 +3,6 @@
 //! shifted previous plan → brake.
 
 use crate::detour;
-use crate::dynamics::state_of;
 use crate::instance::{Instance, Recorder};
 use crate::lane::Lane;
 use crate::neighbours::{self, Lean, Neighbours};
@@ -110,7 +109,7 @@ impl Mpc {
 
     /// Solves a recorded instance exactly as `control` would have (same SCP, same deadline).
     pub fn solve_instance(&mut self, inst: &Instance) -> InstanceSolution {
-        let deadline = Instant::now() + Duration::from_secs_f64(self.p.deadline);
+        let deadline = Instant::now() + Duration::from_secs_f64(self.p.cfg.deadline_s.get());
         self.warm.clone_from(&inst.warm);
         let (p, warm, work) = (&self.p, &mut self.warm, &mut self.work);
         let outcome = inst.with_problem(|tp| scp(p, tp, deadline, inst.had_previous, warm, work));
@@ -135,7 +134,7 @@ impl Mpc {
     fn select_statics(&mut self, pos: glam::DVec2) {
         // The nearest polygons, recomputed every tick ([EBM2]; [EBM] froze the start's 10).
         self.statics.clear();
-        if !self.p.static_constraints {
+        if !self.p.cfg.static_constraints {
             return;
         }
         let mut by_distance: Vec<(f64, usize)> = self
@@ -149,7 +148,7 @@ impl Mpc {
         self.statics.extend(
             by_distance
                 .iter()
-                .take(self.p.max_static)
+                .take(self.p.cfg.max_static_obstacles)
                 .map(|&(_, i)| all[i].clone()),
         );
     }
@@ -166,7 +165,7 @@ impl Controller for Mpc {
         self.route_len = task.route.len();
         self.goal = task.goal;
         self.progress = Progress::new();
-        let free = map.inflated(self.p.static_margin);
+        let free = map.inflated(self.p.cfg.static_margin_m.get());
         self.statics_all = free.obstacles.clone();
         self.free = Some(free);
         self.collision = Some(map.inflated(self.p.radius));
@@ -177,7 +176,7 @@ impl Controller for Mpc {
     }
 
     fn control(&mut self, obs: &Observation<'_>) -> ControlOutput {
-        let deadline = Instant::now() + Duration::from_secs_f64(self.p.deadline);
+        let deadline = Instant::now() + Duration::from_secs_f64(self.p.cfg.deadline_s.get());
         let pos = obs.pose.position();
         if self.collision.as_ref().is_some_and(|m| m.in_obstacle(pos)) {
             if !self.warned_inside {
@@ -220,7 +219,7 @@ impl Controller for Mpc {
         };
         self.fleet_memory
             .update(obs.fleet, self.robot_id, &mut nb.parked);
-        if self.p.standing_detour
+        if self.p.cfg.standing_detour
             && let Some(free) = &self.free
         {
             let mut standing = detour::standing_people(
@@ -243,7 +242,7 @@ impl Controller for Mpc {
             .filter(|p| p.robot_id != self.robot_id)
             .collect();
         let tp = TickProblem {
-            s0: state_of(obs.pose),
+            s0: obs.pose,
             last: obs.last_command,
             local: &self.local,
             forecast: obs.obstacles,
@@ -299,12 +298,7 @@ impl Controller for Mpc {
         }
         let plan = Plan {
             robot_id: self.robot_id,
-            states: self
-                .work
-                .best_x
-                .iter()
-                .map(|s| Pose::new(s[0], s[1], s[2]))
-                .collect(),
+            states: self.work.best_x.clone(),
         };
         self.previous = Some(self.work.best_u.clone());
         ControlOutput {

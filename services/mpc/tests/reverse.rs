@@ -1,9 +1,9 @@
 //! The reverse-speed price q_reverse (\[EBM2\]'s q_vel·10·min(0, v)²): a robot whose route lies
 //! behind it turns round instead of backing along the route at v_min.
 
-use fonav_mpc::{Instance, Mpc, MpcParams, reference::LocalReference};
+use fonav_mpc::{Instance, LocalReference, Mpc, MpcParams};
 use fonav_rt_config::Config;
-use fonav_shared_types::{Command, ObstacleForecast};
+use fonav_shared_types::{Command, ObstacleForecast, Pose};
 use glam::DVec2;
 
 fn params(q_reverse: f64) -> MpcParams {
@@ -21,7 +21,7 @@ fn route_behind(p: &MpcParams) -> Instance {
     Instance {
         robot_id: 0,
         tick: 0,
-        s0: [0.0, 0.0, 0.0],
+        s0: Pose::default(),
         last: Command::new(0.0, 0.0),
         local: LocalReference {
             points: (0..=p.n)
