@@ -3,17 +3,18 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use fonav_benches::panoc::{self, PanocSettings};
-use fonav_benches::record::{config_for, record, subsample};
+use fonav_benches::record::{record, subsample};
+use fonav_harness::ConfigLayers;
 use fonav_mpc::{Mpc, MpcParams};
 use fonav_sim::Scenario;
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let sc = Scenario::load("s2").expect("built-in scenario s2");
-    let cfg = config_for(Some(&sc), &[]).expect("s2 preset");
+    let cfg = ConfigLayers::default().build(Some(&sc)).expect("s2 preset");
     let p = MpcParams::from_config(&cfg);
     // Evenly spaced ticks of one episode: free driving, people close, arrival.
-    let inst = subsample(record(&sc, &cfg, 1, 1), 16);
+    let inst = subsample(record(&sc, &cfg, 1, 1).expect("MPC with CVM"), 16);
     assert!(!inst.is_empty(), "the S2 episode recorded no tick");
     let mut g = c.benchmark_group(format!("mpc_tick/{}_instances", inst.len()));
     g.sample_size(20);

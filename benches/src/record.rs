@@ -2,50 +2,28 @@
 //! `fonav eval --controller mpc --predictor cvm`), saved as JSON lines, one `Instance` a line.
 
 use crate::Error;
-use fonav_grouper::Cgf;
-use fonav_mpc::{Instance, Mpc, MpcParams, Recorder};
-use fonav_predictor::ConstantVelocity;
+use fonav_harness::{AgentSpec, ControllerKind, PredictorKind};
+use fonav_mpc::{Instance, Recorder};
 use fonav_rt_config::Config;
-use fonav_shared_types::{Controller, Grouper};
-use fonav_sim::{Agents, Scenario, run_episode, run_seed};
+use fonav_sim::{Scenario, run_episode, run_seed};
 use std::io::{BufRead, BufReader, BufWriter, Write};
 use std::path::Path;
 use std::sync::{Arc, Mutex};
 
-/// The configuration a scenario was published with (its preset, else the defaults), then the
-/// `KEY=VALUE` overrides in `sets` (as `fonav --set`).
-pub fn config_for(scenario: Option<&Scenario>, sets: &[String]) -> Result<Config, Error> {
-    let mut b = Config::builder();
-    if let Some(p) = scenario.and_then(|s| s.file.preset.as_deref()) {
-        b = b.preset(p);
-    }
-    for s in sets {
-        let (k, v) = s
-            .split_once('=')
-            .ok_or_else(|| format!("--set `{s}`: expected KEY=VALUE"))?;
-        b = b.set(k.trim(), v.trim());
-    }
-    Ok(b.build()?)
-}
-
 /// Runs `runs` episodes of `scenario` (run r seeded `run_seed(seed, r)`) with MPC controllers
 /// that record every tick, and returns the ticks in order.
-pub fn record(scenario: &Scenario, config: &Config, runs: u32, seed: u64) -> Vec<Instance> {
+pub fn record(
+    scenario: &Scenario,
+    config: &Config,
+    runs: u32,
+    seed: u64,
+) -> Result<Vec<Instance>, Error> {
     let mut all = Vec::new();
     for r in 0..runs {
         let rec: Recorder = Arc::new(Mutex::new(Vec::new()));
-        let controllers = (0..scenario.file.robots.len())
-            .map(|_| {
-                Box::new(Mpc::new(MpcParams::from_config(config)).with_recorder(rec.clone()))
-                    as Box<dyn Controller>
-            })
-            .collect();
-        let grouper = Cgf::new(&config.cgf, config.pedestrian.radius_m.get());
-        let mut agents = Agents {
-            controllers,
-            predictor: Box::new(ConstantVelocity),
-            grouper: Some(Box::new(grouper) as Box<dyn Grouper>),
-        };
+        let mut agents = AgentSpec::new(ControllerKind::Mpc, PredictorKind::Cvm)
+            .with_recorder(rec.clone())
+            .build(scenario, config, run_seed(seed, r))?;
         run_episode(scenario, config, r, run_seed(seed, r), &mut agents, None);
         drop(agents);
         let ticks = match Arc::try_unwrap(rec) {
@@ -54,7 +32,7 @@ pub fn record(scenario: &Scenario, config: &Config, runs: u32, seed: u64) -> Vec
         };
         all.extend(ticks);
     }
-    all
+    Ok(all)
 }
 
 /// Writes instances as JSON lines.

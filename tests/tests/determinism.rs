@@ -1,12 +1,14 @@
 //! Same (config, scenario, seed) → byte-identical run record; another seed → another record.
 
+use fonav_harness::{AgentSpec, ConfigLayers, ControllerKind, PredictorKind};
 use fonav_sim::{Scenario, run_episode, run_seed};
-use fonav_tests::{rpp_agents, scenario_config};
 
 fn record_bytes(name: &str, seed: u64) -> String {
     let scenario = Scenario::load(name).unwrap();
-    let config = scenario_config(&scenario);
-    let mut agents = rpp_agents(&scenario, &config);
+    let config = ConfigLayers::default().build(Some(&scenario)).unwrap();
+    let mut agents = AgentSpec::new(ControllerKind::Rpp, PredictorKind::None)
+        .build(&scenario, &config, 1)
+        .unwrap();
     let ep = run_episode(&scenario, &config, 0, seed, &mut agents, None);
     serde_json::to_string(&ep.record).unwrap()
 }

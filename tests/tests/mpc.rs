@@ -1,9 +1,21 @@
 //! The MPC in closed loop with the simulator: the behaviours issue 3 asks for.
 
+use fonav_harness::{AgentSpec, ConfigLayers, ControllerKind, PredictorKind};
 use fonav_rt_config::Config;
 use fonav_shared_types::{Outcome, Pose, StaticMap};
 use fonav_sim::{EndReason, Episode, Scenario, run_episode};
-use fonav_tests::{mpc_agents, scenario_config};
+
+/// The MPC on every robot, CVM predictions grouped by CGF (or none when `predict` is false).
+fn mpc_agents(scenario: &Scenario, config: &Config, predict: bool) -> fonav_sim::Agents<'static> {
+    let predictor = if predict {
+        PredictorKind::Cvm
+    } else {
+        PredictorKind::None
+    };
+    AgentSpec::new(ControllerKind::Mpc, predictor)
+        .build(scenario, config, 1)
+        .unwrap()
+}
 
 fn run(scenario: &Scenario, config: &Config, predict: bool) -> Episode {
     let mut agents = mpc_agents(scenario, config, predict);
@@ -24,7 +36,7 @@ fn one_robot_follows_the_s1_path_to_its_goal() {
     let mut s = Scenario::load("s1").unwrap();
     s.file.people.clear();
     s.person_routes.clear();
-    let cfg = scenario_config(&s);
+    let cfg = ConfigLayers::default().build(Some(&s)).unwrap();
     let ep = run(&s, &cfg, false);
     assert_eq!(ep.record.end, EndReason::Success);
     let last = ep.record.robots[0].poses.last().unwrap();

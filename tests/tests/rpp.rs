@@ -1,7 +1,7 @@
 //! The RPP baseline behaves as the paper's stop-and-wait controller.
 
+use fonav_harness::{AgentSpec, ConfigLayers, ControllerKind, PredictorKind};
 use fonav_sim::{EndReason, Scenario, run_episode};
-use fonav_tests::{rpp_agents, scenario_config};
 
 #[test]
 fn rpp_follows_an_empty_aisle_to_its_goal() {
@@ -9,8 +9,10 @@ fn rpp_follows_an_empty_aisle_to_its_goal() {
     let mut scenario = Scenario::load("s1").unwrap();
     scenario.file.people.clear();
     scenario.person_routes.clear();
-    let config = scenario_config(&scenario);
-    let mut agents = rpp_agents(&scenario, &config);
+    let config = ConfigLayers::default().build(Some(&scenario)).unwrap();
+    let mut agents = AgentSpec::new(ControllerKind::Rpp, PredictorKind::None)
+        .build(&scenario, &config, 1)
+        .unwrap();
     let ep = run_episode(&scenario, &config, 0, 1, &mut agents, None);
     assert_eq!(ep.record.end, EndReason::Success);
     let last = ep.record.robots[0].poses.last().unwrap();
@@ -29,8 +31,10 @@ fn rpp_waits_behind_a_person_standing_in_the_aisle() {
                 [[robots]]\nstart = [1.0, -1.7]\nheading_deg = 90.0\nroute = [12, 11, 10, 9, 8]\n\
                 [[people]]\nstart = [1.0, 4.0]\nroute = [10]\n";
     let scenario = Scenario::from_toml("wait", text).unwrap();
-    let config = scenario_config(&scenario);
-    let mut agents = rpp_agents(&scenario, &config);
+    let config = ConfigLayers::default().build(Some(&scenario)).unwrap();
+    let mut agents = AgentSpec::new(ControllerKind::Rpp, PredictorKind::None)
+        .build(&scenario, &config, 1)
+        .unwrap();
     let ep = run_episode(&scenario, &config, 0, 1, &mut agents, None);
     let trace = &ep.record.robots[0];
     // Beyond d_prox = 1.5 m (+0.35 m buffer) of the person it cruises at 1.2 m/s …

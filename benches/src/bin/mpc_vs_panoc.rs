@@ -3,9 +3,10 @@
 
 use clap::Parser;
 use fonav_benches::panoc::PanocSettings;
-use fonav_benches::record::{config_for, read_jsonl, record, subsample, write_jsonl};
+use fonav_benches::record::{read_jsonl, record, subsample, write_jsonl};
 use fonav_benches::report::{Row, Summary, table};
 use fonav_benches::{Error, compare};
+use fonav_harness::ConfigLayers;
 use fonav_mpc::{Instance, MpcParams};
 use fonav_sim::Scenario;
 use std::io::Write;
@@ -55,17 +56,18 @@ fn groups(args: &Args) -> Result<Vec<(String, MpcParams, Vec<Instance>)>, Error>
         for f in &args.instances {
             let stem = f.file_stem().and_then(|s| s.to_str()).unwrap_or("file");
             let name = stem.strip_prefix("instances-").unwrap_or(stem).to_string();
-            let cfg = config_for(Scenario::load(&name).ok().as_ref(), &args.sets)?;
+            let scenario = Scenario::load(&name).ok();
+            let cfg = ConfigLayers::with_sets(&args.sets).build(scenario.as_ref())?;
             out.push((name, MpcParams::from_config(&cfg), read_jsonl(f)?));
         }
         return Ok(out);
     }
     for name in &args.scenarios {
         let sc = Scenario::load(name)?;
-        let cfg = config_for(Some(&sc), &args.sets)?;
+        let cfg = ConfigLayers::with_sets(&args.sets).build(Some(&sc))?;
         eprint!("recording {name}: {} runs ... ", args.runs);
         let t0 = std::time::Instant::now();
-        let inst = record(&sc, &cfg, args.runs, args.seed);
+        let inst = record(&sc, &cfg, args.runs, args.seed)?;
         let path = args.out.join(format!("instances-{name}.jsonl"));
         write_jsonl(&path, &inst)?;
         eprintln!(

@@ -5,8 +5,8 @@
 //! collisions, missed commands, hangs and the iceoryx2 files left after the run.
 
 use crate::error::CliError;
-use crate::harness::{ConfigArgs, PredictorKind};
 use crate::run::{self, Precision, RunArgs};
+use fonav_harness::{ConfigLayers, PredictorKind};
 use fonav_supervisor::{Event, ProcState, Supervisor};
 use hdrhistogram::Histogram;
 use rand::{Rng, SeedableRng};
@@ -57,7 +57,7 @@ pub struct ChaosArgs {
     pub json: bool,
     #[command(flatten)]
     /// Configuration.
-    pub config: ConfigArgs,
+    pub config: ConfigLayers,
 }
 
 /// `10/min`, `0.5/s` or a plain number of kills per minute → kills per minute.

@@ -32,6 +32,19 @@ pub enum CliError {
     Run(String),
 }
 
+impl From<fonav_harness::Error> for CliError {
+    /// Each harness error as the command line's own kind, so messages and exit codes stay put.
+    fn from(e: fonav_harness::Error) -> Self {
+        match e {
+            fonav_harness::Error::Config(e) => Self::Config(e),
+            fonav_harness::Error::Predictor(e) => Self::Predictor(e),
+            e @ (fonav_harness::Error::BadSet(_) | fonav_harness::Error::RecorderNeedsMpc(_)) => {
+                Self::Usage(e.to_string())
+            }
+        }
+    }
+}
+
 impl CliError {
     /// The process exit code for this error.
     pub fn exit_code(&self) -> i32 {

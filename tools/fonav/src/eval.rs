@@ -2,8 +2,8 @@
 //! directory with per-run records and the summary.
 
 use crate::error::CliError;
-use crate::harness::{self, ConfigArgs, ControllerKind, PredictorKind};
 use crate::paper;
+use fonav_harness::{AgentSpec, ConfigLayers, ControllerKind, PredictorKind};
 use fonav_sim::metrics::{self, RobotMetrics, Summary};
 use fonav_sim::{Episode, Scenario, run_episode, run_seed};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -44,7 +44,7 @@ pub struct EvalArgs {
     pub json: bool,
     #[command(flatten)]
     /// Configuration.
-    pub config: ConfigArgs,
+    pub config: ConfigLayers,
 }
 
 /// The `--json` output: the summary keys plus what was run.
@@ -67,7 +67,7 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         return Err(CliError::Usage("--runs must be at least 1".into()));
     }
     let scenario = Scenario::load(&args.scenario)?;
-    let config = args.config.build(&scenario)?;
+    let config = crate::config::build(&args.config, Some(&scenario))?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0))
         .build()
@@ -83,17 +83,9 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         args.controller.name(),
         args.predictor.name()
     ));
-    let agents = |seed| {
-        let model = args.model.as_deref();
-        harness::agents(
-            &scenario,
-            &config,
-            args.controller,
-            args.predictor,
-            model,
-            seed,
-        )
-    };
+    let mut spec = AgentSpec::new(args.controller, args.predictor);
+    spec.model = args.model.clone();
+    let agents = |seed| spec.build(&scenario, &config, seed);
     // A bad model fails here, once, before any worker starts.
     drop(agents(0)?);
     let episodes: Vec<Episode> = pool.install(|| {
@@ -106,7 +98,7 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
                 bar.inc(1);
                 Ok(ep)
             })
-            .collect::<Result<_, CliError>>()
+            .collect::<Result<_, fonav_harness::Error>>()
     })?;
     bar.finish_and_clear();
 
@@ -133,7 +125,7 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         config.eval.warmup_ticks,
     );
 
-    // A preset other than the scenario's own goes into the name, so comparisons do not overwrite.
+    // A preset named on the command line goes into the name, so comparisons do not overwrite.
     let preset = args
         .config
         .preset

@@ -14,10 +14,9 @@
 //!   candidates take one independent draw per step.
 
 use crate::error::CliError;
-use crate::harness::PredictorKind;
+use fonav_harness::{ConfigLayers, PredictorKind};
 use fonav_predictor::energy::maps;
 use fonav_predictor::{ConstantVelocity, EnergyPredictor, NoisyConstantVelocity};
-use fonav_rt_config::Config;
 use fonav_shared_types::raster::Grid;
 use fonav_shared_types::{Prediction, Predictor, Track};
 use fonav_sim::Map;
@@ -158,8 +157,7 @@ pub fn run(args: &EvalPredictionArgs) -> Result<(), CliError> {
             "--cases, --continuations and --samples must be at least 1".into(),
         ));
     }
-    let b = crate::harness::apply_sets(Config::builder(), &args.sets)?;
-    let config = b.build()?;
+    let config = crate::config::build(&ConfigLayers::with_sets(&args.sets), None)?;
     let steps = config.timing.horizon_steps;
     let map = Map::builtin("crossroad")?.geometry;
     let cases = crossroad_continuations(args.cases, args.continuations, &[1.0, 2.0], args.seed);

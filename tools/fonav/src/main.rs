@@ -13,12 +13,12 @@ macro_rules! say {
 }
 
 mod chaos;
+mod config;
 mod dataset;
 mod distribution;
 mod error;
 mod eval;
 mod eval_prediction;
-mod harness;
 mod node;
 mod paper;
 mod prediction_figure;

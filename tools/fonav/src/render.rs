@@ -2,7 +2,7 @@
 //! trails and plans, people, and the predicted obstacles the controllers saw.
 
 use crate::error::CliError;
-use crate::harness::{self, ConfigArgs, ControllerKind, PredictorKind};
+use fonav_harness::{AgentSpec, ConfigLayers, ControllerKind, PredictorKind};
 use fonav_rt_config::Config;
 use fonav_shared_types::{Ellipse, Plan, Pose, RobotTask};
 use fonav_sim::{EpisodeRecord, Frame, Scenario, run_episode, run_seed};
@@ -43,7 +43,7 @@ pub struct RenderArgs {
     pub every: u64,
     #[command(flatten)]
     /// Configuration.
-    pub config: ConfigArgs,
+    pub config: ConfigLayers,
 }
 
 /// What one GIF frame shows.
@@ -72,16 +72,11 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
         )));
     }
     let scenario = Scenario::load(&args.scenario)?;
-    let config = args.config.build(&scenario)?;
+    let config = crate::config::build(&args.config, Some(&scenario))?;
     let seed = run_seed(args.seed, args.run);
-    let mut agents = harness::agents(
-        &scenario,
-        &config,
-        args.controller,
-        args.predictor,
-        args.model.as_deref(),
-        seed,
-    )?;
+    let mut spec = AgentSpec::new(args.controller, args.predictor);
+    spec.model = args.model.clone();
+    let mut agents = spec.build(&scenario, &config, seed)?;
     let every = args.every.max(1);
     let mut frames: Vec<Snapshot> = Vec::new();
     let mut record = |f: &Frame<'_>| {

@@ -3,9 +3,9 @@
 //! the end: the metrics, the latency report and a GIF.
 
 use crate::error::CliError;
-use crate::harness::{ConfigArgs, PredictorKind};
 use crate::records::{read_json, read_records, summarise};
 use crate::{render, report};
+use fonav_harness::{ConfigLayers, PredictorKind};
 use fonav_shared_types::mission::Mission;
 use fonav_sim::metrics::Summary;
 use fonav_sim::{EpisodeRecord, Scenario, Stepper, run_seed};
@@ -53,7 +53,7 @@ pub struct RunArgs {
     pub json: bool,
     #[command(flatten)]
     /// Configuration.
-    pub config: ConfigArgs,
+    pub config: ConfigLayers,
 }
 
 /// Precision of the shipped model.
@@ -164,16 +164,13 @@ pub(crate) struct Collected {
 /// Writes `<out>/<kind>-<scenario>-<mode>-seed<S>/` with the run's configuration, mission and
 /// launch file.
 pub(crate) fn prepare(args: &RunArgs, kind: &str) -> Result<Prepared, CliError> {
-    if matches!(
-        args.predictor,
-        PredictorKind::None | PredictorKind::Cvm | PredictorKind::Ncvm
-    ) {
+    if !args.predictor.is_learned() {
         return Err(CliError::Usage(
             "--predictor: the pipeline runs a learned model (enll, nll, kld or bce)".into(),
         ));
     }
     let scenario = Scenario::load(&args.scenario)?;
-    let config = args.config.build(&scenario)?;
+    let config = crate::config::build(&args.config, Some(&scenario))?;
     let mode = if args.lockstep { "lockstep" } else { "rt" };
     let dir = args.out.join(format!(
         "{kind}-{}-{mode}-seed{}",

@@ -1,0 +1,72 @@
+//! The controllers and predictors an episode can run.
+
+use std::path::PathBuf;
+
+/// Controllers of a robot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum ControllerKind {
+    /// Regulated Pure Pursuit, the paper's stop-and-wait baseline.
+    Rpp,
+    /// fonav's MPC (SCP on Clarabel) with CGF ellipses from the predictor.
+    Mpc,
+    /// The dynamic window approach (the paper's DWA-CVM baseline with `--predictor cvm`).
+    Dwa,
+}
+
+impl ControllerKind {
+    /// Name used in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Rpp => "rpp",
+            Self::Mpc => "mpc",
+            Self::Dwa => "dwa",
+        }
+    }
+}
+
+/// Motion predictors.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum PredictorKind {
+    /// No prediction: controllers see the people's current positions only.
+    None,
+    /// Constant velocity (last displacement).
+    Cvm,
+    /// Noisy constant velocity: 20 samples with N(0, 10°) heading noise (the paper's nCVM).
+    Ncvm,
+    /// The energy-based U-Net trained with ENLL (PELU output): the paper's method.
+    Enll,
+    /// The U-Net trained with the NLL loss.
+    Nll,
+    /// The U-Net trained with the KLD loss.
+    Kld,
+    /// The U-Net trained with binary cross-entropy.
+    Bce,
+}
+
+impl PredictorKind {
+    /// Name used in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::Cvm => "cvm",
+            Self::Ncvm => "ncvm",
+            Self::Enll => "enll",
+            Self::Nll => "nll",
+            Self::Kld => "kld",
+            Self::Bce => "bce",
+        }
+    }
+
+    /// True for the U-Nets, which load an ONNX model.
+    pub fn is_learned(self) -> bool {
+        matches!(self, Self::Enll | Self::Nll | Self::Kld | Self::Bce)
+    }
+
+    /// The shipped model for `map`: `<model dir>/<map>-<loss>[-int8].onnx`.
+    pub fn shipped_model(self, map: &str, quantized: bool) -> PathBuf {
+        let suffix = if quantized { "-int8" } else { "" };
+        fonav_predictor::energy::model_dir().join(format!("{map}-{}{suffix}.onnx", self.name()))
+    }
+}
