@@ -56,10 +56,6 @@ pub struct Timing {
 pub struct RobotSpec {
     /// Robot body radius in metres, (0, 2].
     pub radius_m: Metres,
-    /// Vehicle safety margin in metres, [0, 2].
-    pub margin_m: Metres,
-    /// Extra social margin to pedestrians in metres, [0, 2].
-    pub social_margin_m: Metres,
     /// Minimum (reverse) linear speed in m/s; must be <= 0 and < `v_max_m_s`.
     pub v_min_m_s: MetresPerSecond,
     /// Maximum linear speed in m/s, (0, 5].

@@ -55,18 +55,6 @@ fn robot(c: &Check, cfg: &Config) -> Result<(), Error> {
         "m",
     )?;
     c.real(
-        "robot.margin_m",
-        r.margin_m.get(),
-        Interval::cc(0.0, 2.0),
-        "m",
-    )?;
-    c.real(
-        "robot.social_margin_m",
-        r.social_margin_m.get(),
-        Interval::cc(0.0, 2.0),
-        "m",
-    )?;
-    c.real(
         "robot.v_max_m_s",
         r.v_max_m_s.get(),
         Interval::oc(0.0, 5.0),

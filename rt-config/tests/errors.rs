@@ -50,6 +50,25 @@ fn unknown_key_names_file_key_and_expected_keys() {
 }
 
 #[test]
+fn the_removed_robot_margins_are_unknown_keys() {
+    // robot.margin_m and robot.social_margin_m were validated but never read (the authors'
+    // margins are folded into mpc.obstacle_extra_m); a file that still sets one is refused.
+    for key in ["margin_m", "social_margin_m"] {
+        let (path, err) = file_error("old.toml", &format!("[robot]\n{key} = 0.2\n"));
+        let msg = err.to_string();
+        assert!(
+            msg.starts_with(&format!(
+                "config error: {}: unknown key `robot.{key}` = 0.2; expected one of: radius_m, \
+                 v_min_m_s,",
+                path.display()
+            )),
+            "{msg}"
+        );
+        assert_eq!(err.exit_code(), 2);
+    }
+}
+
+#[test]
 fn unknown_section_and_nested_key() {
     let err = Config::builder()
         .toml_str("s", "[mpcc]\nq = 1\n")
