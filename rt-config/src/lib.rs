@@ -20,6 +20,9 @@
 //! config error: /tmp/x.toml: key `robot.v_max_m_s` = -1 is out of range; allowed: (0, 5] m/s
 //! ```
 //!
+//! A key that is valid but has no effect under the other keys (e.g. `mpc.cvm_critical` with
+//! `mpc.static_constraints = false`) is not an error: [`Config::warnings`] names it and why.
+//!
 //! # Example
 //!
 //! ```
@@ -45,6 +48,7 @@ mod error;
 mod layers;
 pub mod schema;
 mod validate;
+mod warnings;
 
 use std::path::Path;
 
@@ -55,6 +59,7 @@ pub use schema::{
     PedestrianModel, PedestrianSpec, PredictorConfig, PredictorInput, RobotSpec, SocialForceParams,
     Timing,
 };
+pub use warnings::ConfigWarning;
 
 use layers::{Origins, Source};
 

@@ -1,0 +1,139 @@
+//! Keys whose value has no effect under the rest of the configuration: allowed, but warned
+//! about, so that a user who switches one on learns why nothing changes.
+
+use crate::Config;
+
+/// A key that is set (switched on) but has no effect, and why.
+///
+/// `Display` renders one line starting with `config warning:`, e.g.
+///
+/// ```text
+/// config warning: key `mpc.cvm_critical` = true has no effect: it acts only with mpc.static_constraints = true
+/// ```
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ConfigWarning {
+    /// Full dotted key path, e.g. `mpc.cvm_critical`.
+    pub key: &'static str,
+    /// Its value, as TOML text.
+    pub value: String,
+    /// Why the value has no effect.
+    pub reason: String,
+}
+
+impl std::fmt::Display for ConfigWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "config warning: key `{}` = {} has no effect: {}",
+            self.key, self.value, self.reason
+        )
+    }
+}
+
+/// Both push the plan sideways, towards walls that only the static constraints hold the
+/// robot off, so the MPC uses them only with those on.
+const NEEDS_STATIC: &str = "it acts only with mpc.static_constraints = true";
+
+impl Config {
+    /// The keys switched on that have no effect under the other keys, in schema order; empty
+    /// for every built-in preset.
+    pub fn warnings(&self) -> Vec<ConfigWarning> {
+        let m = &self.mpc;
+        let mut out = Vec::new();
+        let mut warn = |key, value: String, reason: &str| {
+            out.push(ConfigWarning {
+                key,
+                value,
+                reason: reason.to_string(),
+            });
+        };
+        if m.cvm_critical {
+            if !m.static_constraints {
+                warn("mpc.cvm_critical", "true".into(), NEEDS_STATIC);
+            } else if self.timing.critical_steps == 0 {
+                // Its discs hold p_k for k = 1..=N_crit: none without a critical horizon.
+                warn(
+                    "mpc.cvm_critical",
+                    "true".into(),
+                    "there is no critical horizon (timing.critical_steps = 0)",
+                );
+            }
+        }
+        let keep_aside = m.keep_aside_m.get();
+        if keep_aside > 0.0 && !m.static_constraints {
+            warn("mpc.keep_aside_m", keep_aside.to_string(), NEEDS_STATIC);
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::PRESETS;
+
+    fn config(sets: &[(&str, &str)]) -> Config {
+        sets.iter()
+            .fold(Config::builder(), |b, (k, v)| b.set(k, v))
+            .build()
+            .unwrap()
+    }
+
+    #[test]
+    fn the_built_in_presets_warn_about_nothing() {
+        for name in PRESETS {
+            let cfg = Config::builder().preset(name).build().unwrap();
+            assert_eq!(cfg.warnings(), [], "preset {name}");
+        }
+    }
+
+    #[test]
+    fn cvm_critical_and_keep_aside_warn_without_static_constraints() {
+        // The defaults switch both on (keep_aside_m = 0.6) and static constraints on.
+        let cfg = config(&[("mpc.static_constraints", "false")]);
+        let w = cfg.warnings();
+        assert_eq!(w.len(), 2, "{w:?}");
+        assert_eq!(
+            w[0].to_string(),
+            "config warning: key `mpc.cvm_critical` = true has no effect: it acts only with \
+             mpc.static_constraints = true"
+        );
+        assert_eq!((w[1].key, w[1].value.as_str()), ("mpc.keep_aside_m", "0.6"));
+        assert_eq!(w[1].reason, NEEDS_STATIC);
+    }
+
+    #[test]
+    fn keys_switched_off_do_not_warn() {
+        let cfg = config(&[
+            ("mpc.static_constraints", "false"),
+            ("mpc.cvm_critical", "false"),
+            ("mpc.keep_aside_m", "0"),
+        ]);
+        assert_eq!(cfg.warnings(), []);
+        // Only the one still on warns.
+        let cfg = config(&[
+            ("mpc.static_constraints", "false"),
+            ("mpc.cvm_critical", "false"),
+            ("mpc.keep_aside_m", "0.25"),
+        ]);
+        let w = cfg.warnings();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert_eq!(
+            (w[0].key, w[0].value.as_str()),
+            ("mpc.keep_aside_m", "0.25")
+        );
+    }
+
+    #[test]
+    fn cvm_critical_warns_without_a_critical_horizon() {
+        let cfg = config(&[("timing.critical_steps", "0")]);
+        let w = cfg.warnings();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert_eq!(w[0].key, "mpc.cvm_critical");
+        assert_eq!(
+            w[0].reason,
+            "there is no critical horizon (timing.critical_steps = 0)"
+        );
+        assert_eq!(config(&[("timing.critical_steps", "1")]).warnings(), []);
+    }
+}
