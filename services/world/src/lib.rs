@@ -11,23 +11,38 @@
 //!
 //! Episodes chain until `--episodes` or `--duration` is reached; each is appended to
 //! `<run dir>/records.jsonl`, and `<run dir>/world.json` gets the run's totals.
+//!
+//! The per-tick logic is [`WorldMachine`] (no iceoryx2, time an argument); this file holds the
+//! arguments and the iceoryx2 loop around it.
 
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 
+mod error;
+mod machine;
 mod ready;
+mod totals;
 pub mod watchdog;
 
-use fonav_ipc::ipc;
-use fonav_ipc::{Error as NodeError, NodeArgs, NodeContext, Result, ports};
-use fonav_ipc::{attach, drain, wait_once, waitset};
-use fonav_latency::LatencyRecorder;
-use fonav_shared_types::wire::{ProcessKind, RobotState, monotonic_ns};
-use fonav_shared_types::{Command, Outcome, Track};
-use fonav_sim::{Scenario, Stepper, run_seed};
-use serde::{Deserialize, Serialize};
+pub use error::WorldError;
+pub use machine::{CommandIn, Poll, Received, RunPlan, WorldMachine};
+pub use totals::WorldTotals;
+
+use fonav_ipc::ports::{self, Channel, Ipc};
+use fonav_ipc::{NodeArgs, NodeContext, attach, drain, ipc, wait_once, waitset};
+use fonav_latency::{LatencyRecorder, StageId};
+use fonav_shared_types::wire::{
+    CommandMsg, Heartbeat, ProcessKind, RobotState, Tracks, monotonic_ns,
+};
+use fonav_sim::{EpisodeRecord, Scenario};
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::WaitSet;
+use std::fs::File;
 use std::io::Write;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
-use watchdog::CommandWatchdog;
 
 /// Arguments of the world service.
 #[derive(Debug, Clone, clap::Args)]
@@ -50,294 +65,246 @@ pub struct WorldArgs {
     pub node: NodeArgs,
 }
 
-/// Totals of a world run (`world.json`).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct WorldTotals {
-    /// Episodes completed.
-    pub episodes: u32,
-    /// Ticks stepped, all episodes.
-    pub ticks: u64,
-    /// Robot-ticks for which no command of that tick had arrived in time.
-    pub missed_commands: u64,
-    /// Of those, robot-ticks whose base held its last command (younger than the timeout).
-    pub held_commands: u64,
-    /// Times a base started braking because its command timed out.
-    pub brake_events: u64,
-    /// Robot-ticks spent braking on a timeout.
-    pub braked_ticks: u64,
-    /// Robot-ticks whose command was planned with some people on the constant-velocity
-    /// fallback (their prediction stale or missing).
-    pub degraded_ticks: u64,
-    /// Commands that arrived after their tick was stepped.
-    pub late_commands: u64,
-    /// True when lockstep.
-    pub lockstep: bool,
-    /// Times a restarted world of this run resumed from the totals an earlier one saved at the
-    /// end of an episode (fault injection).
-    #[serde(default)]
-    pub resumed: u32,
-    /// Each robot's docking index on its reference path as its MPC last reported it, in the
-    /// last episode stepped (what the base hands a restarted MPC).
-    #[serde(default)]
-    pub docking: Vec<u32>,
+/// The world's iceoryx2 ports.
+struct Ports {
+    /// Kept open for the whole run, as its publisher's service.
+    _tracks: Channel<Tracks>,
+    tracks: Publisher<Ipc, Tracks, ()>,
+    tracks_notifier: Notifier<Ipc>,
+    states: Vec<(Publisher<Ipc, RobotState, ()>, Notifier<Ipc>)>,
+    commands: Vec<(Subscriber<Ipc, CommandMsg, ()>, Listener<Ipc>)>,
+    heartbeats: Subscriber<Ipc, Heartbeat, ()>,
 }
 
-impl WorldTotals {
-    /// The totals a world restarted in `run_dir` resumes from (the last episode it finished),
-    /// or fresh ones.
-    fn resume_or_new(run_dir: &std::path::Path, lockstep: bool) -> Self {
-        let saved = std::fs::read_to_string(run_dir.join("world.json"))
-            .ok()
-            .and_then(|t| serde_json::from_str::<Self>(&t).ok());
-        match saved {
-            Some(mut t) => {
-                t.resumed += 1;
-                tracing::warn!(
-                    "resuming after episode {} (tick {}): a previous world of this run died",
-                    t.episodes,
-                    t.ticks
-                );
-                t
-            }
-            None => Self {
-                lockstep,
-                ..Default::default()
-            },
+impl Ports {
+    fn open(ctx: &NodeContext, robots: usize) -> Result<Self, WorldError> {
+        let (node, prefix) = (&ctx.node, &ctx.prefix);
+        let tracks_ch = ports::tracks(node, prefix)?;
+        let mut states = Vec::with_capacity(robots);
+        let mut commands = Vec::with_capacity(robots);
+        for id in 0..robots as u32 {
+            let s = ports::robot_state(node, prefix, id)?;
+            states.push((s.publisher()?, s.notifier()?));
+            let c = ports::robot_command(node, prefix, id)?;
+            commands.push((c.subscriber()?, c.listener()?));
         }
+        Ok(Self {
+            tracks: tracks_ch.publisher()?,
+            tracks_notifier: tracks_ch.notifier()?,
+            _tracks: tracks_ch,
+            states,
+            commands,
+            heartbeats: ports::heartbeat(node, prefix)?.subscriber()?,
+        })
+    }
+}
+
+/// The world's latency stages (`latency-world.*`), budgets from `[deadlines]`.
+struct Latency {
+    rec: LatencyRecorder,
+    tracks_to_command: Option<StageId>,
+    hop_command: Option<StageId>,
+    tick_jitter: Option<StageId>,
+}
+
+impl Latency {
+    fn spawn(ctx: &NodeContext) -> Result<Self, WorldError> {
+        let d = &ctx.config.deadlines;
+        let ms = |s: f64| s * 1e3;
+        let rec = LatencyRecorder::builder()
+            .stage("tracks_to_command", ms(d.tracks_to_command_s.get()))
+            .stage("hop_command", ms(d.hop_s.get()))
+            .stage("tick_jitter", ms(d.tick_jitter_s.get()))
+            .spawn(&ctx.args.run_dir, "world")?;
+        Ok(Self {
+            tracks_to_command: rec.stage_id("tracks_to_command"),
+            hop_command: rec.stage_id("hop_command"),
+            tick_jitter: rec.stage_id("tick_jitter"),
+            rec,
+        })
     }
 
-    /// Writes `world.json` (after every episode, so that a restarted world can resume).
-    fn save(&self, run_dir: &std::path::Path) -> Result<()> {
-        let path = run_dir.join("world.json");
-        let text = serde_json::to_string_pretty(self).unwrap_or_default();
-        std::fs::write(&path, text)
-            .map_err(|e| NodeError::Usage(format!("{}: {e}", path.display())))
+    fn record(&self, stage: Option<StageId>, nanos: u64) {
+        if let Some(id) = stage {
+            self.rec.record(id, nanos);
+        }
     }
+}
+
+/// Everything the loop drives.
+struct Loop<'a> {
+    ctx: NodeContext,
+    ports: &'a Ports,
+    ws: &'a WaitSet<Ipc>,
+    latency: Latency,
+    records: File,
+    records_path: PathBuf,
 }
 
 /// Runs the world until its episodes are done (or SIGTERM); returns the totals.
-pub fn run(args: &WorldArgs) -> Result<WorldTotals> {
+pub fn run(args: &WorldArgs) -> Result<WorldTotals, WorldError> {
     let mut ctx = NodeContext::start(ProcessKind::World, 0, &args.node)?;
-    let scenario = Scenario::load(&args.scenario)
-        .map_err(|e| NodeError::Usage(format!("--scenario {}: {e}", args.scenario)))?;
+    let scenario = Scenario::load(&args.scenario).map_err(|source| WorldError::Scenario {
+        name: args.scenario.clone(),
+        source,
+    })?;
     let config = ctx.config.clone();
     let n = scenario.file.robots.len();
     if n != ctx.mission.tasks.len() {
-        return Err(NodeError::Usage(format!(
+        return Err(WorldError::Usage(format!(
             "scenario {} has {n} robots, the mission {}",
             args.scenario,
             ctx.mission.tasks.len()
         )));
     }
-    let (node, prefix) = (&ctx.node, &ctx.prefix);
-    let tracks_ch = ports::tracks(node, prefix)?;
-    let tracks_pub = tracks_ch.publisher()?;
-    let tracks_n = tracks_ch.notifier()?;
-    let mut states = Vec::with_capacity(n);
-    let mut commands_in = Vec::with_capacity(n);
-    for id in 0..n as u32 {
-        let s = ports::robot_state(node, prefix, id)?;
-        states.push((s.publisher()?, s.notifier()?));
-        let c = ports::robot_command(node, prefix, id)?;
-        commands_in.push((c.subscriber()?, c.listener()?));
-    }
-    let hb_sub = ports::heartbeat(node, prefix)?.subscriber()?;
-    let rec = LatencyRecorder::builder()
-        .stage("tracks_to_command", 30.0)
-        .stage("hop_command", 1.0)
-        .stage("tick_jitter", 10.0)
-        .spawn(&args.node.run_dir, "world")?;
-    let (s_e2e, s_hop, s_jitter) = (
-        rec.stage_id("tracks_to_command"),
-        rec.stage_id("hop_command"),
-        rec.stage_id("tick_jitter"),
-    );
-    ready::wait_for_peers(&mut ctx, &hb_sub, n, args.ready_timeout_s)?;
-
+    let ports = Ports::open(&ctx, n)?;
+    let latency = Latency::spawn(&ctx)?;
+    ready::wait_for_peers(&mut ctx, &ports.heartbeats, n, args.ready_timeout_s)?;
     let ws = waitset()?;
-    let _guards = commands_in
+    let _guards = ports
+        .commands
         .iter()
         .map(|(_, l)| attach(&ws, l))
-        .collect::<Result<Vec<_>>>()?;
-    let lockstep = args.node.lockstep;
-    let tick_ns = (config.timing.tick_s.get() * 1e9) as u64;
-    let max_episodes = args.episodes.unwrap_or(if args.duration_s.is_some() {
-        u32::MAX
-    } else {
-        1
-    });
-    let limit_ticks = args
-        .duration_s
-        .map(|d| (d / config.timing.tick_s.get()).round() as u64);
-    let records_path = args.node.run_dir.join("records.jsonl");
-    let mut records = std::fs::OpenOptions::new()
+        .collect::<fonav_ipc::Result<Vec<_>>>()?;
+    let run_dir = args.node.run_dir.clone();
+    let records_path = run_dir.join("records.jsonl");
+    let records = std::fs::OpenOptions::new()
         .create(true)
         .append(true)
         .open(&records_path)
-        .map_err(|e| NodeError::Usage(format!("{}: {e}", records_path.display())))?;
-    let mut totals = WorldTotals::resume_or_new(&args.node.run_dir, lockstep);
-    // The watchdog counts from zero; what earlier worlds of this run counted is added on save.
-    let base = (
-        totals.held_commands,
-        totals.brake_events,
-        totals.braked_ticks,
+        .map_err(WorldError::io(&records_path))?;
+    let lockstep = args.node.lockstep;
+    let totals = WorldTotals::resume_or_new(&run_dir, lockstep);
+    let tick_s = config.timing.tick_s.get();
+    let plan = RunPlan::new(
+        lockstep,
+        args.node.seed,
+        args.episodes,
+        args.duration_s,
+        tick_s,
     );
-    let mut tracks = Vec::<Track>::new();
-    let mut cmd = vec![Command::default(); n];
-    let mut outcome: Vec<Option<Outcome>> = vec![None; n];
-    let mut got = vec![false; n];
-    let mut watchdog = CommandWatchdog::new(
-        n,
-        config.timing.tick_s.get(),
-        config.deadlines.command_timeout_s.get(),
-    );
-    // Each robot's docking index as its MPC last reported it: handed back with the state so a
-    // restarted MPC resumes where the robot is on its route.
-    let mut docking = vec![0u32; n];
-    // A resumed world goes on from the ticks and episodes its predecessor finished: the MPCs
-    // see a new episode number and start it afresh.
-    let (first_global, first_episode) = (totals.ticks, totals.episodes);
-    let mut global = first_global;
-    let start_ns = monotonic_ns();
-    let out_of_time = |g: u64| limit_ticks.is_some_and(|l| g >= l);
-    // What `world.json` gets beyond the running counts: the watchdog's (on top of what earlier
-    // worlds of this run counted) and the bases' docking indices.
-    let settle = |totals: &mut WorldTotals, w: &CommandWatchdog, docking: &[u32]| {
-        let c = w.counts();
-        totals.held_commands = base.0 + c.held;
-        totals.brake_events = base.1 + c.brake_events;
-        totals.braked_ticks = base.2 + c.braked;
-        totals.docking.clear();
-        totals.docking.extend_from_slice(docking);
+    let mut machine = WorldMachine::new(scenario, config, plan, totals, monotonic_ns());
+    let mut lp = Loop {
+        ctx,
+        ports: &ports,
+        ws: &ws,
+        latency,
+        records,
+        records_path,
     };
-    'episodes: for ep in first_episode..max_episodes {
-        let mut stepper = Stepper::new(&scenario, &config, ep, run_seed(args.node.seed, ep));
-        watchdog.reset();
-        docking.iter_mut().for_each(|d| *d = 0);
-        while !stepper.finished() && ctx.running() {
-            let world = stepper.world();
-            let scheduled = start_ns + (global - first_global) * tick_ns;
+    lp.drive(&mut machine, &run_dir)?;
+    let totals = machine.settle();
+    totals.save(&run_dir)?;
+    Ok(totals.clone())
+}
+
+impl Loop<'_> {
+    /// Ticks until the run is over or stopped; a tick interrupted by a stop is not stepped.
+    fn drive(&mut self, m: &mut WorldMachine, run_dir: &Path) -> Result<(), WorldError> {
+        let lockstep = self.ctx.args.lockstep;
+        loop {
+            if !self.ctx.running() {
+                if let Some(record) = m.end_episode() {
+                    self.write_record(&record)?;
+                    m.settle().save(run_dir)?;
+                }
+                return Ok(());
+            }
+            let Some(scheduled) = m.next_tick() else {
+                return Ok(());
+            };
             if !lockstep {
-                // Sleep to the tick boundary, taking in late commands meanwhile.
-                while monotonic_ns() < scheduled && ctx.running() {
-                    let left = scheduled.saturating_sub(monotonic_ns());
-                    wait_once(&ws, Duration::from_nanos(left));
-                    for (sub, l) in &commands_in {
-                        drain(l);
-                        while let Some(s) = sub.receive().map_err(|e| ipc("commands", &e))? {
-                            let _ = s;
-                            totals.late_commands += 1;
-                        }
-                    }
-                }
-                if let Some(id) = s_jitter {
-                    rec.record(id, monotonic_ns().saturating_sub(scheduled));
-                }
+                self.sleep_until(m, scheduled)?;
+                let late = monotonic_ns().saturating_sub(scheduled);
+                self.latency.record(self.latency.tick_jitter, late);
             }
-            stepper.tracks(&mut tracks);
-            let mut msg = tracks_pub.loan().map_err(|e| ipc("loaning tracks", &e))?;
-            let header = ctx.header(global);
-            let stamp = header.stamp_ns;
-            if let Err(e) = msg.payload_mut().fill_from_tracks(header, &tracks) {
-                return Err(NodeError::Usage(format!("tracks of tick {global}: {e}")));
+            m.open_tick();
+            let stamp = self.publish(m)?;
+            if !self.await_commands(m, stamp)? {
+                return Ok(());
             }
-            msg.send().map_err(|e| ipc("sending tracks", &e))?;
-            let _ = tracks_n.notify();
-            for (i, (p, notifier)) in states.iter().enumerate() {
-                let s = RobotState::new(
-                    ctx.header(global),
-                    i as u32,
-                    world.robot_pose(i),
-                    world.last_command(i),
-                    world.is_done(i),
-                )
-                .in_episode(ep, world.tick())
-                .with_docking(docking[i]);
+            let ended = m.step();
+            self.ctx.beat(m.tick());
+            if let Some(record) = ended {
+                self.write_record(&record)?;
+                m.settle().save(run_dir)?;
+            }
+        }
+    }
+
+    /// Real time: sleeps to the tick boundary, taking in (late) commands meanwhile.
+    fn sleep_until(&mut self, m: &mut WorldMachine, scheduled: u64) -> Result<(), WorldError> {
+        while monotonic_ns() < scheduled && self.ctx.running() {
+            let left = scheduled.saturating_sub(monotonic_ns());
+            wait_once(self.ws, Duration::from_nanos(left));
+            self.receive(m, None)?;
+        }
+        Ok(())
+    }
+
+    /// Publishes the open tick's tracks and robot states; returns the tracks' stamp.
+    fn publish(&self, m: &WorldMachine) -> Result<u64, WorldError> {
+        let (ctx, ports) = (&self.ctx, self.ports);
+        let tick = m.tick();
+        let mut msg = ports.tracks.loan().map_err(|e| ipc("loaning tracks", &e))?;
+        let header = ctx.header(tick);
+        if let Err(e) = msg.payload_mut().fill_from_tracks(header, m.tracks()) {
+            return Err(WorldError::Usage(format!("tracks of tick {tick}: {e}")));
+        }
+        msg.send().map_err(|e| ipc("sending tracks", &e))?;
+        let _ = ports.tracks_notifier.notify();
+        for (i, (p, notifier)) in ports.states.iter().enumerate() {
+            if let Some(s) = m.robot_state(i, ctx.header(tick)) {
                 p.send_copy(s).map_err(|e| ipc("sending a state", &e))?;
                 let _ = notifier.notify();
             }
-            for i in 0..n {
-                got[i] = world.is_done(i);
-                cmd[i] = Command::default();
-                outcome[i] = None;
-            }
-            let deadline = scheduled + tick_ns;
-            let waited_since = monotonic_ns();
-            while got.iter().any(|g| !g) && ctx.running() {
-                let now = monotonic_ns();
-                if !lockstep && now >= deadline {
-                    break;
-                }
-                if lockstep && now - waited_since > 60_000_000_000 {
-                    return Err(NodeError::Timeout(format!(
-                        "no command for tick {global} from robots {:?} within 60 s",
-                        (0..n).filter(|&i| !got[i]).collect::<Vec<_>>()
-                    )));
-                }
-                let timeout = if lockstep {
-                    Duration::from_millis(100)
-                } else {
-                    Duration::from_nanos(deadline - now)
-                };
-                wait_once(&ws, timeout);
-                ctx.beat(global);
-                for (i, (sub, l)) in commands_in.iter().enumerate() {
-                    drain(l);
-                    while let Some(s) = sub.receive().map_err(|e| ipc("commands", &e))? {
-                        let now = monotonic_ns();
-                        if let Some(id) = s_hop {
-                            rec.record(id, s.header.age_ns(now));
-                        }
-                        if s.header.tick != global {
-                            totals.late_commands += 1;
-                            continue;
-                        }
-                        match s.to_parts() {
-                            Ok((c, o)) if !got[i] => {
-                                (cmd[i], outcome[i], got[i]) = (c, Some(o), true);
-                                totals.degraded_ticks += u64::from(s.degraded > 0);
-                                docking[i] = s.docking;
-                                if let Some(id) = s_e2e {
-                                    rec.record(id, now.saturating_sub(stamp));
-                                }
-                            }
-                            Ok(_) => {}
-                            Err(e) => tracing::warn!("command of robot {i} refused: {e}"),
-                        }
-                    }
-                }
-            }
-            if !ctx.running() {
-                break 'episodes;
-            }
-            totals.missed_commands += got.iter().filter(|g| !**g).count() as u64;
-            if !lockstep {
-                for i in (0..n).filter(|&i| !world.is_done(i)) {
-                    cmd[i] = watchdog
-                        .resolve(i, global, got[i].then_some(cmd[i]))
-                        .command();
-                }
-            }
-            stepper.step(&cmd, &outcome);
-            global += 1;
-            totals.ticks += 1;
-            ctx.beat(global);
-            if out_of_time(global) {
-                break;
-            }
         }
-        let (record, _) = stepper.finish();
-        let line = serde_json::to_string(&record).unwrap_or_default();
-        writeln!(records, "{line}")
-            .map_err(|e| NodeError::Usage(format!("{}: {e}", records_path.display())))?;
-        totals.episodes += 1;
-        settle(&mut totals, &watchdog, &docking);
-        totals.save(&args.node.run_dir)?;
-        if out_of_time(global) || !ctx.running() {
-            break;
-        }
+        Ok(header.stamp_ns)
     }
-    settle(&mut totals, &watchdog, &docking);
-    totals.save(&args.node.run_dir)?;
-    Ok(totals)
+
+    /// Waits until the open tick is complete; false when stopped meanwhile.
+    fn await_commands(&mut self, m: &mut WorldMachine, stamp: u64) -> Result<bool, WorldError> {
+        while self.ctx.running() {
+            let timeout = match m.poll(monotonic_ns())? {
+                Poll::Complete => break,
+                Poll::Wait(t) => t,
+            };
+            wait_once(self.ws, timeout);
+            self.ctx.beat(m.tick());
+            self.receive(m, Some(stamp))?;
+        }
+        Ok(self.ctx.running())
+    }
+
+    /// Hands every command that arrived to the machine. While a tick is open (`stamp`: its
+    /// tracks' stamp) the hop and the tracks-to-command latencies are recorded.
+    fn receive(&self, m: &mut WorldMachine, stamp: Option<u64>) -> Result<(), WorldError> {
+        for (i, (sub, l)) in self.ports.commands.iter().enumerate() {
+            drain(l);
+            while let Some(s) = sub.receive().map_err(|e| ipc("commands", &e))? {
+                let now = monotonic_ns();
+                if stamp.is_some() {
+                    self.latency
+                        .record(self.latency.hop_command, s.header.age_ns(now));
+                }
+                match (m.on_command(CommandIn::decode(i, &s)), stamp) {
+                    (Received::Taken, Some(stamp)) => {
+                        let e2e = now.saturating_sub(stamp);
+                        self.latency.record(self.latency.tracks_to_command, e2e);
+                    }
+                    (Received::Refused(e), _) => {
+                        tracing::warn!("command of robot {i} refused: {e}")
+                    }
+                    _ => {}
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Appends an episode's record to `records.jsonl`.
+    fn write_record(&mut self, record: &EpisodeRecord) -> Result<(), WorldError> {
+        let line = serde_json::to_string(record).unwrap_or_default();
+        writeln!(self.records, "{line}").map_err(WorldError::io(&self.records_path))
+    }
 }

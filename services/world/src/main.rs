@@ -1,5 +1,6 @@
 //! `fonav-world`: the simulated world service. Exit codes: 0 when its episodes are done or after
-//! SIGTERM, 1 a runtime failure (e.g. a peer that never answered in lockstep), 2 bad input.
+//! SIGTERM, 1 a runtime failure (e.g. a peer that never answered in lockstep, a run-directory
+//! file that cannot be written), 2 bad input.
 
 use clap::Parser;
 

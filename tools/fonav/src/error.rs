@@ -19,9 +19,12 @@ pub enum CliError {
     /// An on-robot pipeline service failed.
     #[error("{0}")]
     Node(#[from] fonav_node::NodeError),
-    /// The iceoryx2 layer (world, supervisor) failed.
+    /// The iceoryx2 layer failed.
     #[error("{0}")]
     Ipc(#[from] fonav_ipc::Error),
+    /// The world service failed.
+    #[error("{0}")]
+    World(#[from] fonav_world::WorldError),
     /// A file could not be written or read.
     #[error("{context}: {source}")]
     Io {
@@ -44,6 +47,7 @@ impl CliError {
             Self::Predictor(_) => 1,
             Self::Node(e) => e.exit_code(),
             Self::Ipc(e) => e.exit_code(),
+            Self::World(e) => e.exit_code(),
             Self::Io { .. } | Self::Run(_) => 1,
         }
     }
