@@ -1,11 +1,12 @@
-//! fonav's shared vocabulary: units, domain types (poses, tracks, ellipses, plans, commands),
-//! static-map geometry and its rasteriser, reference-path helpers, and the `Predictor` /
-//! `Grouper` / `Controller` traits that join an algorithm to a world. Every other crate builds on
-//! this one; it depends on nothing of fonav's.
+//! fonav's shared vocabulary: units, domain types (poses, tracks, ellipses, plans, commands,
+//! decoded map stacks), static-map geometry and its rasteriser, reference-path helpers, and the
+//! `Predictor` / `Grouper` / `Controller` traits that join an algorithm to a world. Every other
+//! crate builds on this one; it depends on nothing of fonav's.
 
 pub mod domain;
 pub mod geometry;
 pub mod limits;
+mod map_stack;
 pub mod mission;
 pub mod raster;
 pub mod reference;
@@ -15,6 +16,7 @@ pub mod wire;
 
 pub use domain::{Command, Ellipse, ObstacleForecast, Plan, Pose, Prediction, Track};
 pub use geometry::{MapSpec, Polygon, StaticMap};
+pub use map_stack::{MapStack, PersonMaps};
 pub use traits::{
     ControlOutput, Controller, Grouper, Observation, Outcome, Predictor, ReferenceSample, RobotTask,
 };

@@ -1,13 +1,17 @@
 //! Every wire message built from valid domain values validates and converts back exactly; the
 //! same message with another schema version, a count beyond its capacity or a NaN in a used
-//! field is always refused, naming the message, the field and the slot.
+//! field is always refused, naming the message, the field and the slot. A map-stack header
+//! written from what became of each track reads back as exactly that.
 
+use fonav_shared_types::raster::Grid;
 use fonav_shared_types::wire::{
     CommandMsg, CropGeometry, EllipseSet, HISTORY, Header, Heartbeat, MAX_ELLIPSES, MAX_PEOPLE,
     PlanMsg, ProbMapStackHeader, ProcessKind, RobotState, SCHEMA_VERSION, SLOTS, TRACK_MAPPED,
     Tracks, WireError,
 };
-use fonav_shared_types::{Command, Ellipse, ObstacleForecast, Outcome, Plan, Pose, Track};
+use fonav_shared_types::{
+    Command, Ellipse, ObstacleForecast, Outcome, PersonMaps, Plan, Pose, Track,
+};
 use glam::DVec2;
 use proptest::prelude::*;
 
@@ -110,6 +114,34 @@ fn stack() -> impl Strategy<Value = ProbMapStackHeader> {
                 };
             }
             h
+        })
+}
+
+/// Up to `MAX_PEOPLE` tracks and what became of each: any mix of the four outcomes, every
+/// mapped person's crop of one shape (as the network writes them) anywhere in the world.
+fn people() -> impl Strategy<Value = (usize, Vec<PersonMaps>, Vec<Track>)> {
+    (
+        1usize..=20,
+        (1usize..=128, 1usize..=128),
+        prop::collection::vec((0u32..=3, point(), 0.01..1.0f64), 0..=MAX_PEOPLE),
+    )
+        .prop_map(|(maps, (height, width), persons)| {
+            let people = persons
+                .iter()
+                .map(|&(code, min, resolution)| match code {
+                    0 => PersonMaps::Dropped,
+                    1 => PersonMaps::Standing,
+                    2 => PersonMaps::Mapped(Grid::new(min, resolution, width, height)),
+                    _ => PersonMaps::ConstantVelocity,
+                })
+                .collect();
+            let tracks = (0..persons.len() as u32)
+                .map(|i| Track {
+                    id: 5 * i + 2,
+                    history: vec![DVec2::new(f64::from(i), 1.0)],
+                })
+                .collect();
+            (maps, people, tracks)
         })
 }
 
@@ -222,6 +254,49 @@ proptest! {
             let mut m = h;
             m.people[0].min_x = f64::NAN;
             prop_assert!(non_finite(m.validate(), 0));
+        }
+    }
+
+    #[test]
+    fn prob_map_headers_round_trip_people(
+        h in header(), (maps, people, tracks) in people(), schema in other_schema(),
+    ) {
+        let msg = ProbMapStackHeader::from_people(h, maps, &people, &tracks).unwrap();
+        let mapped: Vec<(Grid, u32)> = people
+            .iter()
+            .zip(&tracks)
+            .filter_map(|(p, t)| match p {
+                PersonMaps::Mapped(g) => Some((*g, t.id)),
+                _ => None,
+            })
+            .collect();
+        let len = mapped.first().map_or(0, |(g, _)| mapped.len() * maps * g.width * g.height);
+        prop_assert_eq!(msg.validate_with_payload(len), Ok(()));
+        let crops: Vec<(Grid, u32)> = msg.used_people().iter().map(|c| (c.grid(), c.id)).collect();
+        prop_assert_eq!(&crops, &mapped);
+        let mut out = vec![PersonMaps::Standing; 3];
+        prop_assert_eq!(msg.to_people(&mut out), Ok(()));
+        prop_assert_eq!(&out, &people);
+        let stack = msg.map_stack(&[]);
+        prop_assert_eq!(stack.maps_per_person * stack.map_len * mapped.len(), len);
+
+        // The failure downgrade: everyone still predicted, no maps at all.
+        let mut m = msg;
+        m.drop_maps();
+        prop_assert_eq!(m.validate_with_payload(0), Ok(()));
+        prop_assert_eq!(m.to_people(&mut out), Ok(()));
+        let downgraded: Vec<PersonMaps> = people.iter().map(|p| p.without_maps()).collect();
+        prop_assert_eq!(&out, &downgraded);
+
+        let mut m = msg;
+        m.header.schema = schema;
+        prop_assert!(schema_refused(m.to_people(&mut out), "ProbMapStack", schema));
+        if !people.is_empty() {
+            let mut m = msg;
+            let refused = m.fill_from_people(h, maps, &people, &tracks[1..]);
+            let expected = matches!(refused, Err(WireError::OutOfRange { field: "n_tracks", .. }));
+            prop_assert!(expected);
+            prop_assert_eq!(m, msg);
         }
     }
 

@@ -6,12 +6,11 @@
 
 use super::maps::to_probability_in_place;
 use super::model::Model;
-use super::sampler::PersonMaps;
 use crate::InputSpec;
 use crate::error::{Error, Result};
 use fonav_rt_config::PredictorConfig;
 use fonav_shared_types::raster::Grid;
-use fonav_shared_types::{StaticMap, Track};
+use fonav_shared_types::{PersonMaps, StaticMap, Track};
 use glam::DVec2;
 use hdrhistogram::Histogram;
 use ort::memory::{AllocationDevice, AllocatorType, MemoryInfo, MemoryType};

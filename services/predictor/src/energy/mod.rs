@@ -16,7 +16,10 @@ pub mod sampler;
 pub use inference::MapInference;
 pub use model::{Model, ModelMetadata, OutputKind};
 pub use predictor::EnergyPredictor;
-pub use sampler::{MapSampler, MapStack, PersonMaps};
+// The decoded stack lives in shared-types (the wire contract needs it); re-exported here
+// because the network and sampling halves speak it.
+pub use fonav_shared_types::{MapStack, PersonMaps};
+pub use sampler::MapSampler;
 
 /// The directory of the models shipped with fonav (`services/predictor/models`), or
 /// `FONAV_MODEL_DIR` when set.

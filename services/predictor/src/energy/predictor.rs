@@ -3,11 +3,11 @@
 
 use super::inference::MapInference;
 use super::model::Model;
-use super::sampler::{MapSampler, MapStack, PersonMaps};
+use super::sampler::MapSampler;
 use crate::error::Result;
 use fonav_rt_config::PredictorConfig;
 use fonav_shared_types::raster::Grid;
-use fonav_shared_types::{Prediction, Predictor, StaticMap, Track};
+use fonav_shared_types::{MapStack, PersonMaps, Prediction, Predictor, StaticMap, Track};
 use glam::DVec2;
 use hdrhistogram::Histogram;
 use std::path::Path;
@@ -110,9 +110,7 @@ impl Predictor for EnergyPredictor {
             self.failures += 1;
             tracing::error!("predictor {}: {e}; constant velocity this tick", self.name);
             for p in &mut self.people {
-                if matches!(p, PersonMaps::Mapped(_)) {
-                    *p = PersonMaps::ConstantVelocity;
-                }
+                *p = p.without_maps();
             }
         }
         let stack = MapStack {

@@ -5,35 +5,10 @@
 //! way, which is what makes the two modes give identical runs.
 
 use super::maps::sample;
-use fonav_shared_types::raster::Grid;
-use fonav_shared_types::{Prediction, Track};
+use fonav_shared_types::{MapStack, PersonMaps, Prediction, Track};
 use glam::DVec2;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-
-/// What became of one tracked person in a tick's map stack.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum PersonMaps {
-    /// Not predicted (a non-finite or off-map position); no samples.
-    Dropped,
-    /// Standing still: predicted to stay where they are.
-    Standing,
-    /// The network's maps, on this crop grid, in the next slot of the stack.
-    Mapped(Grid),
-    /// The network failed this tick: constant velocity from the track.
-    ConstantVelocity,
-}
-
-/// A stack of probability maps: person-major, `maps_per_person` maps of `map_len` pixels each.
-#[derive(Debug, Clone, Copy)]
-pub struct MapStack<'a> {
-    /// The values.
-    pub maps: &'a [f32],
-    /// Maps per person (≥ the horizon sampled).
-    pub maps_per_person: usize,
-    /// Pixels per map.
-    pub map_len: usize,
-}
 
 /// Draws samples from probability-map stacks (see the module docs).
 #[derive(Debug, Clone)]

@@ -5,9 +5,14 @@
 //! It travels as `publish_subscribe::<[f32]>().user_header::<ProbMapStackHeader>()`: this header
 //! describes the slice, person-major in the order of [`people`](ProbMapStackHeader::people), then
 //! step, row (y), column (x) — the predictor's ONNX output layout, so it is copied in one go.
+//!
+//! The header is written from, and read back into, what became of each track
+//! ([`PersonMaps`](crate::PersonMaps)): see `fill_from_people` and `to_people`.
 
 use super::{Header, MAX_PEOPLE, WireError, check_capacity, check_finite};
 use iceoryx2::prelude::ZeroCopySend;
+
+mod people;
 
 const MESSAGE: &str = "ProbMapStack";
 
