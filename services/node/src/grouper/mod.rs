@@ -1,56 +1,62 @@
 //! The grouper service: map stacks (and the tracks of the same tick) in, ellipse sets out. It
 //! samples the stack where the predictor left it in shared memory, clusters the samples (CGF)
 //! and publishes the horizon's ellipses to every MPC.
+//!
+//! The per-tick logic is [`GrouperMachine`]; this module is the iceoryx2 loop around it.
+
+mod machine;
+
+pub use machine::{GrouperMachine, Sampled, Stack, StackRefused};
 
 use crate::error::{Result, ipc};
 use fonav_grouper::Cgf;
-use fonav_ipc::ByTick;
-use fonav_ipc::ports;
-use fonav_ipc::{NodeArgs, NodeContext, attach, drain, read_tracks, wait_once, waitset};
-use fonav_latency::LatencyRecorder;
-use fonav_predictor::energy::{MapSampler, MapStack, PersonMaps};
-use fonav_shared_types::raster::Grid;
-use fonav_shared_types::wire::{
-    ProbMapStackHeader, ProcessKind, TRACK_CONSTANT_VELOCITY, TRACK_MAPPED, TRACK_STANDING,
-    monotonic_ns,
-};
-use fonav_shared_types::{Grouper, ObstacleForecast, Prediction, Track};
-use glam::DVec2;
+use fonav_ipc::ports::{self, Ipc};
+use fonav_ipc::{NodeArgs, NodeContext, attach, drain, wait_once, waitset};
+use fonav_latency::{LatencyRecorder, StageId};
+use fonav_predictor::energy::MapSampler;
+use fonav_shared_types::ObstacleForecast;
+use fonav_shared_types::wire::{EllipseSet, ProbMapStackHeader, ProcessKind, monotonic_ns};
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::sample::Sample;
 use std::time::{Duration, Instant};
+
+type StackSample = Sample<Ipc, [f32], ProbMapStackHeader>;
 
 /// Runs the grouper service until SIGTERM. Its samples come from a ChaCha8 stream seeded with
 /// `--seed`, as the in-process predictor's do.
 pub fn run(args: &NodeArgs) -> Result<()> {
     let mut ctx = NodeContext::start(ProcessKind::Grouper, 0, args)?;
     let cfg = ctx.config.clone();
-    let horizon = cfg.timing.horizon_steps;
-    let mut sampler = MapSampler::new(cfg.predictor.samples_per_map, args.seed);
-    let mut cgf = Cgf::new(&cfg.cgf, cfg.pedestrian.radius_m.get());
+    let mut machine = GrouperMachine::new(
+        MapSampler::new(cfg.predictor.samples_per_map, args.seed),
+        Cgf::new(&cfg.cgf, cfg.pedestrian.radius_m.get()),
+        cfg.timing.horizon_steps,
+    );
     let tracks_ch = ports::tracks(&ctx.node, &ctx.prefix)?;
     let tracks_sub = tracks_ch.subscriber()?;
     let tracks_l = tracks_ch.listener()?;
     let maps_ch = ports::probmaps(&ctx.node, &ctx.prefix)?;
-    let maps_sub = maps_ch.subscriber()?;
     let maps_l = maps_ch.listener()?;
     let ell_ch = ports::ellipses(&ctx.node, &ctx.prefix)?;
-    let ell_pub = ell_ch.publisher()?;
-    let ell_n = ell_ch.notifier()?;
+    let d = &cfg.deadlines;
     let rec = LatencyRecorder::builder()
-        .stage("grouping", 50.0)
-        .stage("hop_probmaps", 1.0)
+        .stage("grouping", d.grouping_s.get() * 1e3)
+        .stage("hop_probmaps", d.hop_s.get() * 1e3)
         .spawn(&args.run_dir, "grouper")?;
-    let (s_group, s_hop) = (rec.stage_id("grouping"), rec.stage_id("hop_probmaps"));
+    let mut io = Io {
+        stacks: maps_ch.subscriber()?,
+        pending: None,
+        publisher: ell_ch.publisher()?,
+        notifier: ell_ch.notifier()?,
+        s_group: rec.stage_id("grouping"),
+        s_hop: rec.stage_id("hop_probmaps"),
+        rec,
+    };
     let ws = waitset()?;
     let _g1 = attach(&ws, &tracks_l)?;
     let _g2 = attach(&ws, &maps_l)?;
-    // The stack of tick k is answered with the tracks of tick k.
-    let mut tracks = ByTick::<Vec<Track>>::default();
-    let (mut people, mut prediction, mut forecast) = (
-        Vec::<PersonMaps>::new(),
-        Prediction::default(),
-        ObstacleForecast::default(),
-    );
-    let mut pending = None;
     let mut last_tick = 0;
     ctx.beat(0);
     while ctx.running() {
@@ -61,94 +67,103 @@ pub fn run(args: &NodeArgs) -> Result<()> {
             .receive()
             .map_err(|e| ipc("receiving tracks", &e))?
         {
-            if let Err(e) = tracks.fill(s.header.tick, |t| read_tracks(&s, t)) {
+            if let Err(e) = machine.on_tracks(&s) {
                 tracing::warn!("tracks refused: {e}");
             }
         }
-        loop {
-            let sample = match pending.take() {
-                Some(s) => s,
-                None => match maps_sub.receive().map_err(|e| ipc("receiving maps", &e))? {
-                    Some(s) => {
-                        if let Some(id) = s_hop {
-                            let h: &ProbMapStackHeader = s.user_header();
-                            rec.record(id, h.header.age_ns(monotonic_ns()));
-                        }
-                        s
-                    }
-                    None => break,
-                },
-            };
-            let h = *sample.user_header();
-            if let Err(e) = h.validate_with_payload(sample.payload().len()) {
-                tracing::warn!("map stack refused: {e}");
-                continue;
-            }
-            let tick = h.header.tick;
-            let Some(tr) = tracks.get(tick) else {
-                if !tracks.passed(tick) {
-                    // Tracks of this tick not here yet: keep the stack until they are.
-                    pending = Some(sample);
-                    break;
-                }
-                continue; // older than the tracks we hold: stale
-            };
-            let t0 = Instant::now();
-            if h.n_tracks as usize != tr.len() {
-                tracing::warn!(
-                    "map stack of tick {tick} answers {} tracks, the tracks have {}",
-                    h.n_tracks,
-                    tr.len()
-                );
-                continue;
-            }
-            people.clear();
-            let mut k = 0;
-            for &code in &h.track_status[..tr.len()] {
-                people.push(match code {
-                    TRACK_STANDING => PersonMaps::Standing,
-                    TRACK_CONSTANT_VELOCITY => PersonMaps::ConstantVelocity,
-                    TRACK_MAPPED => {
-                        let c = &h.people[k];
-                        k += 1;
-                        PersonMaps::Mapped(Grid {
-                            min: DVec2::new(c.min_x, c.min_y),
-                            resolution: c.resolution,
-                            width: c.width as usize,
-                            height: c.height as usize,
-                        })
-                    }
-                    _ => PersonMaps::Dropped,
-                });
-            }
-            let (h_px, w_px) = h.map_shape();
-            let stack = MapStack {
-                maps: sample.payload(),
-                maps_per_person: h.maps_per_person as usize,
-                map_len: h_px * w_px,
-            };
-            sampler.sample(tr, &people, stack, horizon, &mut prediction);
-            drop(sample);
-            cgf.group(tr, &prediction, &mut forecast);
-            let mut out = ell_pub.loan().map_err(|e| ipc("loaning ellipses", &e))?;
-            if let Err(e) = out
-                .payload_mut()
-                .fill_from_forecast(ctx.header(tick), &forecast)
-            {
-                // Never drop an obstacle silently: the MPCs see this tick's set as missing.
-                tracing::error!("ellipses of tick {tick} not sent: {e}");
-                continue;
-            }
-            out.send().map_err(|e| ipc("sending ellipses", &e))?;
-            if let Err(e) = ell_n.notify() {
-                tracing::warn!("notifying the MPCs: {e}");
-            }
-            if let Some(id) = s_group {
-                rec.record_since(id, t0);
-            }
+        if let Some(tick) = io.answer_stacks(&ctx, &mut machine)? {
             last_tick = tick;
         }
         ctx.beat(last_tick);
     }
     Ok(())
+}
+
+/// The grouper's ports, the stack it keeps for tracks still to come, and its latency stages.
+struct Io {
+    stacks: Subscriber<Ipc, [f32], ProbMapStackHeader>,
+    pending: Option<StackSample>,
+    publisher: Publisher<Ipc, EllipseSet, ()>,
+    notifier: Notifier<Ipc>,
+    rec: LatencyRecorder,
+    s_group: Option<StageId>,
+    s_hop: Option<StageId>,
+}
+
+impl Io {
+    /// Offers the kept stack, then every new one, to the machine and sends the ellipses of
+    /// each it samples; stops at a stack that must wait for its tracks. Returns the last tick
+    /// answered.
+    fn answer_stacks(
+        &mut self,
+        ctx: &NodeContext,
+        machine: &mut GrouperMachine,
+    ) -> Result<Option<u64>> {
+        let mut answered = None;
+        while let Some(sample) = self.next_stack()? {
+            let t0 = Instant::now();
+            let sampled = match machine.on_stack(sample.user_header(), sample.payload()) {
+                Stack::Sampled(s) => s,
+                Stack::Wait => {
+                    // Tracks of this tick not here yet: keep the stack until they are.
+                    self.pending = Some(sample);
+                    break;
+                }
+                Stack::Stale => continue,
+                Stack::Refused(e) => {
+                    tracing::warn!("{e}");
+                    continue;
+                }
+            };
+            // Sampling is done with the shared memory: release it before grouping.
+            drop(sample);
+            let tick = sampled.tick();
+            let forecast = sampled.group();
+            if self.send(ctx, tick, forecast)? {
+                if let Some(id) = self.s_group {
+                    self.rec.record_since(id, t0);
+                }
+                answered = Some(tick);
+            }
+        }
+        Ok(answered)
+    }
+
+    /// The kept stack, else the next received one (recording its hop).
+    fn next_stack(&mut self) -> Result<Option<StackSample>> {
+        if let Some(s) = self.pending.take() {
+            return Ok(Some(s));
+        }
+        let s = self
+            .stacks
+            .receive()
+            .map_err(|e| ipc("receiving maps", &e))?;
+        if let (Some(s), Some(id)) = (&s, self.s_hop) {
+            self.rec
+                .record(id, s.user_header().header.age_ns(monotonic_ns()));
+        }
+        Ok(s)
+    }
+
+    /// Sends `forecast` as the ellipse set of `tick` and wakes the MPCs; false when it does
+    /// not fit the message.
+    fn send(&self, ctx: &NodeContext, tick: u64, forecast: &ObstacleForecast) -> Result<bool> {
+        let mut out = self
+            .publisher
+            .loan()
+            .map_err(|e| ipc("loaning ellipses", &e))?;
+        if let Err(e) = out
+            .payload_mut()
+            .fill_from_forecast(ctx.header(tick), forecast)
+        {
+            // Never drop an obstacle silently: the MPCs see this tick's set as missing.
+            tracing::error!("ellipses of tick {tick} not sent: {e}");
+            return Ok(false);
+        }
+        out.send().map_err(|e| ipc("sending ellipses", &e))?;
+        if let Err(e) = self.notifier.notify() {
+            tracing::warn!("notifying the MPCs: {e}");
+        }
+        Ok(true)
+    }
 }

@@ -1,18 +1,23 @@
 //! The predictor service: tracks in, probability-map stacks out. ONNX Runtime writes each stack
 //! straight into the loaned shared-memory sample, which is then converted to probabilities in
 //! place and sent: no copy of a map stack between inference and the grouper.
+//!
+//! The per-tick logic is [`PredictorMachine`]; this module is the iceoryx2 loop around it.
+
+mod machine;
+
+pub use machine::{Inference, PredictorMachine};
 
 use crate::error::{NodeError, Result, ipc};
-use fonav_ipc::ports::{self, MAX_STACK_LEN};
-use fonav_ipc::{NodeArgs, NodeContext, attach, drain, read_tracks, wait_once, waitset};
-use fonav_latency::LatencyRecorder;
-use fonav_predictor::energy::{MapInference, PersonMaps};
-use fonav_shared_types::Track;
-use fonav_shared_types::wire::{
-    CropGeometry, MAX_PEOPLE, ProbMapStackHeader, ProcessKind, TRACK_CONSTANT_VELOCITY,
-    TRACK_DROPPED, TRACK_MAPPED, TRACK_STANDING, monotonic_ns,
-};
-use std::path::PathBuf;
+use fonav_ipc::ports::{self, Ipc, MAX_STACK_LEN};
+use fonav_ipc::{NodeArgs, NodeContext, attach, drain, wait_once, waitset};
+use fonav_latency::{LatencyRecorder, StageId};
+use fonav_predictor::energy::MapInference;
+use fonav_rt_config::Deadlines;
+use fonav_shared_types::wire::{MAX_PEOPLE, ProbMapStackHeader, ProcessKind, Tracks, monotonic_ns};
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 /// Arguments of the predictor service.
@@ -26,12 +31,15 @@ pub struct PredictorArgs {
     pub node: NodeArgs,
 }
 
+type Machine = PredictorMachine<MapInference>;
+type StackPublisher = Publisher<Ipc, [f32], ProbMapStackHeader>;
+
 /// Runs the predictor service until SIGTERM.
 pub fn run(args: &PredictorArgs) -> Result<()> {
     let mut ctx = NodeContext::start(ProcessKind::Predictor, 0, &args.node)?;
     let cfg = ctx.config.clone();
     let horizon = cfg.timing.horizon_steps;
-    let mut inference = MapInference::load(
+    let inference = MapInference::load(
         &args.model,
         &cfg.predictor,
         horizon,
@@ -47,180 +55,139 @@ pub fn run(args: &PredictorArgs) -> Result<()> {
             inference.map_len()
         )));
     }
+    let mut machine = PredictorMachine::new(inference, horizon, cfg.predictor.threshold_ratio);
     let tracks_ch = ports::tracks(&ctx.node, &ctx.prefix)?;
     let tracks_sub = tracks_ch.subscriber()?;
     let tracks_l = tracks_ch.listener()?;
     let maps_ch = ports::probmaps(&ctx.node, &ctx.prefix)?;
     let maps_pub = maps_ch.publisher()?;
     let maps_n = maps_ch.notifier()?;
-    let rec = LatencyRecorder::builder()
-        .stage("inference_per_person", 3.0)
-        .stage("predict_tick", 50.0)
-        .stage("prepare_input", 5.0)
-        .stage("to_probabilities", 5.0)
-        .stage("hop_tracks", 1.0)
-        .spawn(&args.node.run_dir, "predictor")?;
-    let (s_inf, s_tick, s_hop) = (
-        rec.stage_id("inference_per_person"),
-        rec.stage_id("predict_tick"),
-        rec.stage_id("hop_tracks"),
-    );
-    let parts = Parts {
-        rec: &rec,
-        prepare: rec.stage_id("prepare_input"),
-        convert: rec.stage_id("to_probabilities"),
-    };
+    let stages = Stages::spawn(&cfg.deadlines, &args.node.run_dir)?;
     let ws = waitset()?;
     let _guard = attach(&ws, &tracks_l)?;
-    let (mut tracks, mut people) = (Vec::<Track>::new(), Vec::<PersonMaps>::new());
     let mut last_tick = 0;
     ctx.beat(0);
     while ctx.running() {
         wait_once(&ws, Duration::from_millis(100));
         drain(&tracks_l);
-        let mut fresh = None;
-        loop {
-            let sample = match tracks_sub.receive() {
-                Ok(Some(s)) => s,
-                Ok(None) => break,
-                Err(e) => {
-                    tracing::warn!("receiving tracks: {e}");
-                    break;
-                }
-            };
-            if let Some(id) = s_hop {
-                rec.record(id, sample.header.age_ns(monotonic_ns()));
-            }
-            match read_tracks(&sample, &mut tracks) {
-                Ok(()) => fresh = Some(sample.header.tick),
-                Err(e) => tracing::warn!("tracks refused: {e}"),
-            }
-        }
-        if let Some(tick) = fresh {
+        receive_tracks(&tracks_sub, &mut machine, &stages);
+        if let Some(tick) = machine.take_tick() {
             let t0 = Instant::now();
-            let people_n = tracks.len();
-            publish_stack(
-                &ctx,
-                tick,
-                &tracks,
-                &mut people,
-                &mut inference,
-                &maps_pub,
-                cfg.predictor.threshold_ratio,
-                horizon,
-                &parts,
-            )?;
-            if let Err(e) = maps_n.notify() {
-                tracing::warn!("notifying the grouper: {e}");
+            if publish_stack(&ctx, tick, &mut machine, &maps_pub, &stages)? {
+                if let Err(e) = maps_n.notify() {
+                    tracing::warn!("notifying the grouper: {e}");
+                }
+                stages.record(stages.tick, t0);
+                if let (Some(id), Some(us)) = (stages.inference, machine.inference_us()) {
+                    stages.rec.record(id, us * 1_000);
+                }
+                last_tick = tick;
             }
-            if let Some(id) = s_tick {
-                rec.record_since(id, t0);
-            }
-            if let (Some(id), Some(us)) = (s_inf, last_inference_us(&inference, people_n)) {
-                rec.record(id, us * 1_000);
-            }
-            last_tick = tick;
         }
         ctx.beat(last_tick);
     }
     Ok(())
 }
 
-/// The latest per-person inference time, µs, if the tick ran the network.
-fn last_inference_us(inference: &MapInference, people: usize) -> Option<u64> {
-    (people > 0 && inference.output_len() > 0).then(|| inference.last_per_person_us())
-}
-
-/// Where the parts of a tick outside ONNX Runtime are recorded.
-struct Parts<'a> {
-    rec: &'a LatencyRecorder,
-    prepare: Option<fonav_latency::StageId>,
-    convert: Option<fonav_latency::StageId>,
-}
-
-impl Parts<'_> {
-    fn record(&self, stage: Option<fonav_latency::StageId>, since: Instant) {
-        if let Some(id) = stage {
-            self.rec.record_since(id, since);
+/// Hands every waiting tracks message to the machine, recording each hop.
+fn receive_tracks(sub: &Subscriber<Ipc, Tracks, ()>, machine: &mut Machine, stages: &Stages) {
+    loop {
+        let sample = match sub.receive() {
+            Ok(Some(s)) => s,
+            Ok(None) => break,
+            Err(e) => {
+                tracing::warn!("receiving tracks: {e}");
+                break;
+            }
+        };
+        if let Some(id) = stages.hop {
+            stages.rec.record(id, sample.header.age_ns(monotonic_ns()));
+        }
+        if let Err(e) = machine.on_tracks(&sample) {
+            tracing::warn!("tracks refused: {e}");
         }
     }
 }
 
-#[allow(clippy::too_many_arguments)]
+/// Runs the machine's tick into a loaned sample and sends it; on an inference failure, an
+/// empty stack telling the grouper to extrapolate. False when the tick was not answered.
 fn publish_stack(
     ctx: &NodeContext,
     tick: u64,
-    tracks: &[Track],
-    people: &mut Vec<PersonMaps>,
-    inference: &mut MapInference,
-    publisher: &iceoryx2::port::publisher::Publisher<ports::Ipc, [f32], ProbMapStackHeader>,
-    threshold_ratio: f64,
-    horizon: usize,
-    parts: &Parts,
-) -> Result<()> {
+    machine: &mut Machine,
+    publisher: &StackPublisher,
+    stages: &Stages,
+) -> Result<bool> {
     let t = Instant::now();
-    inference.prepare(&tracks[..tracks.len().min(MAX_PEOPLE)], people);
-    parts.record(parts.prepare, t);
-    let mut header = ProbMapStackHeader {
-        header: ctx.header(tick),
-        maps_per_person: inference.maps_per_person() as u32,
-        n_tracks: people.len() as u32,
-        ..Default::default()
+    let len = match machine.prepare(ctx.header(tick)) {
+        Ok(len) => len,
+        Err(e) => {
+            tracing::error!("map stack of tick {tick} not sent: {e}");
+            return Ok(false);
+        }
     };
-    let mut k = 0;
-    for (i, (p, t)) in people.iter().zip(tracks).enumerate() {
-        header.track_status[i] = match p {
-            PersonMaps::Dropped => TRACK_DROPPED,
-            PersonMaps::Standing => TRACK_STANDING,
-            PersonMaps::ConstantVelocity => TRACK_CONSTANT_VELOCITY,
-            PersonMaps::Mapped(g) => {
-                header.people[k] = CropGeometry {
-                    id: t.id,
-                    width: g.width as u32,
-                    height: g.height as u32,
-                    _pad: 0,
-                    min_x: g.min.x,
-                    min_y: g.min.y,
-                    resolution: g.resolution,
-                };
-                k += 1;
-                TRACK_MAPPED
-            }
-        };
-    }
-    header.n_people = k as u32;
+    stages.record(stages.prepare, t);
     let mut sample = publisher
-        .loan_slice_uninit(inference.output_len())
+        .loan_slice_uninit(len)
         .map_err(|e| ipc("loaning a map stack", &e))?;
-    match inference.infer(sample.payload_mut()) {
+    match machine.infer(sample.payload_mut()) {
         Ok(()) => {
             // SAFETY: `infer` returned Ok, so ORT wrote every element of the payload.
             let mut sample = unsafe { sample.assume_init() };
             let t = Instant::now();
-            inference.to_probabilities(horizon, threshold_ratio, sample.payload_mut());
-            parts.record(parts.convert, t);
+            machine.to_probabilities(sample.payload_mut());
+            stages.record(stages.convert, t);
             // Stamped at the hop itself: the hop's latency excludes the inference before it.
-            header.header.stamp_ns = monotonic_ns();
-            *sample.user_header_mut() = header;
+            *sample.user_header_mut() = machine.header(monotonic_ns());
             sample.send().map_err(|e| ipc("sending a map stack", &e))?;
         }
         Err(e) => {
-            // The grouper must not go blind: an empty stack telling it to extrapolate.
             tracing::error!("inference failed: {e}; constant velocity this tick");
             drop(sample);
-            for s in &mut header.track_status[..people.len()] {
-                if *s == TRACK_MAPPED {
-                    *s = TRACK_CONSTANT_VELOCITY;
-                }
-            }
-            header.n_people = 0;
             let sample = publisher
                 .loan_slice_uninit(0)
                 .map_err(|e| ipc("loaning a map stack", &e))?;
             let mut sample = sample.write_from_fn(|_| 0.0);
-            *sample.user_header_mut() = header;
+            *sample.user_header_mut() = machine.header(monotonic_ns());
             sample.send().map_err(|e| ipc("sending a map stack", &e))?;
         }
     }
-    Ok(())
+    Ok(true)
+}
+
+/// The predictor's latency stages, budgeted by `[deadlines]`.
+struct Stages {
+    rec: LatencyRecorder,
+    inference: Option<StageId>,
+    tick: Option<StageId>,
+    prepare: Option<StageId>,
+    convert: Option<StageId>,
+    hop: Option<StageId>,
+}
+
+impl Stages {
+    fn spawn(d: &Deadlines, run_dir: &Path) -> Result<Self> {
+        let stage_ms = d.predictor_stage_s.get() * 1e3;
+        let rec = LatencyRecorder::builder()
+            .stage("inference_per_person", d.inference_per_person_s.get() * 1e3)
+            .stage("predict_tick", d.predict_tick_s.get() * 1e3)
+            .stage("prepare_input", stage_ms)
+            .stage("to_probabilities", stage_ms)
+            .stage("hop_tracks", d.hop_s.get() * 1e3)
+            .spawn(run_dir, "predictor")?;
+        Ok(Self {
+            inference: rec.stage_id("inference_per_person"),
+            tick: rec.stage_id("predict_tick"),
+            prepare: rec.stage_id("prepare_input"),
+            convert: rec.stage_id("to_probabilities"),
+            hop: rec.stage_id("hop_tracks"),
+            rec,
+        })
+    }
+
+    fn record(&self, stage: Option<StageId>, since: Instant) {
+        if let Some(id) = stage {
+            self.rec.record_since(id, since);
+        }
+    }
 }
