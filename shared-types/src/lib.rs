@@ -1,12 +1,13 @@
-//! fonav's shared vocabulary: units, domain types (poses, tracks, ellipses, plans, commands),
-//! the unicycle's kinematics, static-map geometry and its rasteriser, reference-path helpers,
-//! and the `Predictor` / `Grouper` / `Controller` traits that join an algorithm to a world.
-//! Every other crate builds on this one; it depends on nothing of fonav's.
+//! fonav's shared vocabulary: units, domain types (poses, tracks, ellipses, plans, commands,
+//! decoded map stacks), the unicycle's kinematics, static-map geometry and its rasteriser,
+//! reference-path helpers, and the `Predictor` / `Grouper` / `Controller` traits that join an
+//! algorithm to a world. Every other crate builds on this one; it depends on nothing of fonav's.
 
 pub mod domain;
 pub mod geometry;
 pub mod kinematics;
 pub mod limits;
+mod map_stack;
 pub mod mission;
 pub mod raster;
 pub mod reference;
@@ -16,6 +17,7 @@ pub mod wire;
 
 pub use domain::{Command, Ellipse, ObstacleForecast, Plan, Pose, Prediction, Track};
 pub use geometry::{MapSpec, Polygon, StaticMap};
+pub use map_stack::{MapStack, PersonMaps};
 pub use traits::{
     ControlOutput, Controller, Grouper, Observation, Outcome, Predictor, ReferenceSample, RobotTask,
 };
