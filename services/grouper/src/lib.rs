@@ -26,10 +26,8 @@
 
 pub mod cgf;
 pub mod dbscan;
-pub mod fallback;
 pub mod fit;
 
 pub use cgf::Cgf;
 pub use dbscan::{Dbscan, NOISE};
-pub use fallback::{Fallback, Freshness};
 pub use fit::Moments;

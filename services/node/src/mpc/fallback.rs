@@ -103,7 +103,7 @@ impl Fallback {
 
 /// Moves a forecast made `age` ticks ago to now: slot j becomes the old slot j + age, and the
 /// last slots repeat the old last one. Reuses the slots' allocations.
-pub fn shift(forecast: &mut ObstacleForecast, age: usize) {
+fn shift(forecast: &mut ObstacleForecast, age: usize) {
     let len = forecast.slots.len();
     if len == 0 || age == 0 {
         return;
