@@ -135,3 +135,40 @@ pub(crate) fn for_each_constraint(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fixtures::FleetScene;
+    use fonav_rt_config::Config;
+
+    #[test]
+    fn the_fleet_is_soft_over_the_horizon_and_hard_at_q_fleet_crit_over_n_crit() {
+        let mut p = MpcParams::from_config(&Config::default_config());
+        p.cfg.q_fleet_crit = 7.0;
+        let scene = FleetScene::new(p.n);
+        let fleet = [&scene.plan];
+        let tp = scene.problem(&fleet);
+        let x = vec![Pose::default(); p.n + 1];
+        let mut rows = Vec::new();
+        for_each_constraint(&p, &tp, &x, |k, h, wq, wl| rows.push((k, h.gap, wq, wl)));
+        // The other robot is beside us (not ahead), so the normal points straight away from
+        // it and gap = distance − radius: 0.4 − 1.2 (safe) soft over N steps, 0.4 − 1
+        // (critical) hard over the first N_crit = 5.
+        let soft: Vec<_> = rows.iter().filter(|r| r.3 == 0.0).collect();
+        let hard: Vec<_> = rows.iter().filter(|r| r.3 != 0.0).collect();
+        assert_eq!(soft.len(), p.n);
+        assert!(
+            soft.iter()
+                .all(|r| r.2 == p.cfg.q_fleet && (r.1 + 0.8).abs() < 1e-12)
+        );
+        assert_eq!(
+            hard.iter().map(|r| r.0).collect::<Vec<_>>(),
+            vec![1, 2, 3, 4, 5]
+        );
+        assert!(
+            hard.iter()
+                .all(|r| (r.2, r.3) == (7.0, 7.0) && (r.1 + 0.6).abs() < 1e-12)
+        );
+    }
+}

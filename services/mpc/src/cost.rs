@@ -55,13 +55,16 @@ pub fn merit(p: &MpcParams, tp: &TickProblem<'_>, u: &[Command], x: &[Pose]) -> 
             tp.local.points[k],
             tp.local.points[(k + 1).min(tp.local.points.len() - 1)],
         );
+        // Eq. (3): distance of p_{k+1} to the segment [r_k, r_{k+1}].
         j += p.cfg.q_rpd * q.distance_squared(closest_on_segment(q, ra, rb));
+        // Eq. (4): speed reference, reverse speed and accelerations (Δ/ts).
         j += p.cfg.q_vel * (u[k].v - tp.local.v_ref).powi(2);
         j += p.cfg.q_reverse * u[k].v.min(0.0).powi(2);
         let prev = if k == 0 { tp.last } else { u[k - 1] };
         j += p.cfg.q_acc_lin * ((u[k].v - prev.v) / ts).powi(2)
             + p.cfg.q_acc_ang * ((u[k].omega - prev.omega) / ts).powi(2);
         let kk = k + 1;
+        // Eq. (5): the predicted ellipses at step k + 1, weighted β_k·α_m.
         let beta = p.cfg.beta.get(k).copied().unwrap_or(0.0);
         if let Some(slot) = tp.forecast.slots.get(kk) {
             j += slot
@@ -97,8 +100,36 @@ pub fn merit(p: &MpcParams, tp: &TickProblem<'_>, u: &[Command], x: &[Pose]) -> 
             }
         }
     }
+    // Eq. (6): terminal position and heading.
     let g = tp.local.points[tp.local.points.len() - 1];
     let xn = x[p.n];
     j += p.cfg.q_terminal_pos * xn.position().distance_squared(g);
     j + p.cfg.q_terminal_heading * wrap_angle_diff(tp.local.final_heading - xn.theta).powi(2)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fixtures::FleetScene;
+    use fonav_rt_config::Config;
+
+    #[test]
+    fn the_fleet_inside_its_critical_distance_is_priced_q_fleet_crit() {
+        // Standing still, the other robot 0.4 m away at every step: over N_crit = 5 steps the
+        // critical distance 1 m is short by 0.6 m, priced 5·w·(0.6 + 0.36) = 4.8·w.
+        let mut p = MpcParams::from_config(&Config::default_config());
+        assert_eq!((p.n_crit, p.cfg.q_fleet_crit), (5, HARD_PRICE));
+        let scene = FleetScene::new(p.n);
+        let fleet = [&scene.plan];
+        let tp = scene.problem(&fleet);
+        let u = vec![Command::default(); p.n];
+        let x = vec![Pose::default(); p.n + 1];
+        let at_default = merit(&p, &tp, &u, &x);
+        p.cfg.q_fleet_crit = 0.0;
+        let unpriced = merit(&p, &tp, &u, &x);
+        assert!(
+            (at_default - unpriced - 4800.0).abs() < 1e-9,
+            "{at_default} {unpriced}"
+        );
+    }
 }
