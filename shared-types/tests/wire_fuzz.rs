@@ -11,7 +11,7 @@ use fonav_shared_types::wire::{
     CommandMsg, EllipseSet, HISTORY, Header, Heartbeat, MAX_ELLIPSES, MAX_PEOPLE,
     ProbMapStackHeader, RobotState, SCHEMA_VERSION, SLOTS, Tracks, WireError,
 };
-use fonav_shared_types::{ObstacleForecast, Plan, wire::PlanMsg};
+use fonav_shared_types::{ObstacleForecast, PersonMaps, Plan, wire::PlanMsg};
 use proptest::prelude::*;
 
 /// Types for which every bit pattern is a valid value.
@@ -222,7 +222,19 @@ proptest! {
         let verdict = msg.validate();
         check_common(&msg.header, "ProbMapStack", &verdict)?;
         let with_payload = msg.validate_with_payload(payload);
+        let mut people = Vec::new();
+        same(&verdict, &msg.to_people(&mut people))?;
         if verdict.is_ok() {
+            prop_assert_eq!(people.len(), msg.n_tracks as usize);
+            let crops: Vec<_> = msg.used_people().iter().map(|c| c.grid()).collect();
+            let mapped: Vec<_> = people
+                .iter()
+                .filter_map(|p| match p {
+                    PersonMaps::Mapped(g) => Some(*g),
+                    _ => None,
+                })
+                .collect();
+            prop_assert_eq!(mapped, crops);
             let len = msg.slice_len();
             let (h, w) = msg.map_shape();
             prop_assert_eq!(len, msg.n_people as usize * msg.maps_per_person as usize * h * w);
