@@ -170,6 +170,15 @@ fn tracks(m: &mut Machine<Fake>, tick: u64, people: &[(u32, f64)]) {
     .unwrap();
 }
 
+/// Robot `robot`'s plan of `tick`, its first pose at x = `x`.
+fn give_plan(m: &mut Machine<Fake>, robot: u32, tick: u64, x: f64) {
+    m.on_plan(robot as usize, tick, |p| {
+        *p = plan(robot, x);
+        Ok::<_, ()>(())
+    })
+    .unwrap();
+}
+
 fn send(step: Step) -> Answer {
     match step {
         Step::Send(a) => a,
@@ -232,12 +241,12 @@ fn a_prediction_older_than_stale_ticks_degrades_to_constant_velocity_for_each_pe
 #[test]
 fn the_fleet_holds_the_plans_of_the_previous_tick_and_none_at_an_episodes_start() {
     let mut m = machine(true);
-    m.on_plan(0, 4, |p| Ok::<_, ()>(*p = plan(0, 0.4))).unwrap();
-    m.on_plan(1, 4, |p| Ok::<_, ()>(*p = plan(1, 1.4))).unwrap();
+    give_plan(&mut m, 0, 4, 0.4);
+    give_plan(&mut m, 1, 4, 1.4);
     // Robot 1 already planned tick 5 before this one did.
-    m.on_plan(1, 5, |p| Ok::<_, ()>(*p = plan(1, 1.5))).unwrap();
+    give_plan(&mut m, 1, 5, 1.5);
     // A robot outside the fleet of two is ignored.
-    m.on_plan(2, 4, |p| Ok::<_, ()>(*p = plan(2, 2.4))).unwrap();
+    give_plan(&mut m, 2, 4, 2.4);
     ellipses(&mut m, 5, 0.0);
     m.on_state(&state(5, 0, 5), T0);
     send(m.step(T0));
