@@ -6,6 +6,8 @@
 //! - [`panoc`]: the OpEn solve (PANOC inside the ALM/penalty loop, opengen's defaults).
 //! - [`report`]: time distributions, cost gaps, outcome counts.
 
+#![deny(missing_docs)]
+
 pub mod gradient;
 pub mod panoc;
 pub mod record;

@@ -41,7 +41,7 @@
 //! assert!(err.to_string().contains("--set: key `timing.tick_s` = 0 is out of range"));
 //! ```
 
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 
 mod deserialize;
 mod error;

@@ -3,6 +3,8 @@
 //! reference-path helpers, and the `Predictor` / `Grouper` / `Controller` traits that join an
 //! algorithm to a world. Every other crate builds on this one; it depends on nothing of fonav's.
 
+#![deny(missing_docs)]
+
 pub mod domain;
 pub mod geometry;
 pub mod kinematics;

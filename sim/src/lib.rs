@@ -5,6 +5,8 @@
 //! It knows algorithms only through the `Predictor`, `Grouper` and `Controller` traits of
 //! `fonav-shared-types`; the harness in `tools/` wires it to the services.
 
+#![deny(missing_docs)]
+
 pub mod dataset;
 pub mod episode;
 pub mod error;

@@ -1,5 +1,7 @@
 //! Baseline controllers behind the `Controller` trait, for comparison with the MPC.
 
+#![deny(missing_docs)]
+
 pub mod dwa;
 pub mod rpp;
 

@@ -24,6 +24,8 @@
 //! assert_eq!(out.slots[1][0].weight, 1.0);
 //! ```
 
+#![deny(missing_docs)]
+
 pub mod cgf;
 pub mod dbscan;
 pub mod fit;

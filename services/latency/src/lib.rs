@@ -32,7 +32,7 @@
 //! - A restarted process **appends** a new header section instead of wiping the dead
 //!   instance's intervals; [`read_run`] merges all sections of a file.
 
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 
 mod read;
 mod recorder;

@@ -1,6 +1,8 @@
 //! Motion predictors behind the `Predictor` trait: constant velocity (CVM), its noisy sampling
 //! variant (nCVM), and the paper's energy-based U-Net run in ONNX Runtime ([`energy`]).
 
+#![deny(missing_docs)]
+
 pub mod cvm;
 pub mod energy;
 pub mod error;

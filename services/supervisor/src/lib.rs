@@ -3,7 +3,7 @@
 //! stops everything on request. `fonav run` and `fonav chaos` drive it through
 //! [`Supervisor::poll`].
 
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 
 pub mod launch;
 pub mod supervise;
