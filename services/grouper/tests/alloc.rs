@@ -1,5 +1,6 @@
 //! A warmed-up grouper allocates nothing per tick. Its own test binary, so that the counting
-//! allocator sees no other test's allocations.
+//! allocator sees no other test's allocations; it counts per thread, so that the test harness's
+//! own threads (which allocate now and then on a loaded machine) are not counted either.
 
 use fonav_grouper::Cgf;
 use fonav_rt_config::{CgfConfig, CgfGrouping, CovarianceModel};
@@ -7,16 +8,28 @@ use fonav_shared_types::units::Metres;
 use fonav_shared_types::{Grouper, ObstacleForecast, Prediction, Track};
 use glam::DVec2;
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // A const-initialised thread-local needs no allocation to reach.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() {
+    // `try_with`: a thread being torn down may still free and allocate.
+    let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
 
 // SAFETY: forwards to the system allocator unchanged; only counts.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
     }
@@ -27,7 +40,7 @@ unsafe impl GlobalAlloc for Counting {
     }
 
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: same contract as the caller's.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -84,12 +97,12 @@ fn no_allocation_per_tick_after_warm_up() {
         for (tracks, prediction) in &ticks {
             cgf.group(tracks, prediction, &mut out);
         }
-        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        let before = allocations();
         for (tracks, prediction) in ticks.iter().cycle().take(6) {
             cgf.group(tracks, prediction, &mut out);
         }
         assert_eq!(
-            ALLOCATIONS.load(Ordering::Relaxed) - before,
+            allocations() - before,
             0,
             "{grouping:?}"
         );
