@@ -101,11 +101,7 @@ fn no_allocation_per_tick_after_warm_up() {
         for (tracks, prediction) in ticks.iter().cycle().take(6) {
             cgf.group(tracks, prediction, &mut out);
         }
-        assert_eq!(
-            allocations() - before,
-            0,
-            "{grouping:?}"
-        );
+        assert_eq!(allocations() - before, 0, "{grouping:?}");
         assert_eq!(out.slots.len(), 21);
     }
 }
