@@ -35,6 +35,14 @@ unit!(
     Seconds,
     "s"
 );
+impl Seconds {
+    /// The duration in milliseconds (latency budgets are declared in ms).
+    #[inline]
+    pub fn ms(self) -> f64 {
+        self.0 * 1e3
+    }
+}
+
 unit!(
     /// A linear speed in metres per second.
     MetresPerSecond,

@@ -121,6 +121,23 @@ impl LatencyRecorder {
         self.record_duration(stage, start.elapsed());
     }
 
+    /// Records `nanos` at `stage` when it is declared ([`stage_id`](Self::stage_id) found it);
+    /// `None` records nothing, so a service can hold its stage ids as looked up.
+    #[inline]
+    pub fn record_opt(&self, stage: Option<StageId>, nanos: u64) {
+        if let Some(id) = stage {
+            self.record(id, nanos);
+        }
+    }
+
+    /// [`record_since`](Self::record_since) for a looked-up stage, as [`record_opt`](Self::record_opt).
+    #[inline]
+    pub fn record_since_opt(&self, stage: Option<StageId>, start: Instant) {
+        if let Some(id) = stage {
+            self.record_since(id, start);
+        }
+    }
+
     /// Values dropped so far because the channel was full, over all stages.
     pub fn dropped(&self) -> u64 {
         self.drops.iter().map(|d| d.load(Ordering::Relaxed)).sum()

@@ -283,3 +283,21 @@ fn a_recorder_can_be_shared_by_the_threads_of_a_process() {
     assert_hdr(s.max_ms, 0.010, "max");
     assert_hdr(s.p50_ms, 0.005, "p50");
 }
+
+#[test]
+fn record_opt_records_at_a_declared_stage_and_nothing_for_none() {
+    let dir = tmp("opt");
+    let rec = LatencyRecorder::builder()
+        .stage("hop", 1.0)
+        .spawn(&dir, "world")
+        .unwrap();
+    let hop = rec.stage_id("hop");
+    rec.record_opt(hop, 2_000_000);
+    rec.record_opt(rec.stage_id("nope"), 5_000_000);
+    rec.record_since_opt(None, std::time::Instant::now());
+    rec.finish().unwrap();
+    let all = read_run(&dir).unwrap();
+    let s = find(&all, "world", "hop");
+    assert_eq!(s.count, 1);
+    assert_hdr(s.max_ms, 2.0, "max");
+}

@@ -110,11 +110,10 @@ struct Latency {
 impl Latency {
     fn spawn(ctx: &NodeContext) -> Result<Self, WorldError> {
         let d = &ctx.config.deadlines;
-        let ms = |s: f64| s * 1e3;
         let rec = LatencyRecorder::builder()
-            .stage("tracks_to_command", ms(d.tracks_to_command_s.get()))
-            .stage("hop_command", ms(d.hop_s.get()))
-            .stage("tick_jitter", ms(d.tick_jitter_s.get()))
+            .stage("tracks_to_command", d.tracks_to_command_s.ms())
+            .stage("hop_command", d.hop_s.ms())
+            .stage("tick_jitter", d.tick_jitter_s.ms())
             .spawn(&ctx.args.run_dir, "world")?;
         Ok(Self {
             tracks_to_command: rec.stage_id("tracks_to_command"),
@@ -122,12 +121,6 @@ impl Latency {
             tick_jitter: rec.stage_id("tick_jitter"),
             rec,
         })
-    }
-
-    fn record(&self, stage: Option<StageId>, nanos: u64) {
-        if let Some(id) = stage {
-            self.rec.record(id, nanos);
-        }
     }
 }
 
@@ -216,7 +209,7 @@ impl Loop<'_> {
             if !lockstep {
                 self.sleep_until(m, scheduled)?;
                 let late = monotonic_ns().saturating_sub(scheduled);
-                self.latency.record(self.latency.tick_jitter, late);
+                self.latency.rec.record_opt(self.latency.tick_jitter, late);
             }
             m.open_tick();
             let stamp = self.publish(m)?;
@@ -284,13 +277,15 @@ impl Loop<'_> {
             while let Some(s) = sub.receive().map_err(|e| ipc("commands", &e))? {
                 let now = monotonic_ns();
                 if stamp.is_some() {
-                    self.latency
-                        .record(self.latency.hop_command, s.header.age_ns(now));
+                    let hop = s.header.age_ns(now);
+                    self.latency.rec.record_opt(self.latency.hop_command, hop);
                 }
                 match (m.on_command(CommandIn::decode(i, &s)), stamp) {
                     (Received::Taken, Some(stamp)) => {
                         let e2e = now.saturating_sub(stamp);
-                        self.latency.record(self.latency.tracks_to_command, e2e);
+                        self.latency
+                            .rec
+                            .record_opt(self.latency.tracks_to_command, e2e);
                     }
                     (Received::Refused(e), _) => {
                         tracing::warn!("command of robot {i} refused: {e}")

@@ -42,8 +42,8 @@ pub fn run(args: &NodeArgs) -> Result<()> {
     let ell_ch = ports::ellipses(&ctx.node, &ctx.prefix)?;
     let d = &cfg.deadlines;
     let rec = LatencyRecorder::builder()
-        .stage("grouping", d.grouping_s.get() * 1e3)
-        .stage("hop_probmaps", d.hop_s.get() * 1e3)
+        .stage("grouping", d.grouping_s.ms())
+        .stage("hop_probmaps", d.hop_s.ms())
         .spawn(&args.run_dir, "grouper")?;
     let mut io = Io {
         stacks: maps_ch.subscriber()?,
@@ -120,9 +120,7 @@ impl Io {
             let tick = sampled.tick();
             let forecast = sampled.group();
             if self.send(ctx, tick, forecast)? {
-                if let Some(id) = self.s_group {
-                    self.rec.record_since(id, t0);
-                }
+                self.rec.record_since_opt(self.s_group, t0);
                 answered = Some(tick);
             }
         }
@@ -138,9 +136,9 @@ impl Io {
             .stacks
             .receive()
             .map_err(|e| ipc("receiving maps", &e))?;
-        if let (Some(s), Some(id)) = (&s, self.s_hop) {
-            self.rec
-                .record(id, s.user_header().header.age_ns(monotonic_ns()));
+        if let Some(s) = &s {
+            let hop = s.user_header().header.age_ns(monotonic_ns());
+            self.rec.record_opt(self.s_hop, hop);
         }
         Ok(s)
     }

@@ -73,9 +73,7 @@ pub fn run(args: &MpcArgs) -> Result<()> {
             Step::Waiting => {}
             Step::Send(a) => {
                 ports.send(&ctx, me, &a)?;
-                if let Some(id) = lat.mpc {
-                    lat.rec.record_since(id, t0);
-                }
+                lat.rec.record_since_opt(lat.mpc, t0);
                 ctx.beat(a.tick);
             }
         }
@@ -94,8 +92,8 @@ struct Latency {
 impl Latency {
     fn spawn(ctx: &NodeContext, args: &NodeArgs, process: &str) -> Result<Self> {
         let (tick_ms, hop_ms) = (
-            ctx.config.mpc.deadline_s.get() * 1e3,
-            ctx.config.deadlines.hop_s.get() * 1e3,
+            ctx.config.mpc.deadline_s.ms(),
+            ctx.config.deadlines.hop_s.ms(),
         );
         let rec = LatencyRecorder::builder()
             .stage("mpc_tick", tick_ms)
@@ -154,9 +152,7 @@ impl Ports {
             .receive()
             .map_err(|e| ipc("receiving state", &e))?
         {
-            if let Some(id) = lat.hop_state {
-                lat.rec.record(id, s.header.age_ns(now));
-            }
+            lat.rec.record_opt(lat.hop_state, s.header.age_ns(now));
             match decode_state(&s) {
                 Ok(state) => m.on_state(&state, monotonic_ns()),
                 Err(e) => tracing::warn!("state refused: {e}"),
@@ -176,9 +172,7 @@ impl Ports {
             .receive()
             .map_err(|e| ipc("receiving ellipses", &e))?
         {
-            if let Some(id) = lat.hop_ellipses {
-                lat.rec.record(id, s.header.age_ns(now));
-            }
+            lat.rec.record_opt(lat.hop_ellipses, s.header.age_ns(now));
             if let Err(e) = m.on_ellipses(s.header.tick, |f| s.to_forecast(f)) {
                 tracing::warn!("ellipses refused: {e}");
             }

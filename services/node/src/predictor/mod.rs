@@ -77,9 +77,9 @@ pub fn run(args: &PredictorArgs) -> Result<()> {
                 if let Err(e) = maps_n.notify() {
                     tracing::warn!("notifying the grouper: {e}");
                 }
-                stages.record(stages.tick, t0);
-                if let (Some(id), Some(us)) = (stages.inference, machine.inference_us()) {
-                    stages.rec.record(id, us * 1_000);
+                stages.rec.record_since_opt(stages.tick, t0);
+                if let Some(us) = machine.inference_us() {
+                    stages.rec.record_opt(stages.inference, us * 1_000);
                 }
                 last_tick = tick;
             }
@@ -100,9 +100,8 @@ fn receive_tracks(sub: &Subscriber<Ipc, Tracks, ()>, machine: &mut Machine, stag
                 break;
             }
         };
-        if let Some(id) = stages.hop {
-            stages.rec.record(id, sample.header.age_ns(monotonic_ns()));
-        }
+        let hop = sample.header.age_ns(monotonic_ns());
+        stages.rec.record_opt(stages.hop, hop);
         if let Err(e) = machine.on_tracks(&sample) {
             tracing::warn!("tracks refused: {e}");
         }
@@ -126,7 +125,7 @@ fn publish_stack(
             return Ok(false);
         }
     };
-    stages.record(stages.prepare, t);
+    stages.rec.record_since_opt(stages.prepare, t);
     let mut sample = publisher
         .loan_slice_uninit(len)
         .map_err(|e| ipc("loaning a map stack", &e))?;
@@ -136,7 +135,7 @@ fn publish_stack(
             let mut sample = unsafe { sample.assume_init() };
             let t = Instant::now();
             machine.to_probabilities(sample.payload_mut());
-            stages.record(stages.convert, t);
+            stages.rec.record_since_opt(stages.convert, t);
             // Stamped at the hop itself: the hop's latency excludes the inference before it.
             *sample.user_header_mut() = machine.header(monotonic_ns());
             sample.send().map_err(|e| ipc("sending a map stack", &e))?;
@@ -167,13 +166,12 @@ struct Stages {
 
 impl Stages {
     fn spawn(d: &Deadlines, run_dir: &Path) -> Result<Self> {
-        let stage_ms = d.predictor_stage_s.get() * 1e3;
         let rec = LatencyRecorder::builder()
-            .stage("inference_per_person", d.inference_per_person_s.get() * 1e3)
-            .stage("predict_tick", d.predict_tick_s.get() * 1e3)
-            .stage("prepare_input", stage_ms)
-            .stage("to_probabilities", stage_ms)
-            .stage("hop_tracks", d.hop_s.get() * 1e3)
+            .stage("inference_per_person", d.inference_per_person_s.ms())
+            .stage("predict_tick", d.predict_tick_s.ms())
+            .stage("prepare_input", d.predictor_stage_s.ms())
+            .stage("to_probabilities", d.predictor_stage_s.ms())
+            .stage("hop_tracks", d.hop_s.ms())
             .spawn(run_dir, "predictor")?;
         Ok(Self {
             inference: rec.stage_id("inference_per_person"),
@@ -183,11 +181,5 @@ impl Stages {
             hop: rec.stage_id("hop_tracks"),
             rec,
         })
-    }
-
-    fn record(&self, stage: Option<StageId>, since: Instant) {
-        if let Some(id) = stage {
-            self.rec.record_since(id, since);
-        }
     }
 }
