@@ -99,9 +99,12 @@ impl GrouperMachine {
 
     /// Samples a map stack (`header` and its slice `payload`) for the tracks of its tick.
     pub fn on_stack(&mut self, header: &ProbMapStackHeader, payload: &[f32]) -> Stack<'_> {
-        if let Err(e) = header.validate_with_payload(payload.len()) {
-            return Stack::Refused(e.into());
-        }
+        // One validation of header and payload; `people` is refilled even for a stack that
+        // then waits (rare), which keeps the decode in one call.
+        let stack = match header.decode(payload, &mut self.people) {
+            Ok(stack) => stack,
+            Err(e) => return Stack::Refused(e.into()),
+        };
         let tick = header.header.tick;
         let Some(tracks) = self.tracks.get(tick) else {
             return if self.tracks.passed(tick) {
@@ -117,10 +120,6 @@ impl GrouperMachine {
                 tracks: tracks.len(),
             });
         }
-        if let Err(e) = header.to_people(&mut self.people) {
-            return Stack::Refused(e.into());
-        }
-        let stack = header.map_stack(payload);
         self.sampler.sample(
             tracks,
             &self.people,

@@ -119,6 +119,24 @@ impl ProbMapStackHeader {
     /// allocation kept), after [`validate`](Self::validate).
     pub fn to_people(&self, out: &mut Vec<PersonMaps>) -> Result<(), WireError> {
         self.validate()?;
+        self.decode_people(out)
+    }
+
+    /// A received stack in one check: [`validate_with_payload`](Self::validate_with_payload),
+    /// then the tracks' [`PersonMaps`] into `out` (as [`to_people`](Self::to_people)) and the
+    /// slice as a [`MapStack`].
+    pub fn decode<'a>(
+        &self,
+        payload: &'a [f32],
+        out: &mut Vec<PersonMaps>,
+    ) -> Result<MapStack<'a>, WireError> {
+        self.validate_with_payload(payload.len())?;
+        self.decode_people(out)?;
+        Ok(self.map_stack(payload))
+    }
+
+    /// The decoding behind [`to_people`](Self::to_people), on a validated header.
+    fn decode_people(&self, out: &mut Vec<PersonMaps>) -> Result<(), WireError> {
         out.clear();
         let mut crops = self.used_people().iter();
         for (index, &code) in self.track_status[..self.n_tracks as usize]
@@ -280,5 +298,32 @@ mod tests {
             Err(WireError::OverCapacity { count: 17, .. })
         ));
         assert_eq!(h, before);
+    }
+
+    #[test]
+    fn decode_checks_the_payload_once_and_gives_people_and_stack() {
+        let tracks = [track(3), track(4)];
+        let people = [
+            PersonMaps::Standing,
+            PersonMaps::Mapped(Grid::new(DVec2::new(1.0, 2.0), 0.2, 4, 4)),
+        ];
+        let h = ProbMapStackHeader::from_people(Header::at(7, 0, 1), 2, &people, &tracks).unwrap();
+        // One mapped person, 2 maps of 4×4: 32 values.
+        let payload = [0.5f32; 32];
+        let mut out = Vec::new();
+        let stack = h.decode(&payload, &mut out).unwrap();
+        assert_eq!(out, people);
+        assert_eq!(
+            (stack.maps.len(), stack.maps_per_person, stack.map_len),
+            (32, 2, 16)
+        );
+        assert!(matches!(
+            h.decode(&payload[..31], &mut out),
+            Err(WireError::PayloadLength {
+                expected: 32,
+                found: 31,
+                ..
+            })
+        ));
     }
 }
