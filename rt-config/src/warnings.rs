@@ -48,7 +48,7 @@ impl Config {
             });
         };
         if m.cvm_critical {
-            if !m.static_constraints {
+            if !m.cvm_critical_in_effect() {
                 warn("mpc.cvm_critical", "true".into(), NEEDS_STATIC);
             } else if self.timing.critical_steps == 0 {
                 // Its discs hold p_k for k = 1..=N_crit: none without a critical horizon.
@@ -60,7 +60,7 @@ impl Config {
             }
         }
         let keep_aside = m.keep_aside_m.get();
-        if keep_aside > 0.0 && !m.static_constraints {
+        if keep_aside > 0.0 && m.keep_aside_in_effect_m() == 0.0 {
             warn("mpc.keep_aside_m", keep_aside.to_string(), NEEDS_STATIC);
         }
         out

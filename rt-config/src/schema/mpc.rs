@@ -81,3 +81,22 @@ pub struct MpcConfig {
     /// [`keep_aside_near_m`, 20].
     pub keep_aside_far_m: Metres,
 }
+
+impl MpcConfig {
+    /// `cvm_critical` as it acts: only with the static constraints. Its discs, like the
+    /// keep-aside lane, push the plan sideways towards walls that only the static constraints
+    /// hold it off (with those off, preset ral2025-table1, S1 fell from 94 % to 71 % success).
+    pub fn cvm_critical_in_effect(&self) -> bool {
+        self.cvm_critical && self.static_constraints
+    }
+
+    /// `keep_aside_m` as it acts, metres: 0 without the static constraints (see
+    /// [`cvm_critical_in_effect`](Self::cvm_critical_in_effect)).
+    pub fn keep_aside_in_effect_m(&self) -> f64 {
+        if self.static_constraints {
+            self.keep_aside_m.get()
+        } else {
+            0.0
+        }
+    }
+}

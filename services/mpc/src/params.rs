@@ -64,18 +64,11 @@ impl MpcParams {
                 .max(r.radius_m.get() + m.hard_margin_m.get()),
             detour_clearance: m.obstacle_extra_m.get() + m.detour_margin_m.get(),
             standing_step: c.predictor.standing_speed_m_s * c.timing.tick_s.get(),
-            // Both push the plan sideways, towards walls that only the static constraints
-            // hold it off: with those off (the authors' bug, preset ral2025-table1) they drove
-            // robots into the corridor wall of S1 (71 % success against 94 % without).
-            cvm_critical: m.cvm_critical && m.static_constraints,
+            cvm_critical: m.cvm_critical_in_effect(),
             person_radius: c.pedestrian.radius_m.get(),
             parked_distance: 2.0 * r.radius_m.get() + m.hard_margin_m.get(),
             keep_aside: LaneParams {
-                offset: if m.static_constraints {
-                    m.keep_aside_m.get()
-                } else {
-                    0.0
-                },
+                offset: m.keep_aside_in_effect_m(),
                 near: m.keep_aside_near_m.get(),
                 far: m.keep_aside_far_m.get(),
             },
