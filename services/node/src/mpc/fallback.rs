@@ -115,19 +115,26 @@ fn shift(forecast: &mut ObstacleForecast, age: usize) {
     stale.iter_mut().for_each(|s| s.clone_from(last));
 }
 
+/// The tests' fallback: stale after one tick; circles of 0.3 m growing 0.1 m per tick up to
+/// 0.25 m; horizon 3.
+#[cfg(test)]
+pub(super) fn test_fallback() -> Fallback {
+    Fallback {
+        radius_m: 0.3,
+        growth_m_s: 0.5,
+        max_growth_m: 0.25,
+        tick_s: 0.2,
+        horizon: 3,
+        stale_ticks: 1,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn fallback() -> Fallback {
-        Fallback {
-            radius_m: 0.3,
-            growth_m_s: 0.5,
-            max_growth_m: 0.25,
-            tick_s: 0.2,
-            horizon: 3,
-            stale_ticks: 1,
-        }
+        test_fallback()
     }
 
     fn circle(x: f64) -> Ellipse {

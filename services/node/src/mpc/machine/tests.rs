@@ -100,16 +100,8 @@ fn map() -> StaticMap {
     }
 }
 
-/// Stale after one tick; circles of 0.3 m growing 0.1 m per tick up to 0.25 m; horizon 3.
 fn fallback() -> Fallback {
-    Fallback {
-        radius_m: 0.3,
-        growth_m_s: 0.5,
-        max_growth_m: 0.25,
-        tick_s: 0.2,
-        horizon: 3,
-        stale_ticks: 1,
-    }
+    super::super::fallback::test_fallback()
 }
 
 /// Robot 0 of two, waiting 40 ms for late ellipses in real time.
