@@ -25,6 +25,13 @@ pub struct RobotTrace {
     pub completed_at: Option<u64>,
     /// How many ticks each controller outcome (solved / fallbacks) occurred.
     pub outcomes: BTreeMap<Outcome, u64>,
+    /// Tick from which the base took commands (`start_delay_s`; absent when 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub start_tick: u64,
+}
+
+fn is_zero(v: &u64) -> bool {
+    *v == 0
 }
 
 /// Everything deterministic about one episode: byte-identical for the same config, scenario and
@@ -43,8 +50,18 @@ pub struct EpisodeRecord {
     pub ticks: u64,
     /// Per robot, by id.
     pub robots: Vec<RobotTrace>,
-    /// Per tick (0..=ticks), every person's position `[x, y]`.
+    /// Per tick (0..=ticks), every person's position `[x, y]` (one not yet present at its start).
     pub people: Vec<Vec<[f64; 2]>>,
+    /// Per person, the tick from which it is present; empty when everyone is there from tick 0.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub people_appear: Vec<u64>,
+}
+
+impl EpisodeRecord {
+    /// True if person `j` is present at tick `t`.
+    pub fn person_present(&self, j: usize, t: usize) -> bool {
+        self.people_appear.get(j).is_none_or(|&a| t as u64 >= a)
+    }
 }
 
 /// Wall-clock timings of one episode (not deterministic).
@@ -121,6 +138,7 @@ impl Stepper {
                 commands: Vec::new(),
                 completed_at: None,
                 outcomes: BTreeMap::new(),
+                start_tick: world.start_tick(i),
             })
             .collect();
         let people = vec![world.people_positions().map(|p| p.to_array()).collect()];
@@ -197,6 +215,7 @@ impl Stepper {
             ticks: self.world.tick(),
             robots: self.traces,
             people: self.people,
+            people_appear: self.world.appear_ticks(),
         };
         (record, self.tasks)
     }

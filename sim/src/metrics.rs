@@ -266,8 +266,10 @@ mod tests {
                 commands,
                 completed_at: Some(4),
                 outcomes: BTreeMap::new(),
+                start_tick: 0,
             }],
             people: vec![vec![[1.0, 1.0]]; 5],
+            people_appear: vec![],
         };
         let reference = (0..3)
             .map(|i| ReferenceSample {

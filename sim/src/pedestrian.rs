@@ -64,6 +64,10 @@ pub struct Pedestrian {
     coming: VecDeque<DVec2>,
     path: Option<Polyline>,
     gait: Gait,
+    /// Waypoints reached so far, and the one (by index) to stand at for `pause_ticks`.
+    reached: usize,
+    pause: Option<(usize, u32)>,
+    paused_left: u32,
 }
 
 impl Pedestrian {
@@ -78,6 +82,17 @@ impl Pedestrian {
             coming: route.iter().copied().collect(),
             path,
             gait,
+            reached: 0,
+            pause: None,
+            paused_left: 0,
+        }
+    }
+
+    /// The same pedestrian, standing `ticks` ticks on reaching waypoint `index` of its route.
+    pub fn with_pause(self, index: usize, ticks: u32) -> Self {
+        Self {
+            pause: Some((index, ticks)),
+            ..self
         }
     }
 
@@ -109,7 +124,13 @@ impl Pedestrian {
     /// One tick: pick the next waypoint, add the stagger noise and the social force, move.
     pub fn step(&mut self, ts: f64, opponents: &[Opponent], rng: &mut impl Rng) {
         let force = self.social_force(ts, opponents);
-        let Some(goal) = self.next_goal(ts, force != DVec2::ZERO) else {
+        let goal = self.next_goal(ts, force != DVec2::ZERO);
+        if self.paused_left > 0 {
+            self.paused_left -= 1;
+            self.history.push(self.position);
+            return;
+        }
+        let Some(goal) = goal else {
             // Done: stands still. Its history must say so, or every predictor would extrapolate
             // the last walking steps into a phantom walking on (the authors' past_traj froze).
             self.history.push(self.position);
@@ -150,6 +171,12 @@ impl Pedestrian {
         let reach = if repelled { 2.0 } else { 1.0 } * self.gait.speed * ts;
         if d < reach {
             self.coming.pop_front();
+            if let Some((index, ticks)) = self.pause
+                && index == self.reached
+            {
+                self.paused_left = ticks;
+            }
+            self.reached += 1;
         }
         self.coming.front().copied()
     }
@@ -245,6 +272,25 @@ mod tests {
         p.step(0.2, &[], &mut rng);
         assert_eq!(p.history.len(), frozen + 1);
         assert_eq!((p.position, p.history[frozen]), (at, at));
+    }
+
+    #[test]
+    fn a_pause_stands_the_given_ticks_at_its_waypoint() {
+        // East along y = 0 at 1.5 m/s; stand 5 ticks on reaching node 1 at x = 3.
+        let route = [DVec2::ZERO, DVec2::new(3.0, 0.0), DVec2::new(6.0, 0.0)];
+        let mut p = Pedestrian::new(0, DVec2::ZERO, &route, quiet_gait()).with_pause(1, 5);
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let mut xs = Vec::new();
+        for _ in 0..20 {
+            p.step(0.2, &[], &mut rng);
+            xs.push(p.position.x);
+        }
+        // 0.3 m a tick, then 5 ticks in one place within 0.3 m of node 1, then on.
+        let still: Vec<usize> = (1..20).filter(|&t| xs[t] == xs[t - 1]).collect();
+        assert_eq!(still.len(), 5, "{xs:?}");
+        assert!(still.windows(2).all(|w| w[1] == w[0] + 1), "{xs:?}");
+        assert!((xs[still[0]] - 3.0).abs() <= 0.3 + 1e-9, "{xs:?}");
+        assert!((xs[19] - xs[18] - 0.3).abs() < 1e-9);
     }
 
     #[test]

@@ -15,16 +15,27 @@
 //! start = [-4.0, 12.3]
 //! route = [1, 2, 9, 32]
 //! model = "sf"                   # optional: overrides pedestrian.model
+//! speed_m_s = 1.2                # optional: overrides pedestrian.speed_m_s
+//! start_delay_s = 3.0            # optional: appears only then
+//! pause_at = 2                   # optional, with pause_s: stands 4 s at node 2
+//! pause_s = 4.0
+//! group = "pair"                 # optional: walks with the other members of [groups.pair]
+//! [groups.pair]
+//! formation = "abreast"          # or "file"
+//! spacing_m = 0.7
 //! ```
+
+mod resolve;
 
 use crate::error::SimError;
 use crate::map::Map;
 use fonav_rt_config::PedestrianModel;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
 /// A robot's entry in a scenario.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotEntry {
     /// Start position, world metres.
@@ -33,10 +44,14 @@ pub struct RobotEntry {
     pub heading_deg: f64,
     /// Route as graph node ids.
     pub route: Vec<u32>,
+    /// Seconds the robot stands at its start before it may move (its controller runs, the base
+    /// ignores commands until then).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_delay_s: Option<f64>,
 }
 
 /// A person's entry in a scenario.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PersonEntry {
     /// Start position, world metres.
@@ -46,16 +61,60 @@ pub struct PersonEntry {
     /// Interaction model; the configuration's `pedestrian.model` when absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model: Option<PedestrianModel>,
+    /// Walking speed, m/s; the configuration's `pedestrian.speed_m_s` when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_m_s: Option<f64>,
+    /// Seconds before the person appears at its start (absent from tracks and collisions until
+    /// then): someone stepping out of a doorway or from behind a shelf.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_delay_s: Option<f64>,
+    /// Node of `route` at which the person stands for `pause_s` (its first visit).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pause_at: Option<u32>,
+    /// Seconds the person stands at `pause_at`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pause_s: Option<f64>,
+    /// Name of the group (a key of `[groups]`) the person walks with.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub group: Option<String>,
+}
+
+/// How a group's members walk relative to each other.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Formation {
+    /// Side by side, across the walking direction.
+    Abreast,
+    /// One behind the other, along the walking direction.
+    File,
+}
+
+/// A group of people who walk together (`[groups.NAME]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GroupEntry {
+    /// Side by side or in single file.
+    pub formation: Formation,
+    /// Centre spacing between neighbouring members, m.
+    #[serde(default = "default_spacing")]
+    pub spacing_m: f64,
+}
+
+fn default_spacing() -> f64 {
+    0.7
 }
 
 /// A scenario file as written.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioFile {
     /// Short name (`s1`).
     pub name: String,
     /// One line on what it tests.
     pub description: String,
+    /// The family a generated scenario belongs to (`crossing`, `head-on`, …).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub family: Option<String>,
     /// Built-in map name, or the path of a map TOML file.
     pub map: String,
     /// Configuration preset the scenario was published with.
@@ -69,6 +128,9 @@ pub struct ScenarioFile {
     /// The people, in id order.
     #[serde(default)]
     pub people: Vec<PersonEntry>,
+    /// Groups of people that walk together, by name.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub groups: BTreeMap<String, GroupEntry>,
 }
 
 /// A validated scenario with its map and resolved routes.
@@ -80,8 +142,18 @@ pub struct Scenario {
     pub map: Map,
     /// Robot routes in world metres.
     pub robot_routes: Vec<Vec<DVec2>>,
-    /// Person routes in world metres.
+    /// Person start positions in world metres, after group formations.
+    pub person_starts: Vec<DVec2>,
+    /// Person routes in world metres, after group formations.
     pub person_routes: Vec<Vec<DVec2>>,
+    /// Person walking speeds, m/s, where the file sets one (a group walks at its slowest
+    /// member's).
+    pub person_speeds: Vec<Option<f64>>,
+}
+
+/// Whole ticks in an optional delay (rounded up, so a person never appears early).
+fn delay_ticks(delay_s: Option<f64>, tick_s: f64) -> u64 {
+    delay_s.map_or(0, |d| (d / tick_s - 1e-9).ceil().max(0.0) as u64)
 }
 
 /// The scenarios that ship with fonav (name, TOML).
@@ -127,106 +199,28 @@ impl Scenario {
             file: origin.to_string(),
             message: fonav_rt_config::describe_toml_error(text, &e),
         })?;
-        let map = Map::load(&file.map).map_err(|e| SimError::Invalid {
-            file: origin.to_string(),
-            key: "map".into(),
-            message: e.to_string(),
-        })?;
-        let invalid = |key: String, message: String| SimError::Invalid {
-            file: origin.to_string(),
-            key,
-            message,
-        };
-        if let Some(preset) = &file.preset
-            && !fonav_rt_config::PRESETS.contains(&preset.as_str())
-        {
-            return Err(invalid(
-                "preset".into(),
-                format!(
-                    "unknown preset `{preset}`; known presets: {}",
-                    fonav_rt_config::PRESETS.join(", ")
-                ),
-            ));
-        }
-        if file.robots.is_empty() {
-            return Err(invalid(
-                "robots".into(),
-                "a scenario needs at least one robot".into(),
-            ));
-        }
-        if let Some(t) = file.time_limit_s
-            && !(t.is_finite() && t > 0.0)
-        {
-            return Err(invalid(
-                "time_limit_s".into(),
-                format!("{t} is not a positive duration"),
-            ));
-        }
-        let resolve = |kind: &str,
-                       i: usize,
-                       start: [f64; 2],
-                       route: &[u32]|
-         -> Result<Vec<DVec2>, SimError> {
-            if !(start[0].is_finite() && start[1].is_finite()) {
-                return Err(invalid(
-                    format!("{kind}[{i}].start"),
-                    "start must be finite".into(),
-                ));
-            }
-            if !map.geometry.boundary.contains(DVec2::from(start)) {
-                return Err(invalid(
-                    format!("{kind}[{i}].start"),
-                    format!(
-                        "({}, {}) is outside the {} map",
-                        start[0], start[1], map.geometry.name
-                    ),
-                ));
-            }
-            if route.is_empty() {
-                return Err(invalid(
-                    format!("{kind}[{i}].route"),
-                    "route is empty".into(),
-                ));
-            }
-            map.graph.route(route).map_err(|id| {
-                invalid(
-                    format!("{kind}[{i}].route"),
-                    format!("node {id} is not in the map's graph"),
-                )
-            })
-        };
-        let robot_routes = file
-            .robots
-            .iter()
-            .enumerate()
-            .map(|(i, r)| {
-                if !r.heading_deg.is_finite() {
-                    return Err(invalid(
-                        format!("robots[{i}].heading_deg"),
-                        "heading must be finite".into(),
-                    ));
-                }
-                if r.route.len() < 2 {
-                    return Err(invalid(
-                        format!("robots[{i}].route"),
-                        "a robot route needs at least 2 nodes".into(),
-                    ));
-                }
-                resolve("robots", i, r.start, &r.route)
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        let person_routes = file
-            .people
-            .iter()
-            .enumerate()
-            .map(|(i, p)| resolve("people", i, p.start, &p.route))
-            .collect::<Result<Vec<_>, _>>()?;
-        Ok(Self {
-            file,
-            map,
-            robot_routes,
-            person_routes,
-        })
+        Self::from_file(origin, file)
+    }
+
+    /// Validates a parsed scenario (as the generator builds them) and resolves its routes,
+    /// group formations and timings; `origin` names it in errors.
+    pub fn from_file(origin: &str, file: ScenarioFile) -> Result<Self, SimError> {
+        resolve::resolve(origin, file)
+    }
+
+    /// The TOML text of this scenario's file (what `fonav suite generate` writes).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(&self.file).unwrap_or_default()
+    }
+
+    /// The tick at which person `i` appears (0 without `start_delay_s`).
+    pub fn person_appear_tick(&self, i: usize, tick_s: f64) -> u64 {
+        delay_ticks(self.file.people[i].start_delay_s, tick_s)
+    }
+
+    /// The tick at which robot `i` may start moving (0 without `start_delay_s`).
+    pub fn robot_start_tick(&self, i: usize, tick_s: f64) -> u64 {
+        delay_ticks(self.file.robots[i].start_delay_s, tick_s)
     }
 
     /// Names of the built-in scenarios.

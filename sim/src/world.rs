@@ -53,6 +53,8 @@ pub enum Collision {
 
 struct Agent {
     robot: Robot,
+    /// The base ignores commands before this tick (`start_delay_s`).
+    start_tick: u64,
     task: RobotTask,
     progress: Progress,
     done: bool,
@@ -71,6 +73,8 @@ pub struct World {
     collision_map: StaticMap,
     agents: Vec<Agent>,
     people: Vec<Pedestrian>,
+    /// Tick from which each person is present (walks, is tracked, can collide).
+    appear: Vec<u64>,
     rng: ChaCha8Rng,
     tick: u64,
     end: Option<(EndReason, Option<Collision>)>,
@@ -102,6 +106,7 @@ impl World {
                 };
                 Agent {
                     robot: Robot::new(start, limits),
+                    start_tick: scenario.robot_start_tick(i, ts),
                     task,
                     progress: Progress::new(),
                     done: false,
@@ -116,12 +121,25 @@ impl World {
             .zip(&scenario.person_routes)
             .enumerate()
             .map(|(i, (entry, route))| {
-                let gait = Gait::from_spec(
+                let mut gait = Gait::from_spec(
                     &config.pedestrian,
                     entry.model.unwrap_or(config.pedestrian.model),
                 );
-                Pedestrian::new(i as u32, DVec2::from(entry.start), route, gait)
+                if let Some(v) = scenario.person_speeds[i] {
+                    gait.speed = v;
+                }
+                let p = Pedestrian::new(i as u32, scenario.person_starts[i], route, gait);
+                match (entry.pause_at, entry.pause_s) {
+                    (Some(node), Some(s)) => {
+                        let index = entry.route.iter().position(|&n| n == node).unwrap_or(0);
+                        p.with_pause(index, (s / ts).round() as u32)
+                    }
+                    _ => p,
+                }
             })
+            .collect();
+        let appear = (0..scenario.file.people.len())
+            .map(|i| scenario.person_appear_tick(i, ts))
             .collect();
         let time_limit = scenario
             .file
@@ -140,6 +158,7 @@ impl World {
             collision_map: scenario.map.geometry.inflated(robot_radius),
             agents,
             people,
+            appear,
             rng: ChaCha8Rng::seed_from_u64(seed),
             tick: 0,
             end: None,
@@ -186,15 +205,41 @@ impl World {
         self.agents[i].done
     }
 
-    /// The people's current positions, by id.
+    /// The people's current positions, by id (one not yet present stands at its start).
     pub fn people_positions(&self) -> impl Iterator<Item = DVec2> + '_ {
         self.people.iter().map(|p| p.position)
     }
 
-    /// Fills `out` with each person's last `history` positions (fewer at the start).
+    /// True once person `j` is present (after its `start_delay_s`).
+    pub fn is_present(&self, j: usize) -> bool {
+        self.tick >= self.appear[j]
+    }
+
+    /// The tick from which each person is present, by id, where any appears late (empty when
+    /// every person is there from the start, so records without delays are unchanged).
+    pub fn appear_ticks(&self) -> Vec<u64> {
+        if self.appear.iter().all(|&a| a == 0) {
+            Vec::new()
+        } else {
+            self.appear.clone()
+        }
+    }
+
+    /// The tick from which robot `i`'s base takes commands.
+    pub fn start_tick(&self, i: usize) -> u64 {
+        self.agents[i].start_tick
+    }
+
+    /// Fills `out` with each present person's last `history` positions (fewer at the start).
     pub fn tracks(&self, history: usize, out: &mut Vec<Track>) {
-        out.resize_with(self.people.len(), Track::default);
-        for (t, p) in out.iter_mut().zip(&self.people) {
+        let present = (0..self.people.len()).filter(|&j| self.is_present(j)).count();
+        out.resize_with(present, Track::default);
+        let people = self
+            .people
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| self.is_present(*j));
+        for (t, (_, p)) in out.iter_mut().zip(people) {
             t.id = p.id;
             t.history.clear();
             let from = p.history.len().saturating_sub(history);
@@ -219,8 +264,11 @@ impl World {
                 velocity: (a.robot.pose.position() - a.previous.position()) / self.ts,
             })
             .collect();
-        for p in &mut self.people {
-            p.step(self.ts, &opponents, &mut self.rng);
+        for (p, &appear) in self.people.iter_mut().zip(&self.appear) {
+            // Not there yet: no step, so no random draw and a history that starts on appearing.
+            if self.tick >= appear {
+                p.step(self.ts, &opponents, &mut self.rng);
+            }
         }
         let mut applied = Vec::with_capacity(self.agents.len());
         for (a, cmd) in self.agents.iter_mut().zip(
@@ -234,6 +282,11 @@ impl World {
                 applied.push(Command::default());
                 continue;
             }
+            let cmd = if self.tick < a.start_tick {
+                Command::default()
+            } else {
+                cmd
+            };
             applied.push(a.robot.step(cmd, self.ts));
             a.progress
                 .update(&a.task.reference, a.robot.pose.position());
@@ -278,8 +331,8 @@ impl World {
             if self.collision_map.in_obstacle(p) || !self.collision_map.boundary.contains(p) {
                 return Some(Collision::RobotStatic { robot: i as u32 });
             }
-            for h in &self.people {
-                if p.distance(h.position) <= self.robot_radius + self.person_radius {
+            for (j, h) in self.people.iter().enumerate() {
+                if self.is_present(j) && p.distance(h.position) <= self.robot_radius + self.person_radius {
                     return Some(Collision::RobotPerson {
                         robot: i as u32,
                         person: h.id,

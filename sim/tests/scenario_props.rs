@@ -76,6 +76,7 @@ fn valid_scenario() -> impl Strategy<Value = ScenarioFile> {
                 start: start(&route),
                 heading_deg,
                 route,
+                ..Default::default()
             })
             .collect::<Vec<_>>()
     });
@@ -85,6 +86,7 @@ fn valid_scenario() -> impl Strategy<Value = ScenarioFile> {
                 start: start(&route),
                 route,
                 model,
+                ..Default::default()
             })
             .collect::<Vec<_>>()
     });
@@ -104,6 +106,7 @@ fn valid_scenario() -> impl Strategy<Value = ScenarioFile> {
                 time_limit_s,
                 robots,
                 people,
+                ..Default::default()
             },
         )
 }
