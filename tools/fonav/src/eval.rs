@@ -12,12 +12,28 @@ use serde::Serialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+mod suite;
+mod table;
+
 /// Arguments of `fonav eval`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct EvalArgs {
     /// Scenario: a built-in name (s1, s2, s3, s4, group-vs-individual, long-term) or a TOML file.
-    #[arg(long, default_value = "s2")]
+    #[arg(long, default_value = "s2", conflicts_with = "suite")]
     pub scenario: String,
+    /// A suite instead of one scenario: a built-in one (warehouse-mixed, hospital-mixed; see
+    /// `fonav suite list`) or a directory of scenario TOML files (`fonav suite generate`).
+    /// Prints a table per family and in total; run r of every scenario uses the seed of run r
+    /// of `fonav eval --scenario FILE`, so any episode replays alone.
+    #[arg(long, value_name = "NAME|DIR")]
+    pub suite: Option<String>,
+    /// With --suite: draw the worst failures of each family as GIFs and a captioned contact
+    /// sheet (`gallery/` in the run directory).
+    #[arg(long, requires = "suite")]
+    pub gallery: bool,
+    /// With --gallery: failures drawn per family.
+    #[arg(long, default_value_t = 2, requires = "gallery")]
+    pub gallery_per_family: usize,
     /// Controller of every robot.
     #[arg(long, value_enum, default_value = "rpp")]
     pub controller: ControllerKind,
@@ -27,9 +43,9 @@ pub struct EvalArgs {
     /// ONNX model of a learned predictor (default: the shipped `<map>-<loss>.onnx`).
     #[arg(long, value_name = "FILE")]
     pub model: Option<PathBuf>,
-    /// Number of episodes.
-    #[arg(long, default_value_t = 100)]
-    pub runs: u32,
+    /// Number of episodes (with --suite: per scenario; default 100, with --suite 1).
+    #[arg(long)]
+    pub runs: Option<u32>,
     /// Seed of the whole evaluation; run r uses a seed derived from (seed, r).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -63,16 +79,17 @@ struct JsonReport<'a> {
 
 /// Runs the evaluation and prints its report.
 pub fn run(args: &EvalArgs) -> Result<(), CliError> {
-    if args.runs == 0 {
+    let runs = args.runs.unwrap_or(if args.suite.is_some() { 1 } else { 100 });
+    if runs == 0 {
         return Err(CliError::Usage("--runs must be at least 1".into()));
+    }
+    if let Some(suite) = &args.suite {
+        return suite::run(args, runs, suite);
     }
     let scenario = Scenario::load(&args.scenario)?;
     let config = crate::config::build(&args.config, Some(&scenario))?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0))
-        .build()
-        .map_err(|e| CliError::Run(format!("cannot start worker threads: {e}")))?;
-    let bar = ProgressBar::new(u64::from(args.runs)).with_style(
+    let pool = worker_pool(args.threads)?;
+    let bar = ProgressBar::new(u64::from(runs)).with_style(
         ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} runs, {elapsed} (eta {eta})")
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> "),
@@ -89,7 +106,7 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
     // A bad model fails here, once, before any worker starts.
     drop(agents(0)?);
     let episodes: Vec<Episode> = pool.install(|| {
-        (0..args.runs)
+        (0..runs)
             .into_par_iter()
             .map(|r| {
                 let seed = run_seed(args.seed, r);
@@ -137,7 +154,7 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         args.controller.name(),
         args.predictor.name(),
         args.seed,
-        args.runs
+        runs
     );
     let dir = args.out.join(&id);
     write_run_dir(&dir, &config, &episodes, &per_run, &summary)?;
@@ -158,9 +175,17 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
             serde_json::to_string_pretty(&report).map_err(|e| CliError::Run(e.to_string()))?;
         say!("{text}");
     } else {
-        print_table(&scenario.file.name, args, &summary, &dir);
+        table::print_table(&scenario.file.name, args, &summary, &dir);
     }
     Ok(())
+}
+
+/// A pool of `threads` workers (default: one per core).
+fn worker_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, CliError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| CliError::Run(format!("cannot start worker threads: {e}")))
 }
 
 /// Solve times are wall-clock: the JSON carries them at 1 ms, the paper's resolution, so that
@@ -230,74 +255,3 @@ mod erased {
     }
 }
 
-fn cell(v: Option<f64>, digits: usize) -> String {
-    v.map_or("-".into(), |x| format!("{x:.digits$}"))
-}
-
-fn print_table(scenario: &str, args: &EvalArgs, s: &Summary, dir: &Path) {
-    let method = paper::method_name(args.controller.name(), args.predictor.name());
-    say!(
-        "{scenario}: {} runs, seed {}: success {:.0} %, collision {:.0} %, timeout {:.0} %",
-        s.runs,
-        args.seed,
-        s.success_pct,
-        s.collision_pct,
-        s.timeout_pct
-    );
-    say!(
-        "{:<16} {:>6} {:>6} {:>7} {:>6} {:>8} {:>7} {:>7} {:>10} {:>10} {:>8}",
-        "method",
-        "lin",
-        "ang",
-        "static",
-        "dyn",
-        "dev mean",
-        "dev std",
-        "dev max",
-        "solve mean",
-        "solve max",
-        "success"
-    );
-    let ours = [
-        s.smoothness_lin,
-        s.smoothness_ang,
-        s.clearance_static_m,
-        s.clearance_dynamic_m,
-        s.deviation_mean_m,
-        s.deviation_std_m,
-        s.deviation_max_m,
-        s.solve_mean_s,
-        s.solve_max_s,
-        Some(s.success_pct),
-    ];
-    print_row(&format!("fonav {method}"), &ours);
-    if let Some(p) = paper::lookup(scenario, &method) {
-        print_row(&format!("paper {method}"), &p.values);
-    }
-    say!(
-        "per-run deviation mean {} ± {} m; closest person {} m; stopped {} s per run; solve p99 {} ms",
-        cell(s.deviation_run_mean_m, 3),
-        cell(s.deviation_run_std_m, 3),
-        cell(s.min_person_distance_m, 3),
-        cell(s.stopped_mean_s, 1),
-        cell(s.solve_p99_s.map(|x| x * 1e3), 3),
-    );
-    say!("records, summary and config in {}", dir.display());
-}
-
-fn print_row(label: &str, v: &[Option<f64>; 10]) {
-    say!(
-        "{:<16} {:>6} {:>6} {:>7} {:>6} {:>8} {:>7} {:>7} {:>10} {:>10} {:>7}%",
-        label,
-        cell(v[0], 3),
-        cell(v[1], 3),
-        cell(v[2], 3),
-        cell(v[3], 3),
-        cell(v[4], 3),
-        cell(v[5], 3),
-        cell(v[6], 3),
-        cell(v[7], 4),
-        cell(v[8], 4),
-        cell(v[9], 0),
-    );
-}

@@ -19,6 +19,7 @@ mod distribution;
 mod error;
 mod eval;
 mod eval_prediction;
+mod gallery;
 mod node;
 mod paper;
 mod prediction_figure;
@@ -26,6 +27,7 @@ mod records;
 mod render;
 mod report;
 mod run;
+mod suite;
 
 use clap::{Parser, Subcommand};
 
@@ -47,6 +49,9 @@ enum Command {
     Chaos(chaos::ChaosArgs),
     /// Run many seeded episodes of a scenario in-process and print the paper's Table I row.
     Eval(eval::EvalArgs),
+    /// Generated scenario suites: write them as files, list the built-in ones.
+    #[command(subcommand)]
+    Suite(suite::SuiteCommand),
     /// Run one episode and write it as an animated GIF.
     Render(render::RenderArgs),
     /// Generate a training dataset of simulated pedestrian trajectories.
@@ -72,6 +77,7 @@ fn main() {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Eval(a) => eval::run(a),
+        Command::Suite(a) => suite::run(a),
         Command::Render(a) => render::run(a),
         Command::Dataset(a) => dataset::run(a),
         Command::EvalPrediction(a) => eval_prediction::run(a),
