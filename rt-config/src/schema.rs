@@ -130,6 +130,9 @@ pub struct EvalConfig {
     pub stop_speed_m_s: MetresPerSecond,
     /// Solve-time samples dropped at the start of each run, 0..=1000.
     pub warmup_ticks: usize,
+    /// A robot closing on what it hit faster than this in the tick of contact is at fault;
+    /// slower (or backing away) it was passive, m/s, [0, 1].
+    pub passive_speed_m_s: MetresPerSecond,
 }
 
 /// `[deadlines]`: real-time budgets and staleness limits.

@@ -319,6 +319,12 @@ fn eval_and_deadlines(c: &Check, cfg: &Config) -> Result<(), Error> {
         "m/s",
     )?;
     c.count("eval.warmup_ticks", e.warmup_ticks, 0, 1000)?;
+    c.real(
+        "eval.passive_speed_m_s",
+        e.passive_speed_m_s.get(),
+        Interval::cc(0.0, 1.0),
+        "m/s",
+    )?;
 
     let d = &cfg.deadlines;
     for (key, v) in [

@@ -24,6 +24,7 @@ fn default_has_the_documented_values() {
     assert_eq!(cfg.pedestrian.minisf.max_force, 0.5);
     assert_eq!(cfg.pedestrian.sf.max_angle_rad, std::f64::consts::FRAC_PI_4);
     assert_eq!(cfg.eval.time_limit_s.get(), 40.0);
+    assert_eq!(cfg.eval.passive_speed_m_s.get(), 0.05);
     assert_eq!(cfg.mpc.solver_tolerance, 1e-6);
 }
 

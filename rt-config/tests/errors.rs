@@ -344,3 +344,28 @@ fn negative_count_and_crop_not_multiple_of_16() {
         "{err:?}"
     );
 }
+
+#[test]
+fn passive_speed_is_checked_against_its_closed_range() {
+    // [0, 1] m/s: both ends allowed, just outside either refused.
+    for ok in ["0", "1"] {
+        let cfg = Config::builder()
+            .set("eval.passive_speed_m_s", ok)
+            .build()
+            .unwrap();
+        assert_eq!(cfg.eval.passive_speed_m_s.get(), ok.parse::<f64>().unwrap());
+    }
+    for bad in ["-0.01", "1.01"] {
+        let err = Config::builder()
+            .set("eval.passive_speed_m_s", bad)
+            .build()
+            .unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            format!(
+                "config error: --set: key `eval.passive_speed_m_s` = {bad} is out of range; \
+                 allowed: [0, 1] m/s"
+            )
+        );
+    }
+}
