@@ -1,11 +1,56 @@
 //! The paper's evaluation metrics (§9 of the reference notes), computed from episode records:
-//! per robot-run values, then the Table I summary over many runs.
+//! per robot-run values, then the Table I summary over many runs; beside them the social
+//! metrics (freezing, proxemic zones, efficiency ratios) and who was at fault in a collision.
 
-use crate::episode::{EpisodeRecord, EpisodeTiming};
-use crate::world::EndReason;
+mod collision;
+mod social;
+mod summary;
+#[cfg(test)]
+mod test_support;
+
+pub use collision::{CollisionDetail, CollisionKind, collision_detail};
+pub use social::{Zone, zone_of_gap};
+pub use summary::{Summary, quantile, summarise};
+
+use crate::episode::EpisodeRecord;
+use fonav_rt_config::Config;
 use fonav_shared_types::{RobotTask, StaticMap};
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
+
+/// The configuration values the metrics read, gathered once per evaluation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MetricParams {
+    /// Tick length `ts`, seconds.
+    pub tick_s: f64,
+    /// Speed below which the robot counts as stopped, m/s.
+    pub stop_speed: f64,
+    /// Distance to the goal that counts as arrived, metres.
+    pub goal_tolerance: f64,
+    /// Robot body radius, metres.
+    pub robot_radius: f64,
+    /// Person body radius, metres.
+    pub person_radius: f64,
+    /// Closing speed above which a collision is the robot's fault, m/s.
+    pub passive_speed: f64,
+    /// The reference speed the route was planned for (`nominal_speed_ratio · v_max`), m/s.
+    pub nominal_speed: f64,
+}
+
+impl MetricParams {
+    /// The metric parameters of `config`.
+    pub fn from_config(config: &Config) -> Self {
+        Self {
+            tick_s: config.timing.tick_s.get(),
+            stop_speed: config.eval.stop_speed_m_s.get(),
+            goal_tolerance: config.eval.goal_tolerance_m.get(),
+            robot_radius: config.robot.radius_m.get(),
+            person_radius: config.pedestrian.radius_m.get(),
+            passive_speed: config.eval.passive_speed_m_s.get(),
+            nominal_speed: config.robot.nominal_speed_ratio * config.robot.v_max_m_s.get(),
+        }
+    }
+}
 
 /// Metrics of one robot in one episode.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -24,6 +69,34 @@ pub struct RobotMetrics {
     pub deviation_max_m: f64,
     /// Time with |v| below the stop speed, seconds.
     pub stopped_s: f64,
+    /// Time with |v| below the stop speed after `start_tick` and away from the goal (farther
+    /// than 3 goal tolerances after the tick), seconds.
+    #[serde(default)]
+    pub freezing_s: f64,
+    /// Time from `start_tick` to completion ÷ the route length at the nominal speed (None if
+    /// not completed).
+    #[serde(default)]
+    pub time_to_goal_ratio: Option<f64>,
+    /// Driven path length ÷ the route length (None if not completed).
+    #[serde(default)]
+    pub path_length_ratio: Option<f64>,
+    /// mean |Δ²v| / ts² over the applied commands, m/s³.
+    #[serde(default)]
+    pub jerk_lin: f64,
+    /// Least gap between the robot's and a present person's body edges after tick 0, metres
+    /// (negative in contact; None without people).
+    #[serde(default)]
+    pub min_person_gap_m: Option<f64>,
+    /// Share of active ticks with the nearest person's gap in the intimate zone, % (None
+    /// without people).
+    #[serde(default)]
+    pub intimate_time_pct: Option<f64>,
+    /// Share of active ticks with the nearest person's gap in the personal zone, %.
+    #[serde(default)]
+    pub personal_time_pct: Option<f64>,
+    /// Share of active ticks with the nearest person's gap in the social zone, %.
+    #[serde(default)]
+    pub social_time_pct: Option<f64>,
 }
 
 /// mean |Δ²x| of a sequence (`np.mean(np.abs(np.diff(x, n=2)))`), 0 for fewer than 3 values.
@@ -35,15 +108,40 @@ pub fn second_difference_mean(x: &[f64]) -> f64 {
     sum / (x.len() - 2) as f64
 }
 
+/// Length of a polyline, metres.
+fn polyline_length(points: impl IntoIterator<Item = DVec2>) -> f64 {
+    let mut points = points.into_iter();
+    let Some(mut last) = points.next() else {
+        return 0.0;
+    };
+    points
+        .map(|p| {
+            let d = p.distance(last);
+            last = p;
+            d
+        })
+        .sum()
+}
+
+/// Length of the route the robot was given, from its start pose (when that is off the first
+/// node) through every node, metres.
+pub fn route_length(start: DVec2, route: &[DVec2]) -> f64 {
+    let lead = route
+        .first()
+        .filter(|r| r.distance(start) > 1e-9)
+        .map(|_| start);
+    polyline_length(lead.into_iter().chain(route.iter().copied()))
+}
+
 /// Computes one robot's metrics. `clearance_map` is the map inflated by the robot radius.
 pub fn robot_metrics(
     record: &EpisodeRecord,
     robot: usize,
     task: &RobotTask,
     clearance_map: &StaticMap,
-    ts: f64,
-    stop_speed: f64,
+    params: &MetricParams,
 ) -> RobotMetrics {
+    let ts = params.tick_s;
     let trace = &record.robots[robot];
     let v: Vec<f64> = trace.commands.iter().map(|c| c.v).collect();
     let w: Vec<f64> = trace.commands.iter().map(|c| c.omega).collect();
@@ -78,7 +176,30 @@ pub fn robot_metrics(
                 .reduce(f64::min)
         })
         .reduce(f64::min);
+    let stop_speed = params.stop_speed;
     let stopped_s = v.iter().filter(|v| v.abs() < stop_speed).count() as f64 * ts;
+    // commands[k] moved poses[k] → poses[k + 1]; the pose after decides "at the goal".
+    let near_goal = 3.0 * params.goal_tolerance;
+    let goal = task.goal.position();
+    let freezing_ticks = v
+        .iter()
+        .enumerate()
+        .filter(|&(k, v)| {
+            k as u64 >= trace.start_tick
+                && v.abs() < stop_speed
+                && positions[k + 1].distance(goal) > near_goal
+        })
+        .count();
+    let route_m = positions
+        .first()
+        .map_or(0.0, |&s| route_length(s, &task.route));
+    let completed = trace.completed_at.filter(|_| route_m > 0.0);
+    let time_to_goal_ratio = completed.map(|c| {
+        let taken_s = c.saturating_sub(trace.start_tick) as f64 * ts;
+        taken_s / (route_m / params.nominal_speed)
+    });
+    let path_length_ratio = completed.map(|_| polyline_length(positions.iter().copied()) / route_m);
+    let social = social::social_metrics(record, robot, params);
     RobotMetrics {
         smoothness_lin: second_difference_mean(&v),
         smoothness_ang: second_difference_mean(&w),
@@ -87,147 +208,21 @@ pub fn robot_metrics(
         deviation_mean_m,
         deviation_max_m,
         stopped_s,
-    }
-}
-
-/// The Table I summary of an evaluation (keys as `fonav eval --json` prints them).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Summary {
-    /// Runs evaluated.
-    pub runs: usize,
-    /// Share of runs where every robot completed, %.
-    pub success_pct: f64,
-    /// Share of runs ended by a collision, %.
-    pub collision_pct: f64,
-    /// Share of runs that timed out, %.
-    pub timeout_pct: f64,
-    /// Mean |Δ²v| over successful runs.
-    pub smoothness_lin: Option<f64>,
-    /// Mean |Δ²ω| over successful runs.
-    pub smoothness_ang: Option<f64>,
-    /// Static clearance, mean over successful runs, m.
-    pub clearance_static_m: Option<f64>,
-    /// Dynamic clearance, mean over all runs, m.
-    pub clearance_dynamic_m: Option<f64>,
-    /// Deviation mean of the pooled [mean, max] pairs of successful runs (the paper's value), m.
-    pub deviation_mean_m: Option<f64>,
-    /// Deviation std (ddof 0) of the pooled pairs (the paper's value), m.
-    pub deviation_std_m: Option<f64>,
-    /// Deviation max of the pooled pairs (the paper's value), m.
-    pub deviation_max_m: Option<f64>,
-    /// Mean of the per-run mean deviations (clean statistic), m.
-    pub deviation_run_mean_m: Option<f64>,
-    /// Std of the per-run mean deviations (clean statistic), m.
-    pub deviation_run_std_m: Option<f64>,
-    /// Minimum centre distance to any person over all runs, m.
-    pub min_person_distance_m: Option<f64>,
-    /// Mean time stopped per robot and run, s.
-    pub stopped_mean_s: Option<f64>,
-    /// Controller time per tick, mean, s (after the warm-up ticks of each run).
-    pub solve_mean_s: Option<f64>,
-    /// Controller time per tick, 99th percentile, s.
-    pub solve_p99_s: Option<f64>,
-    /// Controller time per tick, maximum, s.
-    pub solve_max_s: Option<f64>,
-    /// Predictor time per person (one tick's call over its people), 99th percentile, s.
-    #[serde(default)]
-    pub predict_per_person_p99_s: Option<f64>,
-}
-
-fn mean(x: &[f64]) -> Option<f64> {
-    (!x.is_empty()).then(|| x.iter().sum::<f64>() / x.len() as f64)
-}
-
-fn std0(x: &[f64]) -> Option<f64> {
-    let m = mean(x)?;
-    Some((x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / x.len() as f64).sqrt())
-}
-
-/// The `q`-quantile (nearest rank) of unsorted values.
-pub fn quantile(values: &[f64], q: f64) -> Option<f64> {
-    if values.is_empty() {
-        return None;
-    }
-    let mut v = values.to_vec();
-    v.sort_by(f64::total_cmp);
-    let rank = ((q * v.len() as f64).ceil() as usize).clamp(1, v.len());
-    Some(v[rank - 1])
-}
-
-/// Summarises runs: `metrics[run][robot]`, their records and timings.
-pub fn summarise(
-    records: &[EpisodeRecord],
-    metrics: &[Vec<RobotMetrics>],
-    timings: &[EpisodeTiming],
-    robots_per_run: usize,
-    warmup_ticks: usize,
-) -> Summary {
-    let runs = records.len();
-    let pct = |end: EndReason| {
-        100.0 * records.iter().filter(|r| r.end == end).count() as f64 / runs.max(1) as f64
-    };
-    let successful: Vec<&RobotMetrics> = records
-        .iter()
-        .zip(metrics)
-        .filter(|(r, _)| r.end == EndReason::Success)
-        .flat_map(|(_, m)| m.iter())
-        .collect();
-    let all: Vec<&RobotMetrics> = metrics.iter().flatten().collect();
-    let of = |set: &[&RobotMetrics], f: fn(&RobotMetrics) -> f64| {
-        set.iter().map(|m| f(m)).collect::<Vec<f64>>()
-    };
-    let pooled: Vec<f64> = successful
-        .iter()
-        .flat_map(|m| [m.deviation_mean_m, m.deviation_max_m])
-        .collect();
-    let run_means = of(&successful, |m| m.deviation_mean_m);
-    let dynamic: Vec<f64> = all.iter().filter_map(|m| m.clearance_dynamic_m).collect();
-    // Drop each run's first warm-up ticks (all robots of a tick share it).
-    let solve: Vec<f64> = timings
-        .iter()
-        .flat_map(|t| {
-            t.solve_s
-                .iter()
-                .skip(warmup_ticks * robots_per_run)
-                .copied()
-        })
-        .collect();
-    Summary {
-        runs,
-        success_pct: pct(EndReason::Success),
-        collision_pct: pct(EndReason::Collision),
-        timeout_pct: pct(EndReason::Timeout),
-        smoothness_lin: mean(&of(&successful, |m| m.smoothness_lin)),
-        smoothness_ang: mean(&of(&successful, |m| m.smoothness_ang)),
-        clearance_static_m: mean(&of(&successful, |m| m.clearance_static_m)),
-        clearance_dynamic_m: mean(&dynamic),
-        deviation_mean_m: mean(&pooled),
-        deviation_std_m: std0(&pooled),
-        deviation_max_m: pooled.iter().copied().reduce(f64::max),
-        deviation_run_mean_m: mean(&run_means),
-        deviation_run_std_m: std0(&run_means),
-        min_person_distance_m: dynamic.iter().copied().reduce(f64::min),
-        stopped_mean_s: mean(&of(&all, |m| m.stopped_s)),
-        solve_mean_s: mean(&solve),
-        solve_p99_s: quantile(&solve, 0.99),
-        solve_max_s: solve.iter().copied().reduce(f64::max),
-        predict_per_person_p99_s: quantile(
-            &timings
-                .iter()
-                .flat_map(|t| t.predict_per_person_s.iter().skip(warmup_ticks).copied())
-                .collect::<Vec<_>>(),
-            0.99,
-        ),
+        freezing_s: freezing_ticks as f64 * ts,
+        time_to_goal_ratio,
+        path_length_ratio,
+        jerk_lin: second_difference_mean(&v) / (ts * ts),
+        min_person_gap_m: social.min_gap_m,
+        intimate_time_pct: social.zone_pct.map(|z| z[0]),
+        personal_time_pct: social.zone_pct.map(|z| z[1]),
+        social_time_pct: social.zone_pct.map(|z| z[2]),
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use super::test_support::{params, straight_run};
     use super::*;
-    use crate::episode::RobotTrace;
-    use fonav_shared_types::geometry::Polygon;
-    use fonav_shared_types::{Command, Pose, ReferenceSample};
-    use std::collections::BTreeMap;
 
     #[test]
     fn second_differences_of_squares_are_two() {
@@ -236,68 +231,9 @@ mod tests {
     }
 
     #[test]
-    fn quantile_is_nearest_rank() {
-        let v: Vec<f64> = (1..=100).map(f64::from).collect();
-        assert_eq!(quantile(&v, 0.99), Some(99.0));
-        assert_eq!(quantile(&v, 1.0), Some(100.0));
-        assert_eq!(quantile(&[], 0.5), None);
-    }
-
-    fn straight_run() -> (EpisodeRecord, RobotTask, StaticMap) {
-        // Robot along y = 0.1 from x = 0 to 2 past a reference on y = 0 sampled at x = 0, 1, 2;
-        // a person stands at (1, 1); a box [0, 2]×[−2, −1] lies below the path.
-        let poses: Vec<Pose> = (0..=4)
-            .map(|i| Pose::new(0.5 * f64::from(i), 0.1, 0.0))
-            .collect();
-        let commands = vec![
-            Command::new(0.0, 0.0),
-            Command::new(1.0, 0.1),
-            Command::new(1.0, 0.0),
-            Command::new(0.0, 0.0),
-        ];
-        let record = EpisodeRecord {
-            run: 0,
-            seed: 0,
-            end: EndReason::Success,
-            collision: None,
-            ticks: 4,
-            robots: vec![RobotTrace {
-                poses,
-                commands,
-                completed_at: Some(4),
-                outcomes: BTreeMap::new(),
-                start_tick: 0,
-            }],
-            people: vec![vec![[1.0, 1.0]]; 5],
-            people_appear: vec![],
-        };
-        let reference = (0..3)
-            .map(|i| ReferenceSample {
-                position: DVec2::new(f64::from(i), 0.0),
-                heading: 0.0,
-                target_node: 1,
-            })
-            .collect();
-        let task = RobotTask {
-            robot_id: 0,
-            route: vec![DVec2::ZERO, DVec2::new(2.0, 0.0)],
-            reference,
-            goal: Pose::new(2.0, 0.0, 0.0),
-        };
-        let map = StaticMap {
-            name: "t".into(),
-            boundary: Polygon::rectangle(DVec2::splat(-5.0), DVec2::splat(5.0)).unwrap(),
-            obstacles: vec![
-                Polygon::rectangle(DVec2::new(0.0, -2.0), DVec2::new(2.0, -1.0)).unwrap(),
-            ],
-        };
-        (record, task, map)
-    }
-
-    #[test]
     fn robot_metrics_by_hand() {
         let (record, task, map) = straight_run();
-        let m = robot_metrics(&record, 0, &task, &map, 0.2, 0.1);
+        let m = robot_metrics(&record, 0, &task, &map, &params());
         // v = [0, 1, 1, 0]: Δ² = [−1, −1] → 1; ω = [0, .1, 0, 0]: Δ² = [−.2, .1] → .15.
         assert!((m.smoothness_lin - 1.0).abs() < 1e-12);
         assert!((m.smoothness_ang - 0.15).abs() < 1e-12);
@@ -314,34 +250,62 @@ mod tests {
     }
 
     #[test]
-    fn summary_pools_deviation_pairs_as_the_authors() {
-        let (record, task, map) = straight_run();
-        let m = robot_metrics(&record, 0, &task, &map, 0.2, 0.1);
-        let mut failed = record.clone();
-        failed.end = EndReason::Collision;
-        let timing = EpisodeTiming {
-            solve_s: vec![1.0; 10],
-            predict_s: vec![],
-            predict_per_person_s: vec![],
+    fn freezing_leaves_out_the_wait_and_the_arrival() {
+        let (mut record, task, map) = straight_run();
+        // Stopped commands k = 0 (ending at (0.5, 0.1), 1.5 m from the goal (2, 0)) and k = 3
+        // (ending at (2, 0.1), 0.1 m from it, inside 3 · 0.1): only k = 0 freezes, 0.2 s.
+        let m = robot_metrics(&record, 0, &task, &map, &params());
+        assert!((m.freezing_s - 0.2).abs() < 1e-12);
+        // Waiting for its start tick 1 is not freezing either.
+        record.robots[0].start_tick = 1;
+        let m = robot_metrics(&record, 0, &task, &map, &params());
+        assert_eq!(m.freezing_s, 0.0);
+        // With the goal tolerance at 0.01 m the arrival (0.1 m > 0.03 m) freezes too.
+        let tight = MetricParams {
+            goal_tolerance: 0.01,
+            ..params()
         };
-        let s = summarise(
-            &[record, failed],
-            &[vec![m.clone()], vec![m.clone()]],
-            &[timing.clone(), timing],
-            1,
-            5,
-        );
-        assert_eq!(
-            (s.success_pct, s.collision_pct, s.timeout_pct),
-            (50.0, 50.0, 0.0)
-        );
-        // Pooled [mean, max] of the one successful run.
-        let pair = [m.deviation_mean_m, m.deviation_max_m];
-        assert!((s.deviation_mean_m.unwrap() - (pair[0] + pair[1]) / 2.0).abs() < 1e-12);
-        assert!((s.deviation_std_m.unwrap() - (pair[1] - pair[0]) / 2.0).abs() < 1e-12);
-        assert_eq!(s.deviation_max_m, Some(pair[1]));
-        // Dynamic clearance over all runs; 5 warm-up ticks dropped from each run's 10.
-        assert!((s.clearance_dynamic_m.unwrap() - 0.9).abs() < 1e-12);
-        assert_eq!(s.solve_mean_s, Some(1.0));
+        record.robots[0].start_tick = 0;
+        let m = robot_metrics(&record, 0, &task, &map, &tight);
+        assert!((m.freezing_s - 0.4).abs() < 1e-12);
+    }
+
+    #[test]
+    fn efficiency_ratios_and_jerk_by_hand() {
+        let (mut record, task, map) = straight_run();
+        let m = robot_metrics(&record, 0, &task, &map, &params());
+        // Route from the start (0, 0.1) to node (0, 0) then (2, 0): 0.1 + 2 = 2.1 m, 2.1 s at
+        // the nominal 1 m/s; completed at tick 4 = 0.8 s → 0.8 / 2.1.
+        assert!((m.time_to_goal_ratio.unwrap() - 0.8 / 2.1).abs() < 1e-12);
+        // Driven 4 × 0.5 = 2 m.
+        assert!((m.path_length_ratio.unwrap() - 2.0 / 2.1).abs() < 1e-12);
+        // smoothness 1 / ts² = 1 / 0.04.
+        assert!((m.jerk_lin - 25.0).abs() < 1e-9);
+        // A start delay of 2 ticks is not the controller's time: (4 − 2) · 0.2 = 0.4 s.
+        record.robots[0].start_tick = 2;
+        let m = robot_metrics(&record, 0, &task, &map, &params());
+        assert!((m.time_to_goal_ratio.unwrap() - 0.4 / 2.1).abs() < 1e-12);
+        record.robots[0].completed_at = None;
+        let m = robot_metrics(&record, 0, &task, &map, &params());
+        assert_eq!((m.time_to_goal_ratio, m.path_length_ratio), (None, None));
+    }
+
+    #[test]
+    fn route_length_skips_a_start_on_the_first_node() {
+        let route = [DVec2::ZERO, DVec2::new(3.0, 4.0)];
+        assert_eq!(route_length(DVec2::ZERO, &route), 5.0);
+        assert_eq!(route_length(DVec2::new(0.0, -1.0), &route), 6.0);
+        assert_eq!(route_length(DVec2::ZERO, &[]), 0.0);
+    }
+
+    #[test]
+    fn params_come_from_the_config() {
+        let p = MetricParams::from_config(&Config::default_config());
+        // default.toml: ts 0.2, stop 0.1, tolerance 0.1, radii 0.25 / 0.2, passive 0.05,
+        // nominal 0.8 · 1.5 = 1.2 m/s.
+        assert_eq!((p.tick_s, p.stop_speed, p.goal_tolerance), (0.2, 0.1, 0.1));
+        assert_eq!((p.robot_radius, p.person_radius), (0.25, 0.2));
+        assert_eq!(p.passive_speed, 0.05);
+        assert!((p.nominal_speed - 1.2).abs() < 1e-12);
     }
 }

@@ -4,7 +4,7 @@
 use crate::error::CliError;
 use crate::paper;
 use fonav_harness::{AgentSpec, ConfigLayers, ControllerKind, PredictorKind};
-use fonav_sim::metrics::{self, RobotMetrics, Summary};
+use fonav_sim::metrics::{self, CollisionDetail, MetricParams, RobotMetrics, Summary};
 use fonav_sim::{Episode, Scenario, run_episode, run_seed};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
@@ -103,23 +103,25 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
     bar.finish_and_clear();
 
     let clearance_map = scenario.map.geometry.inflated(config.robot.radius_m.get());
-    let ts = config.timing.tick_s.get();
-    let stop = config.eval.stop_speed_m_s.get();
+    let params = MetricParams::from_config(&config);
     let per_run: Vec<Vec<RobotMetrics>> = episodes
         .iter()
         .map(|e| {
             (0..e.tasks.len())
-                .map(|i| {
-                    metrics::robot_metrics(&e.record, i, &e.tasks[i], &clearance_map, ts, stop)
-                })
+                .map(|i| metrics::robot_metrics(&e.record, i, &e.tasks[i], &clearance_map, &params))
                 .collect()
         })
+        .collect();
+    let details: Vec<_> = episodes
+        .iter()
+        .map(|e| metrics::collision_detail(&e.record, &params))
         .collect();
     let records: Vec<_> = episodes.iter().map(|e| e.record.clone()).collect();
     let timings: Vec<_> = episodes.iter().map(|e| e.timing.clone()).collect();
     let summary = metrics::summarise(
         &records,
         &per_run,
+        &details,
         &timings,
         scenario.file.robots.len(),
         config.eval.warmup_ticks,
@@ -140,7 +142,7 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         args.runs
     );
     let dir = args.out.join(&id);
-    write_run_dir(&dir, &config, &episodes, &per_run, &summary)?;
+    write_run_dir(&dir, &config, &episodes, &per_run, &details, &summary)?;
 
     if args.json {
         let report = JsonReport {
@@ -182,6 +184,7 @@ fn write_run_dir(
     config: &fonav_rt_config::Config,
     episodes: &[Episode],
     per_run: &[Vec<RobotMetrics>],
+    details: &[Option<CollisionDetail>],
     summary: &Summary,
 ) -> Result<(), CliError> {
     std::fs::create_dir_all(dir).map_err(CliError::io(format!("creating {}", dir.display())))?;
@@ -192,18 +195,21 @@ fn write_run_dir(
     let json = |v: &dyn erased::Json| v.to_json();
     write("config.toml", config.to_toml().as_bytes())?;
     let mut records = Vec::new();
-    for (e, m) in episodes.iter().zip(per_run) {
+    for ((e, m), d) in episodes.iter().zip(per_run).zip(details) {
         #[derive(Serialize)]
         struct Line<'a> {
             #[serde(flatten)]
             record: &'a fonav_sim::EpisodeRecord,
             metrics: &'a [RobotMetrics],
+            #[serde(skip_serializing_if = "Option::is_none")]
+            collision_detail: Option<&'a CollisionDetail>,
         }
         serde_json::to_writer(
             &mut records,
             &Line {
                 record: &e.record,
                 metrics: m,
+                collision_detail: d.as_ref(),
             },
         )
         .map_err(|e| CliError::Run(e.to_string()))?;

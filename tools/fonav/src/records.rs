@@ -2,7 +2,7 @@
 //! and the eval summary of the records.
 
 use crate::error::CliError;
-use fonav_sim::metrics::{self, Summary};
+use fonav_sim::metrics::{self, MetricParams, Summary};
 use fonav_sim::{EpisodeRecord, Scenario};
 use std::path::Path;
 
@@ -33,19 +33,23 @@ pub(crate) fn summarise(
     config: &fonav_rt_config::Config,
 ) -> Summary {
     let clearance_map = scenario.map.geometry.inflated(config.robot.radius_m.get());
-    let ts = config.timing.tick_s.get();
-    let stop = config.eval.stop_speed_m_s.get();
+    let params = MetricParams::from_config(config);
     let per_run: Vec<Vec<_>> = records
         .iter()
         .map(|r| {
             (0..tasks.len())
-                .map(|i| metrics::robot_metrics(r, i, &tasks[i], &clearance_map, ts, stop))
+                .map(|i| metrics::robot_metrics(r, i, &tasks[i], &clearance_map, &params))
                 .collect()
         })
+        .collect();
+    let details: Vec<_> = records
+        .iter()
+        .map(|r| metrics::collision_detail(r, &params))
         .collect();
     metrics::summarise(
         records,
         &per_run,
+        &details,
         &[],
         tasks.len(),
         config.eval.warmup_ticks,

@@ -26,8 +26,10 @@ fn fonav(args: &[&str]) -> std::process::Output {
 fn first_record(path: &Path) -> Value {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let mut v: Value = serde_json::from_str(text.lines().next().expect("one record")).unwrap();
-    // `fonav eval` adds its metrics to each line; the record itself is the rest.
+    // `fonav eval` adds its metrics (and any collision detail) to each line; the record
+    // itself is the rest.
     v.as_object_mut().unwrap().remove("metrics");
+    v.as_object_mut().unwrap().remove("collision_detail");
     v
 }
 
