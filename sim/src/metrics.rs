@@ -172,7 +172,9 @@ pub fn robot_metrics(
                 .people
                 .get(t)?
                 .iter()
-                .map(|h| DVec2::from(*h).distance(*p))
+                .enumerate()
+                .filter(|(j, _)| record.person_present(*j, t))
+                .map(|(_, h)| DVec2::from(*h).distance(*p))
                 .reduce(f64::min)
         })
         .reduce(f64::min);
