@@ -19,6 +19,7 @@ pub use fonav_shared_types::raster;
 
 pub mod robot;
 pub mod scenario;
+pub mod suite;
 pub mod world;
 
 pub use episode::{

@@ -232,7 +232,9 @@ impl World {
 
     /// Fills `out` with each present person's last `history` positions (fewer at the start).
     pub fn tracks(&self, history: usize, out: &mut Vec<Track>) {
-        let present = (0..self.people.len()).filter(|&j| self.is_present(j)).count();
+        let present = (0..self.people.len())
+            .filter(|&j| self.is_present(j))
+            .count();
         out.resize_with(present, Track::default);
         let people = self
             .people
@@ -332,7 +334,9 @@ impl World {
                 return Some(Collision::RobotStatic { robot: i as u32 });
             }
             for (j, h) in self.people.iter().enumerate() {
-                if self.is_present(j) && p.distance(h.position) <= self.robot_radius + self.person_radius {
+                if self.is_present(j)
+                    && p.distance(h.position) <= self.robot_radius + self.person_radius
+                {
                     return Some(Collision::RobotPerson {
                         robot: i as u32,
                         person: h.id,

@@ -38,7 +38,10 @@ impl Check<'_> {
         if let Some(i) = g.obstacles.iter().position(|o| o.contains(p)) {
             return Err(self.invalid(
                 key,
-                format!("({:.3}, {:.3}) is inside obstacles[{i}] of the {} map", p.x, p.y, g.name),
+                format!(
+                    "({:.3}, {:.3}) is inside obstacles[{i}] of the {} map",
+                    p.x, p.y, g.name
+                ),
             ));
         }
         Ok(())
@@ -150,10 +153,7 @@ fn person(check: &Check<'_>, i: usize, p: &PersonEntry) -> Result<(), SimError> 
     {
         return Err(check.invalid(
             format!("people[{i}].speed_m_s"),
-            format!(
-                "{v} is outside ({}, {}] m/s",
-                SPEED_RANGE.0, SPEED_RANGE.1
-            ),
+            format!("{v} is outside ({}, {}] m/s", SPEED_RANGE.0, SPEED_RANGE.1),
         ));
     }
     check.duration(format!("people[{i}].start_delay_s"), p.start_delay_s)?;
@@ -223,10 +223,7 @@ fn groups(
                 ));
             }
         }
-        let speed = members
-            .iter()
-            .filter_map(|&m| speeds[m])
-            .reduce(f64::min);
+        let speed = members.iter().filter_map(|&m| speeds[m]).reduce(f64::min);
         let n = members.len() as f64;
         let path: Vec<DVec2> = std::iter::once(starts[first])
             .chain(routes[first].iter().copied())
