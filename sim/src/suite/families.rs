@@ -356,8 +356,9 @@ fn emerging(ctx: &mut Ctx<'_>, hidden: bool) -> Option<Built> {
     })
 }
 
-/// A second (or third) robot whose route passes node k of `other`, delayed so that both reach
-/// it together.
+/// A second (or third) robot whose route passes node k of another, delayed so that both reach
+/// it together, and that shares no leg with the others in the same direction (it crosses or
+/// meets them head-on, never follows).
 fn meeting_robot(ctx: &mut Ctx<'_>, others: &[Drive]) -> Option<Drive> {
     let o = ctx.rng.random_range(0..others.len());
     let other = &others[o];
@@ -383,7 +384,13 @@ fn meeting_robot(ctx: &mut Ctx<'_>, others: &[Drive]) -> Option<Drive> {
         route.extend_from_slice(&rest[1..]);
         let unique: BTreeSet<u32> = route.iter().copied().collect();
         let mut drive = Drive::new(ctx.roads, route, 0.0);
-        if unique.len() != drive.route.len() || length(&drive.poly) < MIN_ROBOT_ROUTE_M {
+        // Following another robot along a shared leg is not meeting it.
+        let follows = others.iter().any(|d| {
+            d.route
+                .windows(2)
+                .any(|w| drive.route.windows(2).any(|v| v == w))
+        });
+        if follows || unique.len() != drive.route.len() || length(&drive.poly) < MIN_ROBOT_ROUTE_M {
             continue;
         }
         let lead = other.time_at(other.cum[k], ctx.sizes) - drive.time_at(drive.cum[at], ctx.sizes)
@@ -418,9 +425,17 @@ fn robots_meeting(ctx: &mut Ctx<'_>) -> Option<Built> {
         }
         people.push(p);
     }
+    let opposing = drives.iter().enumerate().any(|(i, a)| {
+        drives[i + 1..].iter().any(|b| {
+            a.route
+                .windows(2)
+                .any(|w| b.route.windows(2).any(|v| v[0] == w[1] && v[1] == w[0]))
+        })
+    });
     let what = format!(
-        "{} robots whose routes meet, {} {}",
+        "{} robots whose routes {}, {} {}",
         drives.len(),
+        if opposing { "run head-on" } else { "cross" },
         people.len(),
         if people.len() == 1 {
             "person"
