@@ -19,6 +19,10 @@ mod distribution;
 mod error;
 mod eval;
 mod eval_prediction;
+// `fonav eval --suite NAME --gallery` calls `gallery::write_gallery`; until it lands only the
+// tests do.
+#[allow(dead_code)]
+mod gallery;
 mod node;
 mod paper;
 mod prediction_figure;

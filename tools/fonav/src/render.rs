@@ -5,8 +5,9 @@ use crate::error::CliError;
 use fonav_harness::{AgentSpec, ConfigLayers, ControllerKind, PredictorKind};
 use fonav_rt_config::Config;
 use fonav_shared_types::{Ellipse, Plan, Pose, RobotTask};
-use fonav_sim::{EpisodeRecord, Frame, Scenario, run_episode, run_seed};
+use fonav_sim::{Collision, Episode, EpisodeRecord, Frame, Scenario, run_episode, run_seed};
 use glam::DVec2;
+use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -46,12 +47,98 @@ pub struct RenderArgs {
     pub config: ConfigLayers,
 }
 
-/// What one GIF frame shows.
-struct Snapshot {
-    robots: Vec<Pose>,
-    people: Vec<DVec2>,
-    plans: Vec<Plan>,
-    ellipses: Vec<(usize, Ellipse)>,
+/// What one frame shows.
+pub(crate) struct Snapshot {
+    /// The tick just completed.
+    pub(crate) tick: u64,
+    /// Robot poses, by id.
+    pub(crate) robots: Vec<Pose>,
+    /// Every person by id; `None` before it appears (`start_delay_s`), so it is not drawn.
+    pub(crate) people: Vec<Option<DVec2>>,
+    /// The plans the controllers returned this tick.
+    pub(crate) plans: Vec<Plan>,
+    /// The forecast's ellipses with their slot (0: now).
+    pub(crate) ellipses: Vec<(usize, Ellipse)>,
+}
+
+impl Snapshot {
+    /// What the observer saw after a tick; `appear` is each person's appearance tick.
+    fn of(f: &Frame<'_>, appear: &[u64]) -> Self {
+        let ellipses = f
+            .forecast
+            .slots
+            .iter()
+            .enumerate()
+            .flat_map(|(k, s)| s.iter().map(move |e| (k, *e)))
+            .collect();
+        Self {
+            tick: f.tick,
+            robots: f.robots.clone(),
+            people: f
+                .people
+                .iter()
+                .enumerate()
+                .map(|(j, p)| (appear.get(j).is_none_or(|&a| f.tick >= a)).then_some(*p))
+                .collect(),
+            plans: f.plans.to_vec(),
+            ellipses,
+        }
+    }
+}
+
+/// An episode re-run with an observer.
+pub(crate) struct Recording {
+    /// The episode (its record is the evaluation's: same scenario, config, run and seed).
+    pub(crate) episode: Episode,
+    /// Every `every`-th tick and always the last one, so the frames end on how the episode
+    /// ended (the contact or the time-out).
+    pub(crate) frames: Vec<Snapshot>,
+}
+
+impl Recording {
+    /// The robots' start poses (the trails' first points).
+    pub(crate) fn start(&self) -> Vec<Pose> {
+        self.episode
+            .record
+            .robots
+            .iter()
+            .map(|r| r.poses[0])
+            .collect()
+    }
+}
+
+/// Runs episode `run` of `scenario` with `spec`'s algorithms seeded with `seed` (the episode's
+/// own seed, `run_seed` already applied) and keeps every `every`-th frame and the last one.
+/// In-process episodes are deterministic, so this is the very episode `fonav eval` ran for the
+/// same (scenario, config, spec, run, seed).
+pub(crate) fn record_episode(
+    scenario: &Scenario,
+    config: &Config,
+    spec: &AgentSpec,
+    run: u32,
+    seed: u64,
+    every: u64,
+) -> Result<Recording, CliError> {
+    let mut agents = spec.build(scenario, config, seed)?;
+    let tick_s = config.timing.tick_s.get();
+    let appear: Vec<u64> = (0..scenario.file.people.len())
+        .map(|j| scenario.person_appear_tick(j, tick_s))
+        .collect();
+    let every = every.max(1);
+    let mut frames: Vec<Snapshot> = Vec::new();
+    let mut last: Option<Snapshot> = None;
+    let mut observe = |f: &Frame<'_>| {
+        let snap = Snapshot::of(f, &appear);
+        if f.tick.is_multiple_of(every) {
+            frames.push(snap);
+            last = None;
+        } else {
+            last = Some(snap);
+        }
+    };
+    let episode = run_episode(scenario, config, run, seed, &mut agents, Some(&mut observe));
+    frames.extend(last);
+    Ok(Recording { episode, frames })
 }
 
 const ROBOT_COLOURS: [RGBColor; 4] = [
@@ -62,6 +149,8 @@ const ROBOT_COLOURS: [RGBColor; 4] = [
 ];
 const PERSON: RGBColor = RGBColor(214, 39, 40);
 const WALL: RGBColor = RGBColor(60, 60, 60);
+/// Outside the map's boundary (seen where a cropped window reaches past it).
+const OUTSIDE: RGBColor = RGBColor(225, 225, 225);
 
 /// Runs one episode and writes it as a GIF.
 pub fn run(args: &RenderArgs) -> Result<(), CliError> {
@@ -76,53 +165,35 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     let seed = run_seed(args.seed, args.run);
     let mut spec = AgentSpec::new(args.controller, args.predictor);
     spec.model = args.model.clone();
-    let mut agents = spec.build(&scenario, &config, seed)?;
     let every = args.every.max(1);
-    let mut frames: Vec<Snapshot> = Vec::new();
-    let mut record = |f: &Frame<'_>| {
-        if f.tick.is_multiple_of(every) {
-            let ellipses = f
-                .forecast
-                .slots
-                .iter()
-                .enumerate()
-                .flat_map(|(k, s)| s.iter().map(move |e| (k, *e)))
-                .collect();
-            frames.push(Snapshot {
-                robots: f.robots.clone(),
-                people: f.people.clone(),
-                plans: f.plans.to_vec(),
-                ellipses,
-            });
-        }
-    };
-    let ep = run_episode(
-        &scenario,
-        &config,
-        args.run,
-        seed,
-        &mut agents,
-        Some(&mut record),
-    );
-    let start: Vec<Pose> = ep.record.robots.iter().map(|r| r.poses[0]).collect();
-    let delay_ms = (config.timing.tick_s.get() * 1000.0 * every as f64) as u32;
+    let rec = record_episode(&scenario, &config, &spec, args.run, seed, every)?;
+    let ep = &rec.episode;
     let gif = Gif {
         path: &args.out,
-        scenario: &scenario,
-        config: &config,
-        tasks: &ep.tasks,
+        scene: Scene {
+            scenario: &scenario,
+            config: &config,
+            tasks: &ep.tasks,
+        },
         scale: args.scale,
-        delay_ms,
+        delay_ms: frame_delay_ms(&config, every),
+        contact: ep.record.collision,
+        hold_frames: 0,
     };
-    gif.write(&start, &frames)?;
+    gif.write(&rec.start(), &rec.frames)?;
     eprintln!(
         "{}: {} frames, episode ended {:?} after {} ticks",
         args.out.display(),
-        frames.len(),
+        rec.frames.len(),
         ep.record.end,
         ep.record.ticks
     );
     Ok(())
+}
+
+/// Milliseconds a frame stands for when every `every`-th tick is drawn.
+pub(crate) fn frame_delay_ms(config: &Config, every: u64) -> u32 {
+    (config.timing.tick_s.get() * 1000.0 * every as f64) as u32
 }
 
 /// Writes an episode's GIF from its record alone (robots and people; no plans or ellipses,
@@ -137,9 +208,14 @@ pub fn gif_from_record(
 ) -> Result<(), CliError> {
     let every = every.max(1);
     let start: Vec<Pose> = record.robots.iter().map(|r| r.poses[0]).collect();
-    let frames: Vec<Snapshot> = (0..=record.ticks)
-        .step_by(every as usize)
+    let mut ticks: Vec<u64> = (0..=record.ticks).step_by(every as usize).collect();
+    if ticks.last() != Some(&record.ticks) {
+        ticks.push(record.ticks);
+    }
+    let frames: Vec<Snapshot> = ticks
+        .into_iter()
         .map(|t| Snapshot {
+            tick: t,
             robots: record
                 .robots
                 .iter()
@@ -148,7 +224,16 @@ pub fn gif_from_record(
             people: record
                 .people
                 .get(t as usize)
-                .map(|ps| ps.iter().map(|p| DVec2::new(p[0], p[1])).collect())
+                .map(|ps| {
+                    ps.iter()
+                        .enumerate()
+                        .map(|(j, p)| {
+                            record
+                                .person_present(j, t as usize)
+                                .then(|| DVec2::new(p[0], p[1]))
+                        })
+                        .collect()
+                })
                 .unwrap_or_default(),
             plans: Vec::new(),
             ellipses: Vec::new(),
@@ -156,133 +241,228 @@ pub fn gif_from_record(
         .collect();
     let gif = Gif {
         path,
-        scenario,
-        config,
-        tasks,
+        scene: Scene {
+            scenario,
+            config,
+            tasks,
+        },
         scale: 16.0,
-        delay_ms: (config.timing.tick_s.get() * 1000.0 * every as f64) as u32,
+        delay_ms: frame_delay_ms(config, every),
+        contact: record.collision,
+        hold_frames: 0,
     };
     gif.write(&start, &frames)
 }
 
-/// What a GIF is drawn from besides its frames.
-struct Gif<'a> {
-    path: &'a Path,
-    scenario: &'a Scenario,
-    config: &'a Config,
-    tasks: &'a [RobotTask],
-    scale: f64,
-    delay_ms: u32,
+/// What every frame of an episode shares: the map, the robots' tasks and the radii.
+#[derive(Clone, Copy)]
+pub(crate) struct Scene<'a> {
+    pub(crate) scenario: &'a Scenario,
+    pub(crate) config: &'a Config,
+    pub(crate) tasks: &'a [RobotTask],
+}
+
+impl Scene<'_> {
+    /// The map's bounds (min, max), world metres.
+    pub(crate) fn bounds(&self) -> (DVec2, DVec2) {
+        self.scenario.map.geometry.boundary.bounds()
+    }
+}
+
+/// The trails drawn behind robots and people, grown frame by frame.
+pub(crate) struct Trails {
+    robots: Vec<Vec<(f64, f64)>>,
+    people: Vec<Vec<(f64, f64)>>,
+}
+
+impl Trails {
+    /// Trails that start at the robots' start poses (people's start where they appear).
+    pub(crate) fn new(start: &[Pose]) -> Self {
+        Self {
+            robots: start.iter().map(|p| vec![(p.x, p.y)]).collect(),
+            people: Vec::new(),
+        }
+    }
+
+    /// Extends every trail with a frame's positions (absent people add none).
+    pub(crate) fn push(&mut self, snap: &Snapshot) {
+        self.robots.resize_with(snap.robots.len(), Vec::new);
+        for (t, p) in self.robots.iter_mut().zip(&snap.robots) {
+            t.push((p.x, p.y));
+        }
+        self.people.resize_with(snap.people.len(), Vec::new);
+        for (t, p) in self.people.iter_mut().zip(&snap.people) {
+            if let Some(p) = p {
+                t.push((p.x, p.y));
+            }
+        }
+    }
+}
+
+/// Draws one frame onto all of `area`, showing the world window `window` (min, max corners,
+/// metres; its aspect should match the area's): the map, reference paths, forecast ellipses,
+/// people and robots with their trails and plans, and — with `contact` — a black ring around
+/// each party of the collision. The GIFs and the gallery's stills both draw with this.
+pub(crate) fn draw_frame<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    scene: &Scene<'_>,
+    window: (DVec2, DVec2),
+    trails: &Trails,
+    snap: &Snapshot,
+    contact: Option<Collision>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let Scene {
+        scenario, config, ..
+    } = *scene;
+    let (min, max) = window;
+    let (xs, ys) = area.get_pixel_range();
+    let scale = f64::from(xs.end - xs.start) / (max.x - min.x);
+    area.fill(&OUTSIDE)?;
+    // The y range is given top-down because pixel rows grow downwards.
+    let chart = area.apply_coord_spec(Cartesian2d::<RangedCoordf64, RangedCoordf64>::new(
+        min.x..max.x,
+        max.y..min.y,
+        (xs, ys),
+    ));
+    let ring = |v: &[DVec2]| v.iter().map(|v| (v.x, v.y)).collect::<Vec<_>>();
+    let boundary = ring(scenario.map.geometry.boundary.vertices());
+    chart.draw(&Polygon::new(boundary, WHITE.filled()))?;
+    for o in &scenario.map.geometry.obstacles {
+        chart.draw(&Polygon::new(ring(o.vertices()), WALL.filled()))?;
+    }
+    for (i, task) in scene.tasks.iter().enumerate() {
+        let c = ROBOT_COLOURS[i % ROBOT_COLOURS.len()].mix(0.35);
+        let pts: Vec<(f64, f64)> = task
+            .reference
+            .iter()
+            .map(|r| (r.position.x, r.position.y))
+            .collect();
+        chart.draw(&PathElement::new(pts, c.stroke_width(1)))?;
+    }
+    for &(k, e) in &snap.ellipses {
+        let alpha = if k == 0 {
+            0.6
+        } else {
+            0.25 * (1.0 - k as f64 / 21.0).max(0.1)
+        };
+        chart.draw(&Polygon::new(
+            ellipse_outline(&e),
+            PERSON.mix(alpha * e.weight.clamp(0.2, 1.0)).filled(),
+        ))?;
+    }
+    let person_r = config.pedestrian.radius_m.get();
+    for (t, p) in trails.people.iter().zip(&snap.people) {
+        let Some(p) = p else { continue };
+        chart.draw(&PathElement::new(
+            t.clone(),
+            PERSON.mix(0.5).stroke_width(1),
+        ))?;
+        chart.draw(&Circle::new(
+            (p.x, p.y),
+            metres(person_r, scale),
+            PERSON.filled(),
+        ))?;
+    }
+    for plan in &snap.plans {
+        let c = ROBOT_COLOURS[plan.robot_id as usize % ROBOT_COLOURS.len()];
+        let pts: Vec<(f64, f64)> = plan.states.iter().map(|s| (s.x, s.y)).collect();
+        chart.draw(&PathElement::new(pts, c.stroke_width(2)))?;
+    }
+    let robot_r = config.robot.radius_m.get();
+    for (i, (p, trail)) in snap.robots.iter().zip(&trails.robots).enumerate() {
+        let c = ROBOT_COLOURS[i % ROBOT_COLOURS.len()];
+        chart.draw(&PathElement::new(trail.clone(), c.stroke_width(2)))?;
+        chart.draw(&Circle::new((p.x, p.y), metres(robot_r, scale), c.filled()))?;
+        let nose = (
+            p.x + 2.0 * robot_r * p.theta.cos(),
+            p.y + 2.0 * robot_r * p.theta.sin(),
+        );
+        chart.draw(&PathElement::new(
+            vec![(p.x, p.y), nose],
+            BLACK.stroke_width(2),
+        ))?;
+    }
+    for (at, r) in contact_parties(contact, snap, robot_r, person_r) {
+        chart.draw(&Circle::new(
+            (at.x, at.y),
+            metres(r, scale) + 4,
+            BLACK.stroke_width(2),
+        ))?;
+    }
+    Ok(())
+}
+
+/// Where each party of a collision stands in `snap`, with its radius.
+fn contact_parties(
+    contact: Option<Collision>,
+    snap: &Snapshot,
+    robot_r: f64,
+    person_r: f64,
+) -> Vec<(DVec2, f64)> {
+    let robot = |i: u32| snap.robots.get(i as usize).map(|p| (p.position(), robot_r));
+    match contact {
+        None => Vec::new(),
+        Some(Collision::RobotRobot { a, b }) => robot(a).into_iter().chain(robot(b)).collect(),
+        Some(Collision::RobotStatic { robot: i }) => robot(i).into_iter().collect(),
+        Some(Collision::RobotPerson { robot: i, person }) => robot(i)
+            .into_iter()
+            .chain(
+                snap.people
+                    .get(person as usize)
+                    .copied()
+                    .flatten()
+                    .map(|p| (p, person_r)),
+            )
+            .collect(),
+    }
+}
+
+/// A GIF of frames over the whole map.
+pub(crate) struct Gif<'a> {
+    pub(crate) path: &'a Path,
+    pub(crate) scene: Scene<'a>,
+    /// Pixels per metre.
+    pub(crate) scale: f64,
+    pub(crate) delay_ms: u32,
+    /// Marked on the last frame (how the episode ended).
+    pub(crate) contact: Option<Collision>,
+    /// Extra copies of the last frame, so a looping viewer holds on the ending.
+    pub(crate) hold_frames: usize,
 }
 
 impl Gif<'_> {
-    fn write(&self, start: &[Pose], frames: &[Snapshot]) -> Result<(), CliError> {
-        let Self {
-            path,
-            scenario,
-            config,
-            tasks,
-            scale,
-            delay_ms,
-        } = *self;
-        let (min, max) = scenario.map.geometry.boundary.bounds();
-        let size = ((max - min) * scale).ceil();
+    /// Writes `frames` (trails start at `start`).
+    pub(crate) fn write(&self, start: &[Pose], frames: &[Snapshot]) -> Result<(), CliError> {
+        let path = self.path;
+        let (min, max) = self.scene.bounds();
+        let size = ((max - min) * self.scale).ceil();
         let (w, h) = (size.x as u32, size.y as u32);
-        let root = BitMapBackend::gif(path, (w, h), delay_ms)
+        let root = BitMapBackend::gif(path, (w, h), self.delay_ms)
             .map_err(|e| CliError::Run(format!("{}: {e}", path.display())))?
             .into_drawing_area();
         let draw_err = |e: DrawingAreaErrorKind<_>| {
             CliError::Run(format!("drawing {}: {e:?}", path.display()))
         };
-        let mut trails: Vec<Vec<(f64, f64)>> = start.iter().map(|p| vec![(p.x, p.y)]).collect();
-        let mut people_trails: Vec<Vec<(f64, f64)>> = Vec::new();
-        for snap in frames {
-            root.fill(&WHITE).map_err(draw_err)?;
-            let chart = root.apply_coord_spec(Cartesian2d::<RangedCoordf64, RangedCoordf64>::new(
-                min.x..max.x,
-                max.y..min.y,
-                (0..w as i32, 0..h as i32),
-            ));
-            // The y range is given top-down because pixel rows grow downwards.
-            for o in &scenario.map.geometry.obstacles {
-                let pts: Vec<(f64, f64)> = o.vertices().iter().map(|v| (v.x, v.y)).collect();
-                chart
-                    .draw(&Polygon::new(pts, WALL.filled()))
-                    .map_err(draw_err)?;
-            }
-            for (i, task) in tasks.iter().enumerate() {
-                let c = ROBOT_COLOURS[i % ROBOT_COLOURS.len()].mix(0.35);
-                let pts: Vec<(f64, f64)> = task
-                    .reference
-                    .iter()
-                    .map(|r| (r.position.x, r.position.y))
-                    .collect();
-                chart
-                    .draw(&PathElement::new(pts, c.stroke_width(1)))
-                    .map_err(draw_err)?;
-            }
-            for &(k, e) in &snap.ellipses {
-                let alpha = if k == 0 {
-                    0.6
-                } else {
-                    0.25 * (1.0 - k as f64 / 21.0).max(0.1)
-                };
-                chart
-                    .draw(&Polygon::new(
-                        ellipse_outline(&e),
-                        PERSON.mix(alpha * e.weight.clamp(0.2, 1.0)).filled(),
-                    ))
-                    .map_err(draw_err)?;
-            }
-            people_trails.resize_with(snap.people.len(), Vec::new);
-            for (t, p) in people_trails.iter_mut().zip(&snap.people) {
-                t.push((p.x, p.y));
-                chart
-                    .draw(&PathElement::new(
-                        t.clone(),
-                        PERSON.mix(0.5).stroke_width(1),
-                    ))
-                    .map_err(draw_err)?;
-                chart
-                    .draw(&Circle::new(
-                        (p.x, p.y),
-                        metres(config.pedestrian.radius_m.get(), scale),
-                        PERSON.filled(),
-                    ))
-                    .map_err(draw_err)?;
-            }
-            for plan in &snap.plans {
-                let c = ROBOT_COLOURS[plan.robot_id as usize % ROBOT_COLOURS.len()];
-                let pts: Vec<(f64, f64)> = plan.states.iter().map(|s| (s.x, s.y)).collect();
-                chart
-                    .draw(&PathElement::new(pts, c.stroke_width(2)))
-                    .map_err(draw_err)?;
-            }
-            for (i, (p, trail)) in snap.robots.iter().zip(trails.iter_mut()).enumerate() {
-                let c = ROBOT_COLOURS[i % ROBOT_COLOURS.len()];
-                trail.push((p.x, p.y));
-                chart
-                    .draw(&PathElement::new(trail.clone(), c.stroke_width(2)))
-                    .map_err(draw_err)?;
-                let r = config.robot.radius_m.get();
-                chart
-                    .draw(&Circle::new((p.x, p.y), metres(r, scale), c.filled()))
-                    .map_err(draw_err)?;
-                let nose = (p.x + 2.0 * r * p.theta.cos(), p.y + 2.0 * r * p.theta.sin());
-                chart
-                    .draw(&PathElement::new(
-                        vec![(p.x, p.y), nose],
-                        BLACK.stroke_width(2),
-                    ))
-                    .map_err(draw_err)?;
-            }
+        // The window is the map's bounds stretched to whole pixels, so a metre is `scale` px.
+        let window = (min, min + size / self.scale);
+        let mut trails = Trails::new(start);
+        for (k, snap) in frames.iter().enumerate() {
+            trails.push(snap);
+            let last = k + 1 == frames.len();
+            let contact = if last { self.contact } else { None };
+            draw_frame(&root, &self.scene, window, &trails, snap, contact).map_err(draw_err)?;
             root.present().map_err(draw_err)?;
+            if last {
+                for _ in 0..self.hold_frames {
+                    root.present().map_err(draw_err)?;
+                }
+            }
         }
         Ok(())
     }
 }
 
-fn metres(m: f64, scale: f64) -> i32 {
+pub(crate) fn metres(m: f64, scale: f64) -> i32 {
     (m * scale).round().max(1.0) as i32
 }
 
