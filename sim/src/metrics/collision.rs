@@ -18,6 +18,17 @@ pub enum CollisionKind {
     RobotStatic,
 }
 
+impl std::fmt::Display for CollisionKind {
+    /// The serde name (`robot-person`, …).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::RobotPerson => "robot-person",
+            Self::RobotRobot => "robot-robot",
+            Self::RobotStatic => "robot-static",
+        })
+    }
+}
+
 /// The circumstances of the collision that ended an episode.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CollisionDetail {

@@ -2,7 +2,6 @@
 //! directory with per-run records and the summary.
 
 use crate::error::CliError;
-use crate::paper;
 use fonav_harness::{AgentSpec, ConfigLayers, ControllerKind, PredictorKind};
 use fonav_sim::metrics::{self, CollisionDetail, MetricParams, RobotMetrics, Summary};
 use fonav_sim::{Episode, Scenario, run_episode, run_seed};

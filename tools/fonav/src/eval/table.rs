@@ -66,10 +66,10 @@ pub(super) fn print_table(scenario: &str, args: &EvalArgs, s: &Summary, dir: &Pa
 /// The social-navigation line: who was at fault, freezing, time to goal, personal space.
 fn print_social(s: &Summary) {
     say!(
-        "collisions at fault {:.0} % / passive {:.0} %; frozen {} s per robot; time to goal \
+        "collisions at fault {} % / passive {} %; frozen {} s per robot; time to goal \
          {}x nominal, path {}x route; closest gap {} m; intimate {} % / personal {} % / social {} %",
-        s.at_fault_collision_pct,
-        s.passive_collision_pct,
+        cell(s.at_fault_collision_pct, 0),
+        cell(s.passive_collision_pct, 0),
         cell(s.freezing_s, 1),
         cell(s.time_to_goal_ratio, 2),
         cell(s.path_length_ratio, 2),
@@ -112,12 +112,12 @@ pub(super) fn print_families(
     );
     let row = |name: &str, s: &Summary| {
         say!(
-            "{:<16} {:>5} {:>7.0}% {:>8.0}% {:>7.0}% {:>7.0}% {:>8} {:>7} {:>7} {:>8} {:>10} {:>7}ms",
+            "{:<16} {:>5} {:>7.0}% {:>8}% {:>7}% {:>7.0}% {:>8} {:>7} {:>7} {:>8} {:>10} {:>7}ms",
             name,
             s.runs,
             s.success_pct,
-            s.at_fault_collision_pct,
-            s.passive_collision_pct,
+            cell(s.at_fault_collision_pct, 0),
+            cell(s.passive_collision_pct, 0),
             s.timeout_pct,
             cell(s.freezing_s, 1),
             cell(s.time_to_goal_ratio, 2),
