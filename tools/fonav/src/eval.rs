@@ -78,7 +78,9 @@ struct JsonReport<'a> {
 
 /// Runs the evaluation and prints its report.
 pub fn run(args: &EvalArgs) -> Result<(), CliError> {
-    let runs = args.runs.unwrap_or(if args.suite.is_some() { 1 } else { 100 });
+    let runs = args
+        .runs
+        .unwrap_or(if args.suite.is_some() { 1 } else { 100 });
     if runs == 0 {
         return Err(CliError::Usage("--runs must be at least 1".into()));
     }
@@ -259,4 +261,3 @@ mod erased {
         }
     }
 }
-

@@ -70,7 +70,10 @@ pub fn run(cmd: &SuiteCommand) -> Result<(), CliError> {
 }
 
 /// Writes each scenario as `<dir>/<name>.toml`; returns the paths.
-pub(crate) fn write_scenarios(dir: &Path, scenarios: &[Scenario]) -> Result<Vec<PathBuf>, CliError> {
+pub(crate) fn write_scenarios(
+    dir: &Path,
+    scenarios: &[Scenario],
+) -> Result<Vec<PathBuf>, CliError> {
     std::fs::create_dir_all(dir).map_err(CliError::io(format!("creating {}", dir.display())))?;
     scenarios
         .iter()
@@ -106,7 +109,12 @@ pub(crate) fn load(name_or_dir: &str) -> Result<Vec<Scenario>, CliError> {
     if let Some(files) = suite::builtin_suite(name_or_dir) {
         return files?
             .into_iter()
-            .map(|f| Ok(Scenario::from_file(&format!("{name_or_dir}/{}", f.name), f)?))
+            .map(|f| {
+                Ok(Scenario::from_file(
+                    &format!("{name_or_dir}/{}", f.name),
+                    f,
+                )?)
+            })
             .collect();
     }
     let dir = Path::new(name_or_dir);

@@ -6,7 +6,9 @@ use crate::error::CliError;
 use crate::gallery::{self, Failure};
 use fonav_harness::{AgentSpec, preset_name};
 use fonav_rt_config::Config;
-use fonav_sim::metrics::{self, CollisionDetail, MetricParams, RobotMetrics, Summary};
+use fonav_sim::metrics::{
+    self, CollisionDetail, CollisionKind, MetricParams, RobotMetrics, Summary,
+};
 use fonav_sim::{EndReason, Episode, EpisodeTiming, Scenario, run_episode, run_seed};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
@@ -211,7 +213,12 @@ fn summarise<'a>(
         per_run.push(o.metrics.clone());
         details.push(o.detail.clone());
         timings.push(EpisodeTiming {
-            solve_s: t.solve_s.iter().skip(warm * s.file.robots.len()).copied().collect(),
+            solve_s: t
+                .solve_s
+                .iter()
+                .skip(warm * s.file.robots.len())
+                .copied()
+                .collect(),
             predict_s: t.predict_s.clone(),
             predict_per_person_s: t.predict_per_person_s.iter().skip(warm).copied().collect(),
         });
@@ -243,9 +250,7 @@ fn worst_failures<'a>(
             crate::suite::family(&scenarios[b.scenario]),
         );
         let (ra, rb) = (rank(a), rank(b));
-        fa.cmp(fb)
-            .then(ra.0.cmp(&rb.0))
-            .then(ra.1.total_cmp(&rb.1))
+        fa.cmp(fb).then(ra.0.cmp(&rb.0)).then(ra.1.total_cmp(&rb.1))
     });
     let mut out: Vec<(&Outcome, String)> = Vec::new();
     for o in failed {
@@ -264,23 +269,29 @@ fn worst_failures<'a>(
     out
 }
 
-/// One or two short lines on what went wrong.
+/// Two short lines on what went wrong (the contact sheet's cells are ~40 characters wide).
 fn caption(s: &Scenario, o: &Outcome) -> String {
     let head = format!("{} run {}", s.file.name, o.episode.record.run);
-    match &o.detail {
-        Some(d) => format!(
-            "{head}\n{} {}: robot {:.2} m/s{}",
-            d.kind,
-            if d.at_fault { "AT FAULT" } else { "passive" },
-            d.robot_speed_m_s,
-            d.other_speed_m_s
-                .map_or(String::new(), |v| format!(", other {v:.2} m/s"))
-        ),
-        None => format!(
-            "{head}\ntimeout, frozen {:.0} s",
-            o.metrics.iter().map(|m| m.freezing_s).sum::<f64>()
-        ),
-    }
+    let Some(d) = &o.detail else {
+        let frozen: f64 = o.metrics.iter().map(|m| m.freezing_s).sum();
+        return format!("{head}\ntimeout, frozen {frozen:.0} s");
+    };
+    let blame = if d.at_fault { "AT FAULT" } else { "passive" };
+    let other = match d.kind {
+        CollisionKind::RobotPerson => "person",
+        CollisionKind::RobotRobot => "robot",
+        CollisionKind::RobotStatic => {
+            return format!(
+                "{head}\n{blame}: robot {:.2} m/s into a wall",
+                d.robot_speed_m_s
+            );
+        }
+    };
+    format!(
+        "{head}\n{blame}: robot {:.2} / {other} {:.2} m/s",
+        d.robot_speed_m_s,
+        d.other_speed_m_s.unwrap_or(0.0)
+    )
 }
 
 fn write_run_dir(
@@ -297,7 +308,10 @@ fn write_run_dir(
         std::fs::write(&path, bytes).map_err(CliError::io(format!("writing {}", path.display())))
     };
     for (preset, config) in configs {
-        write(&format!("config-{preset}.toml"), config.to_toml().as_bytes())?;
+        write(
+            &format!("config-{preset}.toml"),
+            config.to_toml().as_bytes(),
+        )?;
     }
     crate::suite::write_scenarios(&dir.join("scenarios"), scenarios)?;
     let mut records = Vec::new();

@@ -131,7 +131,10 @@ pub(super) fn print_families(
         row(f, s);
     }
     row("total", total);
-    say!("records, summaries, scenarios and configs in {}", dir.display());
+    say!(
+        "records, summaries, scenarios and configs in {}",
+        dir.display()
+    );
 }
 
 fn print_row(label: &str, v: &[Option<f64>; 10]) {
