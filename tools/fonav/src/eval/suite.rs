@@ -47,8 +47,8 @@ pub(super) fn run(args: &EvalArgs, runs: u32, suite_name: &str) -> Result<(), Cl
     let mut configs: BTreeMap<String, Config> = BTreeMap::new();
     for s in &scenarios {
         let name = preset_name(args.config.preset.as_deref(), Some(s)).to_string();
-        if !configs.contains_key(&name) {
-            configs.insert(name, crate::config::build(&args.config, Some(s))?);
+        if let std::collections::btree_map::Entry::Vacant(e) = configs.entry(name) {
+            e.insert(crate::config::build(&args.config, Some(s))?);
         }
     }
     let config_of = |s: &Scenario| &configs[preset_name(args.config.preset.as_deref(), Some(s))];
@@ -162,12 +162,13 @@ pub(super) fn run(args: &EvalArgs, runs: u32, suite_name: &str) -> Result<(), Cl
             })
             .collect();
         let files = gallery::write_gallery(&dir.join("gallery"), &shown)?;
-        eprintln!(
-            "gallery: {} failures drawn in {}",
-            shown.len(),
-            dir.join("gallery").display()
-        );
-        drop(files);
+        if let Some(sheet) = files.last() {
+            eprintln!(
+                "gallery: {} failures drawn, contact sheet {}",
+                shown.len(),
+                sheet.display()
+            );
+        }
     }
 
     if args.json {
