@@ -65,6 +65,9 @@ pub struct Summary {
     /// Share of runs ended by a passive robot-robot collision, %.
     #[serde(default)]
     pub robot_robot_passive_pct: Option<f64>,
+    /// Share of runs ended by a robot hitting a wall or leaving the map (always at fault), %.
+    #[serde(default)]
+    pub static_collision_pct: Option<f64>,
     /// Mean freezing time per robot and run, s.
     #[serde(default)]
     pub freezing_s: Option<f64>,
@@ -200,6 +203,7 @@ pub fn summarise(
         person_passive_pct: kind_pct(CollisionKind::RobotPerson, false),
         robot_robot_at_fault_pct: kind_pct(CollisionKind::RobotRobot, true),
         robot_robot_passive_pct: kind_pct(CollisionKind::RobotRobot, false),
+        static_collision_pct: kind_pct(CollisionKind::RobotStatic, true),
         freezing_s: mean(&of(&all, |m| m.freezing_s)),
         time_to_goal_ratio: mean(&opt(&all, |m| m.time_to_goal_ratio)),
         path_length_ratio: mean(&opt(&all, |m| m.path_length_ratio)),
@@ -317,6 +321,7 @@ mod tests {
             (s.robot_robot_at_fault_pct, s.robot_robot_passive_pct),
             (Some(0.0), Some(0.0))
         );
+        assert_eq!(s.static_collision_pct, Some(25.0));
     }
 
     #[test]
@@ -366,6 +371,7 @@ mod tests {
             "person_passive_pct",
             "robot_robot_at_fault_pct",
             "robot_robot_passive_pct",
+            "static_collision_pct",
             "freezing_s",
             "time_to_goal_ratio",
             "path_length_ratio",
