@@ -150,12 +150,11 @@ fn a_start_inside_an_obstacle_brakes_instead_of_panicking() {
     let map = fonav_sim::Map::builtin("warehouse").unwrap();
     let (lo, hi) = map.geometry.obstacles[3].bounds();
     let c = (lo + hi) / 2.0;
-    let text = format!(
-        "name = \"t\"\ndescription = \"t\"\nmap = \"warehouse\"\ntime_limit_s = 2.0\n\
-         [[robots]]\nstart = [{}, {}]\nheading_deg = 0.0\nroute = [12, 11]\n",
-        c.x, c.y
-    );
-    let s = Scenario::from_toml("t", &text).unwrap();
+    // A scenario may not start a robot inside a polygon, so the pose is put there only in the
+    // controller's observation below.
+    let text = "name = \"t\"\ndescription = \"t\"\nmap = \"warehouse\"\ntime_limit_s = 2.0\n\
+         [[robots]]\nstart = [1.0, -2.2]\nheading_deg = 0.0\nroute = [12, 11]\n";
+    let s = Scenario::from_toml("t", text).unwrap();
     let cfg = Config::default_config();
     let mut agents = mpc_agents(&s, &cfg, false);
     // Tick the controller directly: the world would end the episode at once on a collision.
