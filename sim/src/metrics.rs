@@ -167,16 +167,7 @@ pub fn robot_metrics(
         .iter()
         .enumerate()
         .skip(1)
-        .filter_map(|(t, p)| {
-            record
-                .people
-                .get(t)?
-                .iter()
-                .enumerate()
-                .filter(|(j, _)| record.person_present(*j, t))
-                .map(|(_, h)| DVec2::from(*h).distance(*p))
-                .reduce(f64::min)
-        })
+        .filter_map(|(t, p)| social::nearest_person(record, t, *p))
         .reduce(f64::min);
     let stop_speed = params.stop_speed;
     let stopped_s = v.iter().filter(|v| v.abs() < stop_speed).count() as f64 * ts;

@@ -38,17 +38,21 @@ pub(super) struct SocialMetrics {
     pub zone_pct: Option<[f64; 3]>,
 }
 
-/// The body-edge gap from `p` to the nearest person present at tick `t`.
-fn nearest_gap(record: &EpisodeRecord, t: usize, p: DVec2, params: &MetricParams) -> Option<f64> {
-    let bodies = params.robot_radius + params.person_radius;
+/// The centre distance from `p` to the nearest person present at tick `t`.
+pub(super) fn nearest_person(record: &EpisodeRecord, t: usize, p: DVec2) -> Option<f64> {
     record
         .people
         .get(t)?
         .iter()
         .enumerate()
         .filter(|(j, _)| record.person_present(*j, t))
-        .map(|(_, h)| DVec2::from(*h).distance(p) - bodies)
+        .map(|(_, h)| DVec2::from(*h).distance(p))
         .reduce(f64::min)
+}
+
+/// The body-edge gap from `p` to the nearest person present at tick `t`.
+fn nearest_gap(record: &EpisodeRecord, t: usize, p: DVec2, params: &MetricParams) -> Option<f64> {
+    nearest_person(record, t, p).map(|d| d - params.robot_radius - params.person_radius)
 }
 
 pub(super) fn social_metrics(

@@ -116,16 +116,17 @@ impl Ctx<'_> {
         (!items.is_empty()).then(|| items[self.rng.random_range(0..items.len())])
     }
 
+    /// The nodes robots may use, less `avoid`.
+    pub(crate) fn drive_nodes_except(&self, avoid: &BTreeSet<u32>) -> Vec<u32> {
+        let mut nodes = self.roads.drive.nodes();
+        nodes.retain(|n| !avoid.contains(n));
+        nodes
+    }
+
     /// A random robot route of at least 15 m between two usable nodes (a shortest path),
     /// avoiding `avoid` as start and goal.
     pub(crate) fn robot_route(&mut self, avoid: &BTreeSet<u32>) -> Option<Drive> {
-        let nodes: Vec<u32> = self
-            .roads
-            .drive
-            .nodes()
-            .into_iter()
-            .filter(|n| !avoid.contains(n))
-            .collect();
+        let nodes = self.drive_nodes_except(avoid);
         for _ in 0..40 {
             let (a, b) = (self.pick(&nodes)?, self.pick(&nodes)?);
             if self

@@ -365,13 +365,7 @@ fn meeting_robot(ctx: &mut Ctx<'_>, others: &[Drive]) -> Option<Drive> {
     let k = ctx.rng.random_range(1..other.route.len() - 1);
     let j = other.route[k];
     let avoid = node_set(&others.iter().collect::<Vec<_>>());
-    let nodes: Vec<u32> = ctx
-        .roads
-        .drive
-        .nodes()
-        .into_iter()
-        .filter(|n| !avoid.contains(n))
-        .collect();
+    let nodes = ctx.drive_nodes_except(&avoid);
     for _ in 0..20 {
         let (a, b) = (ctx.pick(&nodes)?, ctx.pick(&nodes)?);
         let (Some(mut route), Some(rest)) = (

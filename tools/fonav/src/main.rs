@@ -47,7 +47,8 @@ enum Command {
     /// Fault injection: run the real-time pipeline and SIGKILL services on a seeded schedule;
     /// report recovery times, degraded ticks, brakes, collisions and leftover shared memory.
     Chaos(chaos::ChaosArgs),
-    /// Run many seeded episodes of a scenario in-process and print the paper's Table I row.
+    /// Run many seeded episodes of a scenario in-process and print the paper's Table I row
+    /// with the social-navigation metrics, or of a whole suite (`--suite`), one row per family.
     Eval(eval::EvalArgs),
     /// Generated scenario suites: write them as files, list the built-in ones.
     #[command(subcommand)]
