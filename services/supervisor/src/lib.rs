@@ -6,7 +6,10 @@
 #![deny(missing_docs)]
 
 pub mod launch;
+mod stale;
 pub mod supervise;
+
+pub use stale::remove_dead_runs;
 
 pub use launch::{LaunchError, LaunchSpec, ProcessSpec};
 pub use supervise::{Event, ProcState, Supervisor};

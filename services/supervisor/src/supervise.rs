@@ -181,6 +181,9 @@ impl Supervisor {
             .map_err(|e| NodeError::Usage(format!("prefix: {e}")))?;
         std::fs::create_dir_all(&spec.run_dir)
             .map_err(|e| NodeError::Usage(format!("creating {}: {e}", spec.run_dir.display())))?;
+        for (dead, files) in crate::remove_dead_runs(&spec.prefix) {
+            tracing::warn!("removed {files} iceoryx2 files of the dead run `{dead}`");
+        }
         let node = ports::make_node(&prefix, "supervisor")?;
         let services = AllServices::open(&node, &prefix, spec.robots)?;
         let heartbeats = ports::heartbeat(&node, &prefix)?.subscriber()?;

@@ -1,4 +1,5 @@
-//! Issue 20, item 1: SIGKILL of the supervisor leaves no child running under init.
+//! Issue 20: SIGKILL of the supervisor leaves no child running under init, and the next
+//! supervisor to start removes what the dead run left in shared memory.
 
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -43,31 +44,55 @@ fn within(limit: Duration, mut done: impl FnMut() -> bool) -> bool {
     done()
 }
 
-#[test]
-fn children_die_within_a_second_of_a_sigkilled_supervisor() {
-    let dir = std::env::temp_dir().join(format!("fonav-pdeath-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    // Two long sleepers stand in for the services (the supervisor needs no heartbeat from them
-    // within its 30 s start-up allowance).
+/// Starts `fonav-supervisor` on prefix `prefix` with two long sleepers standing in for the
+/// services (it needs no heartbeat from them within its 30 s start-up allowance).
+fn supervisor(prefix: &str, dir: &std::path::Path, stderr: Stdio) -> std::process::Child {
+    std::fs::create_dir_all(dir).unwrap();
     let launch = dir.join("launch.toml");
     std::fs::write(
         &launch,
         format!(
-            "prefix = \"pdeath{}\"\nrun_dir = \"{}\"\nrobots = 1\n\
+            "prefix = \"{prefix}\"\nrun_dir = \"{}\"\nrobots = 1\n\
              [[process]]\nname = \"a\"\nprogram = \"sleep\"\nargs = [\"60\"]\n\
              [[process]]\nname = \"b\"\nprogram = \"sleep\"\nargs = [\"60\"]\n",
-            std::process::id(),
             dir.display()
         ),
     )
     .unwrap();
-    let mut sup = Command::new(env!("CARGO_BIN_EXE_fonav-supervisor"))
+    Command::new(env!("CARGO_BIN_EXE_fonav-supervisor"))
         .arg("--launch")
         .arg(&launch)
         .stdout(Stdio::null())
-        .stderr(Stdio::null())
+        .stderr(stderr)
         .spawn()
-        .unwrap();
+        .unwrap()
+}
+
+/// Files of run `prefix` in /dev/shm, /tmp/iceoryx2/services and the node directories.
+fn files_of(prefix: &str) -> usize {
+    let start = format!("fonav_{prefix}_");
+    let mut dirs = vec!["/dev/shm".into(), "/tmp/iceoryx2/services".into()];
+    dirs.extend(
+        std::fs::read_dir("/tmp/iceoryx2/nodes")
+            .into_iter()
+            .flatten()
+            .flatten()
+            .map(|e| e.path()),
+    );
+    dirs.iter()
+        .map(|d: &std::path::PathBuf| {
+            std::fs::read_dir(d)
+                .into_iter()
+                .flatten()
+                .flatten()
+                .filter(|e| e.file_name().to_string_lossy().starts_with(&start))
+                .count()
+        })
+        .sum()
+}
+
+/// SIGKILLs `sup` and waits for it; returns the children it had.
+fn kill_with_children(sup: &mut std::process::Child) -> Vec<u32> {
     let pid = sup.id();
     assert!(
         within(Duration::from_secs(10), || children_of(pid).len() == 2),
@@ -76,20 +101,59 @@ fn children_die_within_a_second_of_a_sigkilled_supervisor() {
     let children = children_of(pid);
     sup.kill().unwrap();
     sup.wait().unwrap();
-    let gone = within(Duration::from_secs(1), || {
-        !children.iter().any(|&c| alive(c))
-    });
-    for &c in &children {
+    children
+}
+
+fn sigkill_leftovers(children: &[u32]) {
+    for &c in children {
         if alive(c) {
-            // SAFETY: kill(2) on a leftover test child; keeps the machine clean if this fails.
+            // SAFETY: kill(2) on a leftover test child; keeps the machine clean if a test fails.
             unsafe { libc::kill(c as i32, libc::SIGKILL) };
         }
     }
+}
+
+/// One test, not two: the cleanup of dead runs must not race a second test's dead run.
+#[test]
+fn a_killed_supervisors_children_die_and_the_next_one_removes_its_leftovers() {
+    let (dead, next) = (
+        format!("pdeath{}", std::process::id()),
+        format!("pnext{}", std::process::id()),
+    );
+    let dir = std::env::temp_dir().join(format!("fonav-{dead}"));
+    let mut sup = supervisor(&dead, &dir.join("dead"), Stdio::null());
+    let children = kill_with_children(&mut sup);
+    let gone = within(Duration::from_secs(1), || {
+        !children.iter().any(|&c| alive(c))
+    });
+    sigkill_leftovers(&children);
+    let left = files_of(&dead);
+    // The next supervisor, on another prefix, removes the dead run's files and says so.
+    let mut sup = supervisor(&next, &dir.join("next"), Stdio::piped());
+    let removed = within(Duration::from_secs(10), || files_of(&dead) == 0);
+    let next_children = kill_with_children(&mut sup);
+    sigkill_leftovers(&next_children);
+    let mut said = String::new();
+    use std::io::Read as _;
+    let _ = sup.stderr.take().unwrap().read_to_string(&mut said);
+    fonav_supervisor::remove_dead_runs("");
     let _ = std::fs::remove_dir_all(&dir);
-    // What a SIGKILLed supervisor leaves behind (removing it at the next start is item 2).
-    fonav_supervisor::remove_shm_leftovers(&format!("pdeath{}", std::process::id()));
     assert!(
         gone,
         "children {children:?} outlived their supervisor by more than 1 s"
     );
+    assert!(
+        left > 0,
+        "a SIGKILLed supervisor leaves its services behind"
+    );
+    assert!(
+        removed,
+        "{} files of the dead run are still there",
+        files_of(&dead)
+    );
+    assert!(
+        said.contains(&format!("iceoryx2 files of the dead run `{dead}`")),
+        "{said}"
+    );
+    assert_eq!(files_of(&next), 0, "the second run's files are left");
 }
