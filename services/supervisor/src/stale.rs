@@ -1,13 +1,18 @@
 //! What runs whose processes all died (a SIGKILLed supervisor, a power cut) left in `/dev/shm`
-//! and `/tmp/iceoryx2`: found by prefix in the file names, removed only once iceoryx2 lists a
-//! dead node and no live one under that prefix (a run still starting has neither).
+//! and `/tmp/iceoryx2`: found by prefix in the file names, removed once iceoryx2 lists no live
+//! node under that prefix and either a dead one or none at all for [`QUIET`] (a run that is
+//! starting creates its node within milliseconds of its first file).
 
 use crate::remove_shm_leftovers;
 use fonav_ipc::ports::Ipc;
 use fonav_shared_types::wire::ServicePrefix;
 use iceoryx2::node::NodeState;
 use iceoryx2::prelude::*;
-use std::collections::BTreeSet;
+use std::collections::BTreeMap;
+use std::time::{Duration, SystemTime};
+
+/// A prefix without any node whose newest file is older than this belongs to no live run.
+pub const QUIET: Duration = Duration::from_secs(5);
 
 /// The run prefix in an iceoryx2 file name `fonav_<prefix>_<40 hex digits>…`.
 fn prefix_of(name: &str) -> Option<&str> {
@@ -22,8 +27,9 @@ fn prefix_of(name: &str) -> Option<&str> {
     None
 }
 
-/// Every run prefix with files in `/dev/shm`, `/tmp/iceoryx2/services` or a node directory.
-fn prefixes_on_disk() -> BTreeSet<String> {
+/// Every run prefix with files in `/dev/shm`, `/tmp/iceoryx2/services` or a node directory,
+/// with the time its newest file was last modified.
+fn prefixes_on_disk() -> BTreeMap<String, SystemTime> {
     let mut dirs = vec![
         std::path::PathBuf::from("/dev/shm"),
         std::path::PathBuf::from("/tmp/iceoryx2/services"),
@@ -35,11 +41,16 @@ fn prefixes_on_disk() -> BTreeSet<String> {
             .flatten()
             .map(|e| e.path()),
     );
-    let mut out = BTreeSet::new();
+    let mut out = BTreeMap::new();
     for dir in dirs {
         for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
             if let Some(p) = prefix_of(&e.file_name().to_string_lossy()) {
-                out.insert(p.to_string());
+                let modified = e
+                    .metadata()
+                    .and_then(|m| m.modified())
+                    .unwrap_or_else(|_| SystemTime::now());
+                let newest = out.entry(p.to_string()).or_insert(modified);
+                *newest = (*newest).max(modified);
             }
         }
     }
@@ -50,7 +61,7 @@ fn prefixes_on_disk() -> BTreeSet<String> {
 /// such prefix with the number of files removed besides its iceoryx2 management object.
 pub fn remove_dead_runs(own: &str) -> Vec<(String, usize)> {
     let mut removed = Vec::new();
-    for prefix in prefixes_on_disk() {
+    for (prefix, newest) in prefixes_on_disk() {
         let Ok(p) = ServicePrefix::new(&prefix) else {
             continue;
         };
@@ -66,7 +77,8 @@ pub fn remove_dead_runs(own: &str) -> Vec<(String, usize)> {
             }
             CallbackProgression::Continue
         });
-        if alive > 0 || dead.is_empty() {
+        let quiet = newest.elapsed().is_ok_and(|age| age > QUIET);
+        if alive > 0 || (dead.is_empty() && !quiet) {
             continue;
         }
         for v in dead {

@@ -182,7 +182,10 @@ impl Supervisor {
         std::fs::create_dir_all(&spec.run_dir)
             .map_err(|e| NodeError::Usage(format!("creating {}: {e}", spec.run_dir.display())))?;
         for (dead, files) in crate::remove_dead_runs(&spec.prefix) {
-            tracing::warn!("removed {files} iceoryx2 files of the dead run `{dead}`");
+            tracing::warn!(
+                "removed the leftovers of the dead run `{dead}`: {files} iceoryx2 files besides \
+                 its management object"
+            );
         }
         let node = ports::make_node(&prefix, "supervisor")?;
         let services = AllServices::open(&node, &prefix, spec.robots)?;

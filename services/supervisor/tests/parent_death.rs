@@ -152,7 +152,7 @@ fn a_killed_supervisors_children_die_and_the_next_one_removes_its_leftovers() {
         files_of(&dead)
     );
     assert!(
-        said.contains(&format!("iceoryx2 files of the dead run `{dead}`")),
+        said.contains(&format!("removed the leftovers of the dead run `{dead}`")),
         "{said}"
     );
     assert_eq!(files_of(&next), 0, "the second run's files are left");
