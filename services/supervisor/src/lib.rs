@@ -8,6 +8,7 @@
 pub mod launch;
 mod stale;
 pub mod supervise;
+pub mod systemd;
 
 pub use stale::remove_dead_runs;
 
