@@ -352,16 +352,12 @@ pub(crate) fn draw_frame<DB: DrawingBackend>(
     }
     let person_r = config.pedestrian.radius_m.get();
     for (t, p) in trails.people.iter().zip(&snap.people) {
-        let Some(p) = p else { continue };
-        chart.draw(&PathElement::new(
-            t.clone(),
-            PERSON.mix(0.5).stroke_width(1),
-        ))?;
-        chart.draw(&Circle::new(
-            (p.x, p.y),
-            metres(person_r, scale),
-            PERSON.filled(),
-        ))?;
+        if p.is_some() {
+            chart.draw(&PathElement::new(
+                t.clone(),
+                PERSON.mix(0.5).stroke_width(1),
+            ))?;
+        }
     }
     for plan in &snap.plans {
         let c = ROBOT_COLOURS[plan.robot_id as usize % ROBOT_COLOURS.len()];
@@ -381,6 +377,12 @@ pub(crate) fn draw_frame<DB: DrawingBackend>(
             vec![(p.x, p.y), nose],
             BLACK.stroke_width(2),
         ))?;
+    }
+    // People after robots, outlined: a person a robot ran into stays visible on top of it.
+    for p in snap.people.iter().flatten() {
+        let r = metres(person_r, scale);
+        chart.draw(&Circle::new((p.x, p.y), r, PERSON.filled()))?;
+        chart.draw(&Circle::new((p.x, p.y), r, WHITE.stroke_width(1)))?;
     }
     for (at, r) in contact_parties(contact, snap, robot_r, person_r) {
         chart.draw(&Circle::new(
