@@ -5,6 +5,7 @@
 
 #![deny(missing_docs)]
 
+mod child;
 pub mod launch;
 mod stale;
 pub mod supervise;
