@@ -133,6 +133,21 @@ pub fn route_length(start: DVec2, route: &[DVec2]) -> f64 {
     polyline_length(lead.into_iter().chain(route.iter().copied()))
 }
 
+/// Every robot's metrics of one episode (`tasks` by robot id). `clearance_map` is the map
+/// inflated by the robot radius.
+pub fn episode_metrics(
+    record: &EpisodeRecord,
+    tasks: &[RobotTask],
+    clearance_map: &StaticMap,
+    params: &MetricParams,
+) -> Vec<RobotMetrics> {
+    tasks
+        .iter()
+        .enumerate()
+        .map(|(i, task)| robot_metrics(record, i, task, clearance_map, params))
+        .collect()
+}
+
 /// Computes one robot's metrics. `clearance_map` is the map inflated by the robot radius.
 pub fn robot_metrics(
     record: &EpisodeRecord,

@@ -132,7 +132,6 @@ pub fn summarise(
     metrics: &[Vec<RobotMetrics>],
     details: &[Option<CollisionDetail>],
     timings: &[EpisodeTiming],
-    robots_per_run: usize,
     warmup_ticks: usize,
 ) -> Summary {
     let runs = records.len();
@@ -155,13 +154,14 @@ pub fn summarise(
         .collect();
     let run_means = of(&successful, |m| m.deviation_mean_m);
     let dynamic: Vec<f64> = all.iter().filter_map(|m| m.clearance_dynamic_m).collect();
-    // Drop each run's first warm-up ticks (all robots of a tick share it).
+    // Drop each run's first warm-up ticks (every robot of the run is active in them).
     let solve: Vec<f64> = timings
         .iter()
-        .flat_map(|t| {
+        .zip(records)
+        .flat_map(|(t, r)| {
             t.solve_s
                 .iter()
-                .skip(warmup_ticks * robots_per_run)
+                .skip(warmup_ticks * r.robots.len())
                 .copied()
         })
         .collect();
@@ -248,7 +248,6 @@ mod tests {
             &[vec![m.clone()], vec![m.clone()]],
             &[],
             &[timing.clone(), timing],
-            1,
             5,
         );
         assert_eq!(
@@ -308,7 +307,7 @@ mod tests {
         assert_eq!(details[0], None);
         assert!(!details[1].as_ref().unwrap().at_fault);
         assert!(details[2].as_ref().unwrap().at_fault);
-        let s = summarise(&records, &metrics, &details, &[], 1, 0);
+        let s = summarise(&records, &metrics, &details, &[], 0);
         // 3 of 4 runs collided: 1 passive (person), 2 at fault (person, static).
         assert_eq!(s.collision_pct, 75.0);
         assert_eq!(s.at_fault_collision_pct, Some(50.0));
@@ -327,7 +326,7 @@ mod tests {
     #[test]
     fn social_keys_average_as_documented() {
         let (records, metrics) = four_ends();
-        let s = summarise(&records, &metrics, &[], &[], 1, 0);
+        let s = summarise(&records, &metrics, &[], &[], 0);
         // Freezing per robot-run: 0.2 s in each (k = 0), the at-fault run's k = 3 moved.
         assert!((s.freezing_s.unwrap() - 0.2).abs() < 1e-12);
         // Only the successful run completed: its ratios 0.8 / 2.1 and 2 / 2.1.
@@ -349,19 +348,19 @@ mod tests {
         {
             m[0].social_time_pct = v;
         }
-        let s = summarise(&records, &metrics, &[], &[], 1, 0);
+        let s = summarise(&records, &metrics, &[], &[], 0);
         assert!((s.social_time_pct.unwrap() - 20.0).abs() < 1e-12);
         for m in &mut metrics {
             m[0].social_time_pct = None;
         }
-        let s = summarise(&records, &metrics, &[], &[], 1, 0);
+        let s = summarise(&records, &metrics, &[], &[], 0);
         assert_eq!(s.social_time_pct, None);
     }
 
     #[test]
     fn old_summaries_still_parse() {
         let (records, metrics) = four_ends();
-        let s = summarise(&records, &metrics, &[], &[], 1, 0);
+        let s = summarise(&records, &metrics, &[], &[], 0);
         let mut v = serde_json::to_value(&s).unwrap();
         let obj = v.as_object_mut().unwrap();
         for k in [

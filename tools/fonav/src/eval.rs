@@ -4,7 +4,7 @@
 use crate::error::CliError;
 use fonav_harness::{AgentSpec, ConfigLayers, ControllerKind, PredictorKind};
 use fonav_sim::metrics::{self, CollisionDetail, MetricParams, RobotMetrics, Summary};
-use fonav_sim::{Episode, Scenario, run_episode, run_seed};
+use fonav_sim::{Episode, EpisodeRecord, Scenario, run_episode, run_seed};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -124,43 +124,26 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
     let params = MetricParams::from_config(&config);
     let per_run: Vec<Vec<RobotMetrics>> = episodes
         .iter()
-        .map(|e| {
-            (0..e.tasks.len())
-                .map(|i| metrics::robot_metrics(&e.record, i, &e.tasks[i], &clearance_map, &params))
-                .collect()
-        })
+        .map(|e| metrics::episode_metrics(&e.record, &e.tasks, &clearance_map, &params))
         .collect();
     let details: Vec<_> = episodes
         .iter()
         .map(|e| metrics::collision_detail(&e.record, &params))
         .collect();
-    let records: Vec<_> = episodes.iter().map(|e| e.record.clone()).collect();
-    let timings: Vec<_> = episodes.iter().map(|e| e.timing.clone()).collect();
+    let (records, timings): (Vec<_>, Vec<_>) =
+        episodes.into_iter().map(|e| (e.record, e.timing)).unzip();
     let summary = metrics::summarise(
         &records,
         &per_run,
         &details,
         &timings,
-        scenario.file.robots.len(),
         config.eval.warmup_ticks,
     );
 
-    // A preset named on the command line goes into the name, so comparisons do not overwrite.
-    let preset = args
-        .config
-        .preset
-        .as_deref()
-        .map_or(String::new(), |p| format!("-{p}"));
-    let id = format!(
-        "{}-{}-{}{preset}-seed{}-n{}",
-        scenario.file.name,
-        args.controller.name(),
-        args.predictor.name(),
-        args.seed,
-        runs
-    );
-    let dir = args.out.join(&id);
-    write_run_dir(&dir, &config, &episodes, &per_run, &details, &summary)?;
+    let dir = run_dir(args, &scenario.file.name, &format!("n{runs}"));
+    write_run_dir(
+        &dir, &config, &records, &timings, &per_run, &details, &summary,
+    )?;
 
     if args.json {
         let report = JsonReport {
@@ -205,47 +188,82 @@ fn rounded_for_json(s: &Summary) -> Summary {
     }
 }
 
+/// `<out>/<subject>-<controller>-<predictor>[-<preset>]-seed<S>-<tail>`: a preset named on the
+/// command line goes into the name, so comparisons do not overwrite each other.
+fn run_dir(args: &EvalArgs, subject: &str, tail: &str) -> PathBuf {
+    let preset = args
+        .config
+        .preset
+        .as_deref()
+        .map_or(String::new(), |p| format!("-{p}"));
+    args.out.join(format!(
+        "{subject}-{}-{}{preset}-seed{}-{tail}",
+        args.controller.name(),
+        args.predictor.name(),
+        args.seed
+    ))
+}
+
+/// One line of `records.jsonl`: the record with its metrics and collision detail, and in a
+/// suite its scenario and family.
+#[derive(Serialize)]
+struct RecordLine<'a> {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    scenario: Option<&'a str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    family: Option<&'a str>,
+    #[serde(flatten)]
+    record: &'a EpisodeRecord,
+    metrics: &'a [RobotMetrics],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    collision_detail: Option<&'a CollisionDetail>,
+}
+
+/// Creates `dir` and returns a writer of whole files in it.
+fn files_in(dir: &Path) -> Result<impl Fn(&str, &[u8]) -> Result<(), CliError> + '_, CliError> {
+    std::fs::create_dir_all(dir).map_err(CliError::io(format!("creating {}", dir.display())))?;
+    Ok(move |name: &str, bytes: &[u8]| {
+        let path = dir.join(name);
+        std::fs::write(&path, bytes).map_err(CliError::io(format!("writing {}", path.display())))
+    })
+}
+
+/// The text of `records.jsonl`, one line each.
+fn jsonl<'a>(lines: impl Iterator<Item = RecordLine<'a>>) -> Result<Vec<u8>, CliError> {
+    let mut out = Vec::new();
+    for line in lines {
+        serde_json::to_writer(&mut out, &line).map_err(|e| CliError::Run(e.to_string()))?;
+        out.write_all(b"\n")
+            .map_err(CliError::io("buffering records"))?;
+    }
+    Ok(out)
+}
+
 fn write_run_dir(
     dir: &Path,
     config: &fonav_rt_config::Config,
-    episodes: &[Episode],
+    records: &[EpisodeRecord],
+    timings: &[fonav_sim::EpisodeTiming],
     per_run: &[Vec<RobotMetrics>],
     details: &[Option<CollisionDetail>],
     summary: &Summary,
 ) -> Result<(), CliError> {
-    std::fs::create_dir_all(dir).map_err(CliError::io(format!("creating {}", dir.display())))?;
-    let write = |name: &str, bytes: &[u8]| {
-        let path = dir.join(name);
-        std::fs::write(&path, bytes).map_err(CliError::io(format!("writing {}", path.display())))
-    };
+    let write = files_in(dir)?;
     let json = |v: &dyn erased::Json| v.to_json();
     write("config.toml", config.to_toml().as_bytes())?;
-    let mut records = Vec::new();
-    for ((e, m), d) in episodes.iter().zip(per_run).zip(details) {
-        #[derive(Serialize)]
-        struct Line<'a> {
-            #[serde(flatten)]
-            record: &'a fonav_sim::EpisodeRecord,
-            metrics: &'a [RobotMetrics],
-            #[serde(skip_serializing_if = "Option::is_none")]
-            collision_detail: Option<&'a CollisionDetail>,
-        }
-        serde_json::to_writer(
-            &mut records,
-            &Line {
-                record: &e.record,
-                metrics: m,
-                collision_detail: d.as_ref(),
-            },
-        )
-        .map_err(|e| CliError::Run(e.to_string()))?;
-        records
-            .write_all(b"\n")
-            .map_err(CliError::io("buffering records"))?;
-    }
-    write("records.jsonl", &records)?;
+    let lines = records
+        .iter()
+        .zip(per_run)
+        .zip(details)
+        .map(|((record, metrics), d)| RecordLine {
+            scenario: None,
+            family: None,
+            record,
+            metrics,
+            collision_detail: d.as_ref(),
+        });
+    write("records.jsonl", &jsonl(lines)?)?;
     write("summary.json", json(summary).as_bytes())?;
-    let timings: Vec<_> = episodes.iter().map(|e| &e.timing).collect();
     write("timing.json", json(&timings).as_bytes())?;
     Ok(())
 }

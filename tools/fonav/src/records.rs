@@ -36,22 +36,11 @@ pub(crate) fn summarise(
     let params = MetricParams::from_config(config);
     let per_run: Vec<Vec<_>> = records
         .iter()
-        .map(|r| {
-            (0..tasks.len())
-                .map(|i| metrics::robot_metrics(r, i, &tasks[i], &clearance_map, &params))
-                .collect()
-        })
+        .map(|r| metrics::episode_metrics(r, tasks, &clearance_map, &params))
         .collect();
     let details: Vec<_> = records
         .iter()
         .map(|r| metrics::collision_detail(r, &params))
         .collect();
-    metrics::summarise(
-        records,
-        &per_run,
-        &details,
-        &[],
-        tasks.len(),
-        config.eval.warmup_ticks,
-    )
+    metrics::summarise(records, &per_run, &details, &[], config.eval.warmup_ticks)
 }

@@ -1,7 +1,7 @@
 //! `fonav eval --suite`: every scenario of a suite (`--runs` each) on every core, one summary
 //! per family and in total, and the worst failures of each family drawn (`--gallery`).
 
-use super::{EvalArgs, rounded_for_json};
+use super::{EvalArgs, RecordLine, files_in, jsonl, rounded_for_json, run_dir};
 use crate::error::CliError;
 use crate::gallery::{self, Failure};
 use fonav_harness::{AgentSpec, preset_name};
@@ -9,20 +9,78 @@ use fonav_rt_config::Config;
 use fonav_sim::metrics::{
     self, CollisionDetail, CollisionKind, MetricParams, RobotMetrics, Summary,
 };
-use fonav_sim::{EndReason, Episode, EpisodeTiming, Scenario, run_episode, run_seed};
+use fonav_sim::{EndReason, EpisodeRecord, EpisodeTiming, Scenario, run_episode, run_seed};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
-use std::io::Write;
+use std::ops::Range;
 use std::path::Path;
 
 /// One finished episode of the suite with its metrics.
 struct Outcome {
     scenario: usize,
-    episode: Episode,
+    record: EpisodeRecord,
+    timing: EpisodeTiming,
     metrics: Vec<RobotMetrics>,
     detail: Option<CollisionDetail>,
+}
+
+/// The suite's episodes as the columns `metrics::summarise` takes, sorted by family so that
+/// each family is one contiguous range (summarised without copying a record).
+struct Results {
+    scenario: Vec<usize>,
+    records: Vec<EpisodeRecord>,
+    timings: Vec<EpisodeTiming>,
+    metrics: Vec<Vec<RobotMetrics>>,
+    details: Vec<Option<CollisionDetail>>,
+    /// Each family with its range of episodes, in name order.
+    families: Vec<(String, Range<usize>)>,
+}
+
+impl Results {
+    fn new(scenarios: &[Scenario], mut outcomes: Vec<Outcome>) -> Self {
+        let family = |o: &Outcome| crate::suite::family(&scenarios[o.scenario]);
+        outcomes.sort_by(|a, b| family(a).cmp(family(b)));
+        let mut families: Vec<(String, Range<usize>)> = Vec::new();
+        for (i, o) in outcomes.iter().enumerate() {
+            match families.last_mut() {
+                Some((f, range)) if f == family(o) => range.end = i + 1,
+                _ => families.push((family(o).to_string(), i..i + 1)),
+            }
+        }
+        let mut r = Self {
+            scenario: Vec::new(),
+            records: Vec::new(),
+            timings: Vec::new(),
+            metrics: Vec::new(),
+            details: Vec::new(),
+            families,
+        };
+        for o in outcomes {
+            r.scenario.push(o.scenario);
+            r.records.push(o.record);
+            r.timings.push(o.timing);
+            r.metrics.push(o.metrics);
+            r.details.push(o.detail);
+        }
+        r
+    }
+
+    fn summary(&self, range: Range<usize>, warmup_ticks: usize) -> Summary {
+        metrics::summarise(
+            &self.records[range.clone()],
+            &self.metrics[range.clone()],
+            &self.details[range.clone()],
+            &self.timings[range],
+            warmup_ticks,
+        )
+    }
+
+    /// Seconds episode `i`'s robots stood frozen, together.
+    fn frozen_s(&self, i: usize) -> f64 {
+        self.metrics[i].iter().map(|m| m.freezing_s).sum()
+    }
 }
 
 /// The `--json` output: the total summary's keys, then the same keys per family.
@@ -89,22 +147,14 @@ pub(super) fn run(args: &EvalArgs, runs: u32, suite_name: &str) -> Result<(), Cl
                 let episode = run_episode(scenario, config, r, seed, &mut agents, None);
                 let params = MetricParams::from_config(config);
                 let clearance = scenario.map.geometry.inflated(config.robot.radius_m.get());
-                let metrics = (0..episode.tasks.len())
-                    .map(|k| {
-                        metrics::robot_metrics(
-                            &episode.record,
-                            k,
-                            &episode.tasks[k],
-                            &clearance,
-                            &params,
-                        )
-                    })
-                    .collect();
+                let metrics =
+                    metrics::episode_metrics(&episode.record, &episode.tasks, &clearance, &params);
                 let detail = metrics::collision_detail(&episode.record, &params);
                 bar.inc(1);
                 Ok(Outcome {
                     scenario: i,
-                    episode,
+                    record: episode.record,
+                    timing: episode.timing,
                     metrics,
                     detail,
                 })
@@ -113,51 +163,38 @@ pub(super) fn run(args: &EvalArgs, runs: u32, suite_name: &str) -> Result<(), Cl
     })?;
     bar.finish_and_clear();
 
-    let family = |o: &Outcome| crate::suite::family(&scenarios[o.scenario]).to_string();
-    let total = summarise(&scenarios, &configs, args, outcomes.iter());
-    let mut per_family: BTreeMap<String, Summary> = BTreeMap::new();
-    let families: Vec<String> = {
-        let mut f: Vec<String> = outcomes.iter().map(family).collect();
-        f.sort();
-        f.dedup();
-        f
-    };
-    for f in &families {
-        let of = outcomes.iter().filter(|o| &family(o) == f);
-        per_family.insert(f.clone(), summarise(&scenarios, &configs, args, of));
-    }
+    let results = Results::new(&scenarios, outcomes);
+    // No preset sets eval.warmup_ticks, so every configuration of the suite has the same.
+    let warmup = configs
+        .values()
+        .map(|c| c.eval.warmup_ticks)
+        .max()
+        .unwrap_or(0);
+    let total = results.summary(0..results.records.len(), warmup);
+    let per_family: BTreeMap<String, Summary> = results
+        .families
+        .iter()
+        .map(|(f, range)| (f.clone(), results.summary(range.clone(), warmup)))
+        .collect();
 
-    let preset = args
-        .config
-        .preset
-        .as_deref()
-        .map_or(String::new(), |p| format!("-{p}"));
     let suite_label = Path::new(suite_name)
         .file_name()
         .map_or(suite_name.to_string(), |n| n.to_string_lossy().into_owned());
-    let id = format!(
-        "suite-{suite_label}-{}-{}{preset}-seed{}-r{}",
-        args.controller.name(),
-        args.predictor.name(),
-        args.seed,
-        runs
-    );
-    let dir = args.out.join(&id);
-    write_run_dir(&dir, &scenarios, &configs, &outcomes, &total, &per_family)?;
+    let dir = run_dir(args, &format!("suite-{suite_label}"), &format!("r{runs}"));
+    write_run_dir(&dir, &scenarios, &configs, &results, &total, &per_family)?;
     if args.gallery {
-        let failures = worst_failures(&scenarios, &outcomes, args.gallery_per_family);
-        let shown: Vec<Failure<'_>> = failures
-            .iter()
-            .map(|&(o, ref caption)| {
-                let s = &scenarios[o.scenario];
+        let shown: Vec<Failure<'_>> = worst_failures(&scenarios, &results, args.gallery_per_family)
+            .into_iter()
+            .map(|(i, caption)| {
+                let (s, record) = (&scenarios[results.scenario[i]], &results.records[i]);
                 Failure {
                     scenario: s,
                     config: config_of(s),
                     spec: &spec,
-                    run: o.episode.record.run,
-                    seed: o.episode.record.seed,
-                    slug: format!("{}-run{}", s.file.name, o.episode.record.run),
-                    caption: caption.clone(),
+                    run: record.run,
+                    seed: record.seed,
+                    slug: format!("{}-run{}", s.file.name, record.run),
+                    caption,
                 }
             })
             .collect();
@@ -195,87 +232,44 @@ pub(super) fn run(args: &EvalArgs, runs: u32, suite_name: &str) -> Result<(), Cl
     Ok(())
 }
 
-/// The summary of some of the suite's episodes. Robots per run differ between scenarios, so
-/// each run's warm-up ticks are dropped here and `summarise` drops none.
-fn summarise<'a>(
+/// Up to `per_family` failed episodes (by index) of each family with their captions, worst
+/// first: collisions the robot caused (fastest first), then passive collisions, then
+/// time-outs (longest frozen first).
+fn worst_failures(
     scenarios: &[Scenario],
-    configs: &BTreeMap<String, Config>,
-    args: &EvalArgs,
-    outcomes: impl Iterator<Item = &'a Outcome>,
-) -> Summary {
-    let (mut records, mut per_run, mut details, mut timings) =
-        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    for o in outcomes {
-        let s = &scenarios[o.scenario];
-        let config = &configs[preset_name(args.config.preset.as_deref(), Some(s))];
-        let warm = config.eval.warmup_ticks;
-        let t = &o.episode.timing;
-        records.push(o.episode.record.clone());
-        per_run.push(o.metrics.clone());
-        details.push(o.detail.clone());
-        timings.push(EpisodeTiming {
-            solve_s: t
-                .solve_s
-                .iter()
-                .skip(warm * s.file.robots.len())
-                .copied()
-                .collect(),
-            predict_s: t.predict_s.clone(),
-            predict_per_person_s: t.predict_per_person_s.iter().skip(warm).copied().collect(),
-        });
-    }
-    metrics::summarise(&records, &per_run, &details, &timings, 1, 0)
-}
-
-/// Up to `per_family` failures of each family, worst first: collisions the robot caused
-/// (fastest first), then passive collisions, then time-outs (longest frozen first).
-fn worst_failures<'a>(
-    scenarios: &[Scenario],
-    outcomes: &'a [Outcome],
+    results: &Results,
     per_family: usize,
-) -> Vec<(&'a Outcome, String)> {
-    let rank = |o: &Outcome| -> (u8, f64) {
-        match (&o.episode.record.end, &o.detail) {
+) -> Vec<(usize, String)> {
+    let rank = |i: usize| -> (u8, f64) {
+        match (&results.records[i].end, &results.details[i]) {
             (EndReason::Collision, Some(d)) if d.at_fault => (0, -d.robot_speed_m_s),
             (EndReason::Collision, d) => (1, -d.as_ref().map_or(0.0, |d| d.robot_speed_m_s)),
-            _ => (2, -o.metrics.iter().map(|m| m.freezing_s).sum::<f64>()),
+            _ => (2, -results.frozen_s(i)),
         }
     };
-    let mut failed: Vec<&Outcome> = outcomes
-        .iter()
-        .filter(|o| o.episode.record.end != EndReason::Success)
-        .collect();
-    failed.sort_by(|a, b| {
-        let (fa, fb) = (
-            crate::suite::family(&scenarios[a.scenario]),
-            crate::suite::family(&scenarios[b.scenario]),
-        );
-        let (ra, rb) = (rank(a), rank(b));
-        fa.cmp(fb).then(ra.0.cmp(&rb.0)).then(ra.1.total_cmp(&rb.1))
-    });
-    let mut out: Vec<(&Outcome, String)> = Vec::new();
-    for o in failed {
-        let s = &scenarios[o.scenario];
-        let f = crate::suite::family(s);
-        if out
-            .iter()
-            .filter(|(p, _)| crate::suite::family(&scenarios[p.scenario]) == f)
-            .count()
-            >= per_family
-        {
-            continue;
-        }
-        out.push((o, caption(s, o)));
+    let mut out = Vec::new();
+    for (_, range) in &results.families {
+        let mut failed: Vec<usize> = range
+            .clone()
+            .filter(|&i| results.records[i].end != EndReason::Success)
+            .collect();
+        failed.sort_by(|&a, &b| {
+            let (ra, rb) = (rank(a), rank(b));
+            ra.0.cmp(&rb.0).then(ra.1.total_cmp(&rb.1))
+        });
+        out.extend(failed.into_iter().take(per_family).map(|i| {
+            let s = &scenarios[results.scenario[i]];
+            (i, caption(s, results, i))
+        }));
     }
     out
 }
 
 /// Two short lines on what went wrong (the contact sheet's cells are ~40 characters wide).
-fn caption(s: &Scenario, o: &Outcome) -> String {
-    let head = format!("{} run {}", s.file.name, o.episode.record.run);
-    let Some(d) = &o.detail else {
-        let frozen: f64 = o.metrics.iter().map(|m| m.freezing_s).sum();
-        return format!("{head}\ntimeout, frozen {frozen:.0} s");
+fn caption(s: &Scenario, results: &Results, i: usize) -> String {
+    let head = format!("{} run {}", s.file.name, results.records[i].run);
+    let Some(d) = &results.details[i] else {
+        return format!("{head}\ntimeout, frozen {:.0} s", results.frozen_s(i));
     };
     let blame = if d.at_fault { "AT FAULT" } else { "passive" };
     let other = match d.kind {
@@ -299,15 +293,11 @@ fn write_run_dir(
     dir: &Path,
     scenarios: &[Scenario],
     configs: &BTreeMap<String, Config>,
-    outcomes: &[Outcome],
+    results: &Results,
     total: &Summary,
     per_family: &BTreeMap<String, Summary>,
 ) -> Result<(), CliError> {
-    std::fs::create_dir_all(dir).map_err(CliError::io(format!("creating {}", dir.display())))?;
-    let write = |name: &str, bytes: &[u8]| {
-        let path = dir.join(name);
-        std::fs::write(&path, bytes).map_err(CliError::io(format!("writing {}", path.display())))
-    };
+    let write = files_in(dir)?;
     for (preset, config) in configs {
         write(
             &format!("config-{preset}.toml"),
@@ -315,34 +305,17 @@ fn write_run_dir(
         )?;
     }
     crate::suite::write_scenarios(&dir.join("scenarios"), scenarios)?;
-    let mut records = Vec::new();
-    for o in outcomes {
-        #[derive(Serialize)]
-        struct Line<'a> {
-            scenario: &'a str,
-            family: &'a str,
-            #[serde(flatten)]
-            record: &'a fonav_sim::EpisodeRecord,
-            metrics: &'a [RobotMetrics],
-            collision_detail: &'a Option<CollisionDetail>,
+    let lines = (0..results.records.len()).map(|i| {
+        let s = &scenarios[results.scenario[i]];
+        RecordLine {
+            scenario: Some(&s.file.name),
+            family: Some(crate::suite::family(s)),
+            record: &results.records[i],
+            metrics: &results.metrics[i],
+            collision_detail: results.details[i].as_ref(),
         }
-        let s = &scenarios[o.scenario];
-        serde_json::to_writer(
-            &mut records,
-            &Line {
-                scenario: &s.file.name,
-                family: crate::suite::family(s),
-                record: &o.episode.record,
-                metrics: &o.metrics,
-                collision_detail: &o.detail,
-            },
-        )
-        .map_err(|e| CliError::Run(e.to_string()))?;
-        records
-            .write_all(b"\n")
-            .map_err(CliError::io("buffering records"))?;
-    }
-    write("records.jsonl", &records)?;
+    });
+    write("records.jsonl", &jsonl(lines)?)?;
     #[derive(Serialize)]
     struct Summaries<'a> {
         total: &'a Summary,
