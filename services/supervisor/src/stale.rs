@@ -3,12 +3,12 @@
 //! node under that prefix and either a dead one or none at all for [`QUIET`] (a run that is
 //! starting creates its node within milliseconds of its first file).
 
-use crate::remove_shm_leftovers;
 use fonav_ipc::ports::Ipc;
 use fonav_shared_types::wire::ServicePrefix;
 use iceoryx2::node::NodeState;
 use iceoryx2::prelude::*;
 use std::collections::BTreeMap;
+use std::path::PathBuf;
 use std::time::{Duration, SystemTime};
 
 /// A prefix without any node whose newest file is older than this belongs to no live run.
@@ -27,12 +27,12 @@ fn prefix_of(name: &str) -> Option<&str> {
     None
 }
 
-/// Every run prefix with files in `/dev/shm`, `/tmp/iceoryx2/services` or a node directory,
-/// with the time its newest file was last modified.
-fn prefixes_on_disk() -> BTreeMap<String, SystemTime> {
+/// Where iceoryx2 keeps a run's files: `/dev/shm`, `/tmp/iceoryx2/services` and every node's
+/// directory under `/tmp/iceoryx2/nodes`.
+fn run_dirs() -> Vec<PathBuf> {
     let mut dirs = vec![
-        std::path::PathBuf::from("/dev/shm"),
-        std::path::PathBuf::from("/tmp/iceoryx2/services"),
+        PathBuf::from("/dev/shm"),
+        PathBuf::from("/tmp/iceoryx2/services"),
     ];
     dirs.extend(
         std::fs::read_dir("/tmp/iceoryx2/nodes")
@@ -41,18 +41,65 @@ fn prefixes_on_disk() -> BTreeMap<String, SystemTime> {
             .flatten()
             .map(|e| e.path()),
     );
-    let mut out = BTreeMap::new();
-    for dir in dirs {
-        for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
-            if let Some(p) = prefix_of(&e.file_name().to_string_lossy()) {
-                let modified = e
-                    .metadata()
-                    .and_then(|m| m.modified())
-                    .unwrap_or_else(|_| SystemTime::now());
-                let newest = out.entry(p.to_string()).or_insert(modified);
-                *newest = (*newest).max(modified);
-            }
+    dirs
+}
+
+/// Every file (or directory) in [`run_dirs`] whose name starts with `fonav_` and passes `keep`.
+fn entries(mut keep: impl FnMut(&str) -> bool) -> Vec<std::fs::DirEntry> {
+    run_dirs()
+        .into_iter()
+        .flat_map(|d| std::fs::read_dir(d).into_iter().flatten().flatten())
+        .filter(|e| {
+            let name = e.file_name();
+            let name = name.to_string_lossy();
+            name.starts_with("fonav_") && keep(&name)
+        })
+        .collect()
+}
+
+/// The files run `prefix` has in `/dev/shm` and `/tmp/iceoryx2`.
+pub fn run_files(prefix: &str) -> Vec<PathBuf> {
+    // `run1` must not take `run1_0`'s files; a name without a hash is matched by its start.
+    let start = format!("fonav_{prefix}_");
+    entries(|name| name.starts_with(&start) && prefix_of(name).is_none_or(|p| p == prefix))
+        .into_iter()
+        .map(|e| e.path())
+        .collect()
+}
+
+/// Removes what run `prefix` left in `/dev/shm` and `/tmp/iceoryx2` (iceoryx2 keeps one
+/// `global_mgmt` object per prefix even after a clean shutdown, by design) and returns how many
+/// files were left besides that one: after a run whose processes all exited or were cleaned
+/// up, 0.
+pub fn remove_shm_leftovers(prefix: &str) -> usize {
+    let mut others = 0;
+    for path in run_files(prefix) {
+        if !path.to_string_lossy().ends_with("global_mgmt") {
+            others += 1;
         }
+        let _ = if path.is_dir() {
+            std::fs::remove_dir_all(&path)
+        } else {
+            std::fs::remove_file(&path)
+        };
+    }
+    others
+}
+
+/// Every run prefix with files in [`run_dirs`], with the time its newest file was modified.
+fn prefixes_on_disk() -> BTreeMap<String, SystemTime> {
+    let mut out = BTreeMap::new();
+    for e in entries(|name| prefix_of(name).is_some()) {
+        let name = e.file_name();
+        let Some(p) = prefix_of(&name.to_string_lossy()).map(str::to_string) else {
+            continue;
+        };
+        let modified = e
+            .metadata()
+            .and_then(|m| m.modified())
+            .unwrap_or_else(|_| SystemTime::now());
+        let newest = out.entry(p).or_insert(modified);
+        *newest = (*newest).max(modified);
     }
     out
 }

@@ -68,27 +68,9 @@ fn supervisor(prefix: &str, dir: &std::path::Path, stderr: Stdio) -> std::proces
         .unwrap()
 }
 
-/// Files of run `prefix` in /dev/shm, /tmp/iceoryx2/services and the node directories.
+/// How many files run `prefix` has in /dev/shm and /tmp/iceoryx2.
 fn files_of(prefix: &str) -> usize {
-    let start = format!("fonav_{prefix}_");
-    let mut dirs = vec!["/dev/shm".into(), "/tmp/iceoryx2/services".into()];
-    dirs.extend(
-        std::fs::read_dir("/tmp/iceoryx2/nodes")
-            .into_iter()
-            .flatten()
-            .flatten()
-            .map(|e| e.path()),
-    );
-    dirs.iter()
-        .map(|d: &std::path::PathBuf| {
-            std::fs::read_dir(d)
-                .into_iter()
-                .flatten()
-                .flatten()
-                .filter(|e| e.file_name().to_string_lossy().starts_with(&start))
-                .count()
-        })
-        .sum()
+    fonav_supervisor::run_files(prefix).len()
 }
 
 /// SIGKILLs `sup` and waits for it; returns the children it had.
