@@ -79,20 +79,30 @@ fn crossing_path(ctx: &mut Ctx<'_>, drive: &Drive) -> Option<(Vec<u32>, f64, usi
     Some((nodes, x, k))
 }
 
-fn crossing(ctx: &mut Ctx<'_>) -> Option<Built> {
+/// A robot route and a person walking `speed_lo..speed_hi` m/s across it, timed to meet the
+/// robot at route node `k`: (drive, person, k).
+fn crossing_person(
+    ctx: &mut Ctx<'_>,
+    speed_lo: f64,
+    speed_hi: f64,
+) -> Option<(Drive, PersonEntry, usize)> {
     let drive = ctx.robot_route(&BTreeSet::new())?;
     let (nodes, x, k) = crossing_path(ctx, &drive)?;
-    let speed = ctx.uniform(0.8, 1.5);
+    let speed = ctx.uniform(speed_lo, speed_hi);
     let t = drive.time_at(drive.cum[k], ctx.sizes) + ctx.jitter();
     let p = place(ctx.roads, &nodes, speed, x, t, None)?;
-    ctx.person_ok(std::slice::from_ref(&drive), &p).then(|| {
-        let what = format!(
-            "a person at {:.2} m/s crosses the robot's route at node {}",
-            p.speed_m_s.unwrap_or(speed),
-            drive.route[k]
-        );
-        Built::one(drive, vec![p], what)
-    })
+    ctx.person_ok(std::slice::from_ref(&drive), &p)
+        .then_some((drive, p, k))
+}
+
+fn crossing(ctx: &mut Ctx<'_>) -> Option<Built> {
+    let (drive, p, k) = crossing_person(ctx, 0.8, 1.5)?;
+    let what = format!(
+        "a person at {:.2} m/s crosses the robot's route at node {}",
+        p.speed_m_s.unwrap_or_default(),
+        drive.route[k]
+    );
+    Some(Built::one(drive, vec![p], what))
 }
 
 fn head_on(ctx: &mut Ctx<'_>) -> Option<Built> {
@@ -220,14 +230,7 @@ fn from_behind(ctx: &mut Ctx<'_>) -> Option<Built> {
 }
 
 fn group_crossing(ctx: &mut Ctx<'_>) -> Option<Built> {
-    let drive = ctx.robot_route(&BTreeSet::new())?;
-    let (nodes, x, k) = crossing_path(ctx, &drive)?;
-    let speed = ctx.uniform(0.8, 1.3);
-    let t = drive.time_at(drive.cum[k], ctx.sizes) + ctx.jitter();
-    let p = place(ctx.roads, &nodes, speed, x, t, None)?;
-    if !ctx.person_ok(std::slice::from_ref(&drive), &p) {
-        return None;
-    }
+    let (drive, p, k) = crossing_person(ctx, 0.8, 1.3)?;
     let size = ctx.rng.random_range(2..=4usize);
     let formation = if ctx.rng.random_bool(0.5) {
         Formation::Abreast
