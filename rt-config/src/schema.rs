@@ -9,6 +9,7 @@ mod mpc;
 mod perception;
 
 pub use mpc::MpcConfig;
+
 pub use perception::{CgfConfig, CgfGrouping, CovarianceModel, PredictorConfig, PredictorInput};
 
 use fonav_shared_types::units::{
@@ -36,6 +37,8 @@ pub struct Config {
     pub eval: EvalConfig,
     /// `[deadlines]`: real-time budgets and staleness limits.
     pub deadlines: Deadlines,
+    /// `[safety]`: the passive-safety filter between the MPC and the base.
+    pub safety: SafetyConfig,
 }
 
 /// `[timing]`: control period and MPC horizon.
@@ -164,6 +167,27 @@ pub struct Deadlines {
     pub fallback_growth_m_s: MetresPerSecond,
     /// ... up to this much beyond the person's radius, metres, in [0, 5].
     pub fallback_max_growth_m: Metres,
+}
+
+/// `[safety]`: the passive-safety filter on the MPC's commands. A command passes if, braking at
+/// the robot's limits from the next tick on, the robot stops before it can touch anyone's
+/// reachable set; otherwise the nearest command that does is sent.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SafetyConfig {
+    /// The filter runs on every MPC command (off in `ral2025-table1`).
+    pub enabled: bool,
+    /// How fast a person may stray from their tracked velocity: the reachable disc around the
+    /// constant-velocity position grows by this per second of look-ahead and of track age,
+    /// m/s, [0, 5].
+    pub person_deviation_m_s: MetresPerSecond,
+    /// Least gap kept beyond the robot's and the other body's radii, m, [0, 1].
+    pub margin_m: Metres,
+    /// Candidate linear speeds spread across the one-tick reachable range, 2..=21.
+    pub speed_levels: usize,
+    /// Candidate turn rates spread across the one-tick reachable range, 1..=21 (odd keeps
+    /// the current turn rate among them).
+    pub turn_levels: usize,
 }
 
 impl RobotSpec {

@@ -19,7 +19,26 @@ pub(crate) fn validate(cfg: &Config, origins: &Origins) -> Result<(), Error> {
     pedestrian(&c, cfg)?;
     mpc(&c, cfg)?;
     perception(&c, cfg)?;
-    eval_and_deadlines(&c, cfg)
+    eval_and_deadlines(&c, cfg)?;
+    safety(&c, cfg)
+}
+
+fn safety(c: &Check, cfg: &Config) -> Result<(), Error> {
+    let s = &cfg.safety;
+    c.real(
+        "safety.person_deviation_m_s",
+        s.person_deviation_m_s.get(),
+        Interval::cc(0.0, 5.0),
+        "m/s",
+    )?;
+    c.real(
+        "safety.margin_m",
+        s.margin_m.get(),
+        Interval::cc(0.0, 1.0),
+        "m",
+    )?;
+    c.count("safety.speed_levels", s.speed_levels, 2, 21)?;
+    c.count("safety.turn_levels", s.turn_levels, 1, 21)
 }
 
 fn timing(c: &Check, cfg: &Config) -> Result<(), Error> {

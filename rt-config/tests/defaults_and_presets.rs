@@ -44,13 +44,14 @@ fn every_preset_builds() {
 }
 
 #[test]
-fn table1_only_disables_static_constraints_and_what_needs_them() {
+fn table1_only_disables_static_constraints_what_needs_them_and_the_safety_filter() {
     let cfg = Config::builder().preset("ral2025-table1").build().unwrap();
     assert!(!cfg.mpc.static_constraints);
     let mut expected = Config::default_config();
     expected.mpc.static_constraints = false;
     expected.mpc.cvm_critical = false;
     expected.mpc.keep_aside_m.0 = 0.0;
+    expected.safety.enabled = false;
     assert_eq!(cfg, expected);
 }
 

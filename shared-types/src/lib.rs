@@ -21,5 +21,6 @@ pub use domain::{Command, Ellipse, ObstacleForecast, Plan, Pose, Prediction, Tra
 pub use geometry::{MapSpec, Polygon, StaticMap};
 pub use map_stack::{MapStack, PersonMaps};
 pub use traits::{
-    ControlOutput, Controller, Grouper, Observation, Outcome, Predictor, ReferenceSample, RobotTask,
+    ControlOutput, Controller, Grouper, Intervention, Observation, Outcome, Predictor,
+    ReferenceSample, RobotTask,
 };

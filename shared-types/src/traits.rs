@@ -55,6 +55,9 @@ pub struct Observation<'a> {
     pub prediction: &'a Prediction,
     /// The fleet's latest plans (from the previous tick); a controller skips its own by `robot_id`.
     pub fleet: &'a [Plan],
+    /// How old `people` is, s: 0 when the tracks are of this tick, one tick when a late
+    /// tracker's previous ones stand in (the safety filter grows their reach by it).
+    pub people_age_s: f64,
 }
 
 /// How a tick's command was obtained: solved, or which fallback was taken.
@@ -75,6 +78,31 @@ pub enum Outcome {
     Brake,
 }
 
+/// What the passive-safety filter did to a tick's command.
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    Default,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    serde::Serialize,
+    serde::Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum Intervention {
+    /// Nothing: the command was passively safe (or no filter ran).
+    #[default]
+    None,
+    /// The command was replaced by the passively safe one nearest to it.
+    Replaced,
+    /// No admissible command was passively safe; the one that meets anyone latest was sent.
+    Unavoidable,
+}
+
 /// A controller's answer for one tick.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControlOutput {
@@ -84,6 +112,20 @@ pub struct ControlOutput {
     pub plan: Option<Plan>,
     /// How the command was obtained.
     pub outcome: Outcome,
+    /// What the safety filter did to it.
+    pub safety: Intervention,
+}
+
+impl ControlOutput {
+    /// A controller's own answer (no safety filter has seen it yet).
+    pub fn new(command: Command, plan: Option<Plan>, outcome: Outcome) -> Self {
+        Self {
+            command,
+            plan,
+            outcome,
+            safety: Intervention::None,
+        }
+    }
 }
 
 /// Computes one command per tick for one robot.

@@ -304,7 +304,7 @@ proptest! {
         check_common(&msg.header, "Command", &verdict)?;
         let parts = msg.to_parts();
         same(&verdict, &parts)?;
-        if let Ok((command, _)) = parts {
+        if let Ok((command, _, _)) = parts {
             prop_assert_eq!((command.v, command.omega), (msg.v, msg.omega));
             prop_assert!(msg.outcome <= 4);
         }

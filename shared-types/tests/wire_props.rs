@@ -348,7 +348,10 @@ proptest! {
         schema in other_schema(), code in 5u32..,
     ) {
         let msg = CommandMsg::new(h, id, Command::new(v, w), o);
-        prop_assert_eq!(msg.to_parts(), Ok((Command::new(v, w), o)));
+        prop_assert_eq!(
+            msg.to_parts(),
+            Ok((Command::new(v, w), o, fonav_shared_types::Intervention::None))
+        );
         let mut m = msg;
         m.header.schema = schema;
         prop_assert!(schema_refused(m.validate(), "Command", schema));

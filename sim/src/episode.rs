@@ -6,8 +6,8 @@ use crate::scenario::Scenario;
 use crate::world::{Collision, EndReason, World};
 use fonav_rt_config::Config;
 use fonav_shared_types::{
-    Command, Controller, Ellipse, Grouper, Observation, ObstacleForecast, Outcome, Plan, Pose,
-    Prediction, Predictor, RobotTask, Track,
+    Command, Controller, Ellipse, Grouper, Intervention, Observation, ObstacleForecast, Outcome,
+    Plan, Pose, Prediction, Predictor, RobotTask, Track,
 };
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
@@ -25,6 +25,9 @@ pub struct RobotTrace {
     pub completed_at: Option<u64>,
     /// How many ticks each controller outcome (solved / fallbacks) occurred.
     pub outcomes: BTreeMap<Outcome, u64>,
+    /// How many ticks the safety filter replaced the command, by how (absent when never).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub safety: BTreeMap<Intervention, u64>,
     /// Tick from which the base took commands (`start_delay_s`; absent when 0).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub start_tick: u64,
@@ -138,6 +141,7 @@ impl Stepper {
                 commands: Vec::new(),
                 completed_at: None,
                 outcomes: BTreeMap::new(),
+                safety: BTreeMap::new(),
                 start_tick: world.start_tick(i),
             })
             .collect();
@@ -176,11 +180,14 @@ impl Stepper {
 
     /// Applies one command per robot (ignored for robots already done) and books it, with the
     /// controller's outcome where there is one, into the record.
-    pub fn step(&mut self, commands: &[Command], outcomes: &[Option<Outcome>]) {
+    pub fn step(&mut self, commands: &[Command], outcomes: &[Option<(Outcome, Intervention)>]) {
         let n = self.world.robot_count();
         for (trace, outcome) in self.traces.iter_mut().zip(outcomes) {
-            if let Some(o) = outcome {
+            if let Some((o, s)) = outcome {
                 *trace.outcomes.entry(*o).or_default() += 1;
+                if *s != Intervention::None {
+                    *trace.safety.entry(*s).or_default() += 1;
+                }
             }
         }
         self.was_done.clear();
@@ -276,11 +283,12 @@ pub fn run_episode(
                 obstacles: &forecast,
                 prediction: &prediction,
                 fleet: &plans,
+                people_age_s: 0.0,
             };
             let t0 = Instant::now();
             let out = agents.controllers[i].control(&obs);
             timing.solve_s.push(t0.elapsed().as_secs_f64());
-            outcomes[i] = Some(out.outcome);
+            outcomes[i] = Some((out.outcome, out.safety));
             commands[i] = out.command;
             if let Some(p) = out.plan {
                 next_plans.push(p);

@@ -171,6 +171,7 @@ fn a_start_inside_an_obstacle_brakes_instead_of_panicking() {
         obstacles: &forecast,
         prediction: &prediction,
         fleet: &[],
+        people_age_s: 0.0,
     };
     let out = c0.control(&obs);
     assert_eq!(out.outcome, Outcome::Brake);

@@ -161,11 +161,7 @@ impl Dwa {
     fn output(&self, command: Command, states: Vec<Pose>, outcome: Outcome) -> ControlOutput {
         let robot_id = self.robot_id;
         let plan = Some(Plan { robot_id, states });
-        ControlOutput {
-            command,
-            plan,
-            outcome,
-        }
+        ControlOutput::new(command, plan, outcome)
     }
 }
 

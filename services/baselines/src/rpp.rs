@@ -144,11 +144,7 @@ impl Controller for Rpp {
                 last.omega + self.alpha_max * self.ts,
             )
             .clamp(-self.omega_max, self.omega_max);
-        ControlOutput {
-            command: Command::new(v, omega),
-            plan: None,
-            outcome: Outcome::Solved,
-        }
+        ControlOutput::new(Command::new(v, omega), None, Outcome::Solved)
     }
 }
 

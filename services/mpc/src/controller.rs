@@ -124,11 +124,7 @@ impl Mpc {
     fn brake(&self, last: Command) -> ControlOutput {
         let mut u = [Command::default()];
         clamp_inputs(&self.p, last, &mut u);
-        ControlOutput {
-            command: u[0],
-            plan: None,
-            outcome: Outcome::Brake,
-        }
+        ControlOutput::new(u[0], None, Outcome::Brake)
     }
 
     fn select_statics(&mut self, pos: glam::DVec2) {
@@ -301,10 +297,6 @@ impl Controller for Mpc {
             states: self.work.best_x.clone(),
         };
         self.previous = Some(self.work.best_u.clone());
-        ControlOutput {
-            command: self.work.best_u[0],
-            plan: Some(plan),
-            outcome,
-        }
+        ControlOutput::new(self.work.best_u[0], Some(plan), outcome)
     }
 }

@@ -13,7 +13,7 @@ use crate::totals::WorldTotals;
 use crate::watchdog::{CommandWatchdog, WatchdogCounts};
 use fonav_rt_config::Config;
 use fonav_shared_types::wire::{CommandMsg, Header, RobotState, WireError};
-use fonav_shared_types::{Command, Outcome, Track};
+use fonav_shared_types::{Command, Intervention, Outcome, Track};
 use fonav_sim::{EpisodeRecord, Scenario, Stepper, run_seed};
 use std::time::Duration;
 
@@ -64,7 +64,7 @@ pub struct CommandIn {
     /// The tick it answers.
     pub tick: u64,
     /// The command and its outcome, or why the message was refused.
-    pub parts: Result<(Command, Outcome), WireError>,
+    pub parts: Result<(Command, Outcome, Intervention), WireError>,
     /// People planned around on the constant-velocity fallback.
     pub degraded: u32,
     /// The MPC's docking index on its reference path.
@@ -137,7 +137,7 @@ pub struct WorldMachine {
     waited_since: Option<u64>,
     tracks: Vec<Track>,
     cmd: Vec<Command>,
-    outcome: Vec<Option<Outcome>>,
+    outcome: Vec<Option<(Outcome, Intervention)>>,
     got: Vec<bool>,
 }
 
@@ -260,10 +260,11 @@ impl WorldMachine {
             return Received::Late;
         }
         match c.parts {
-            Ok((cmd, outcome)) if self.got.get(c.robot) == Some(&false) => {
+            Ok((cmd, outcome, safety)) if self.got.get(c.robot) == Some(&false) => {
                 let i = c.robot;
-                (self.cmd[i], self.outcome[i], self.got[i]) = (cmd, Some(outcome), true);
+                (self.cmd[i], self.outcome[i], self.got[i]) = (cmd, Some((outcome, safety)), true);
                 self.totals.degraded_ticks += u64::from(c.degraded > 0);
+                self.totals.safety_ticks += u64::from(safety != Intervention::None);
                 self.docking[i] = c.docking;
                 Received::Taken
             }

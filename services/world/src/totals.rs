@@ -24,6 +24,9 @@ pub struct WorldTotals {
     /// Robot-ticks whose command was planned with some people on the constant-velocity
     /// fallback (their prediction stale or missing).
     pub degraded_ticks: u64,
+    /// Robot-ticks whose command the safety filter replaced.
+    #[serde(default)]
+    pub safety_ticks: u64,
     /// Commands that arrived after their tick was stepped.
     pub late_commands: u64,
     /// True when lockstep.

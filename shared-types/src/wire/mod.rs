@@ -42,7 +42,10 @@ pub use probmaps::{
     CropGeometry, ProbMapStackHeader, TRACK_CONSTANT_VELOCITY, TRACK_DROPPED, TRACK_MAPPED,
     TRACK_STANDING,
 };
-pub use robot::{CommandMsg, PlanMsg, RobotState, WirePose, outcome_code, outcome_from_code};
+pub use robot::{
+    CommandMsg, PlanMsg, RobotState, WirePose, intervention_code, intervention_from_code,
+    outcome_code, outcome_from_code,
+};
 pub use services::ServicePrefix;
 pub use tracks::{TrackSlot, Tracks};
 
@@ -50,7 +53,7 @@ use iceoryx2::prelude::ZeroCopySend;
 
 /// Version of the wire layout. Bump it whenever any message's fields, meaning or capacities
 /// change; receivers refuse messages whose [`Header::schema`] differs.
-pub const SCHEMA_VERSION: u32 = 3;
+pub const SCHEMA_VERSION: u32 = 4;
 
 /// Most people carried in one message (tracks, map stacks).
 pub const MAX_PEOPLE: usize = 16;

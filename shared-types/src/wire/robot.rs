@@ -6,7 +6,7 @@
 
 use super::{Header, SLOTS, WireError, check_capacity, check_finite, decode_flag};
 use crate::domain::{Command, Plan, Pose};
-use crate::traits::Outcome;
+use crate::traits::{Intervention, Outcome};
 use iceoryx2::prelude::ZeroCopySend;
 
 /// A pose on the wire (the `#[repr(C)]` twin of [`Pose`]).
@@ -219,6 +219,26 @@ pub const fn outcome_from_code(code: u32) -> Option<Outcome> {
     })
 }
 
+/// Wire code of a command's [`Intervention`]. Codes are part of the schema: append, never
+/// renumber.
+pub const fn intervention_code(safety: Intervention) -> u32 {
+    match safety {
+        Intervention::None => 0,
+        Intervention::Replaced => 1,
+        Intervention::Unavoidable => 2,
+    }
+}
+
+/// The [`Intervention`] of a wire code, or `None` for a code this build does not know.
+pub const fn intervention_from_code(code: u32) -> Option<Intervention> {
+    Some(match code {
+        0 => Intervention::None,
+        1 => Intervention::Replaced,
+        2 => Intervention::Unavoidable,
+        _ => return None,
+    })
+}
+
 /// A robot's command for tick `header.tick` (MPC → world / base controller).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
@@ -237,6 +257,8 @@ pub struct CommandMsg {
     /// The MPC's docking index on its reference path, which the base hands back in
     /// [`RobotState::docking`].
     pub docking: u32,
+    /// What the safety filter did to the command: [`intervention_code`].
+    pub safety: u32,
     /// Linear speed, m/s.
     pub v: f64,
     /// Angular speed, rad/s.
@@ -254,6 +276,7 @@ impl CommandMsg {
             outcome: outcome_code(outcome),
             degraded: 0,
             docking: 0,
+            safety: intervention_code(Intervention::None),
             v: command.v,
             omega: command.omega,
         }
@@ -271,22 +294,30 @@ impl CommandMsg {
         self
     }
 
-    /// Checks schema, the outcome code and finiteness.
+    /// The same command, marked with what the safety filter did to it.
+    pub fn with_safety(mut self, safety: Intervention) -> Self {
+        self.safety = intervention_code(safety);
+        self
+    }
+
+    /// Checks schema, the outcome and safety codes and finiteness.
     pub fn validate(&self) -> Result<(), WireError> {
         self.to_parts().map(|_| ())
     }
 
-    /// Validates, then returns the command and its outcome.
-    pub fn to_parts(&self) -> Result<(Command, Outcome), WireError> {
+    /// Validates, then returns the command, its outcome and the safety filter's intervention.
+    pub fn to_parts(&self) -> Result<(Command, Outcome, Intervention), WireError> {
         self.header.validate(Self::MESSAGE)?;
-        let outcome = outcome_from_code(self.outcome).ok_or(WireError::UnknownCode {
+        let unknown = |field, code| WireError::UnknownCode {
             message: Self::MESSAGE,
-            field: "outcome",
+            field,
             index: 0,
-            code: self.outcome,
-        })?;
+            code,
+        };
+        let outcome = outcome_from_code(self.outcome).ok_or(unknown("outcome", self.outcome))?;
+        let safety = intervention_from_code(self.safety).ok_or(unknown("safety", self.safety))?;
         check_finite(Self::MESSAGE, "v/omega", 0, &[self.v, self.omega])?;
-        Ok((Command::new(self.v, self.omega), outcome))
+        Ok((Command::new(self.v, self.omega), outcome, safety))
     }
 }
 
@@ -302,8 +333,8 @@ mod tests {
         // Header 24 + 2 u32 + 21 poses × 24.
         assert_eq!(size_of::<PlanMsg>(), 32 + 21 * 24);
         assert_eq!(size_of::<PlanMsg>(), 536);
-        // Header 24 + 4 u32 + 2 f64.
-        assert_eq!(size_of::<CommandMsg>(), 56);
+        // Header 24 + 5 u32 (+ 4 padding) + 2 f64.
+        assert_eq!(size_of::<CommandMsg>(), 64);
         for align in [
             align_of::<RobotState>(),
             align_of::<PlanMsg>(),
@@ -443,13 +474,33 @@ mod tests {
         assert_eq!(msg.header.tick, 42);
         assert_eq!(
             msg.to_parts(),
-            Ok((Command::new(0.5, 0.25), Outcome::ShiftedPlan))
+            Ok((
+                Command::new(0.5, 0.25),
+                Outcome::ShiftedPlan,
+                Intervention::None
+            ))
+        );
+        let filtered = msg.with_safety(Intervention::Unavoidable);
+        assert_eq!(filtered.safety, 2);
+        assert_eq!(
+            filtered.to_parts().map(|p| p.2),
+            Ok(Intervention::Unavoidable)
         );
         let mut bad = msg;
         bad.outcome = 9;
         assert!(matches!(
             bad.validate(),
             Err(WireError::UnknownCode { code: 9, .. })
+        ));
+        let mut bad = msg;
+        bad.safety = 3;
+        assert!(matches!(
+            bad.validate(),
+            Err(WireError::UnknownCode {
+                field: "safety",
+                code: 3,
+                ..
+            })
         ));
         let mut bad = msg;
         bad.v = f64::NAN;

@@ -3,6 +3,7 @@
 use super::{CollisionDetail, CollisionKind, RobotMetrics};
 use crate::episode::{EpisodeRecord, EpisodeTiming};
 use crate::world::EndReason;
+use fonav_shared_types::Intervention;
 use serde::{Deserialize, Serialize};
 
 /// The Table I summary of an evaluation (keys as `fonav eval --json` prints them).
@@ -92,6 +93,20 @@ pub struct Summary {
     /// Mean share of active time in the social zone, over robot-runs with people, %.
     #[serde(default)]
     pub social_time_pct: Option<f64>,
+    /// Share of the controllers' commands that the safety filter replaced, %.
+    #[serde(default)]
+    pub safety_replaced_pct: Option<f64>,
+    /// Share of them for which no admissible command was passively safe, %.
+    #[serde(default)]
+    pub safety_unavoidable_pct: Option<f64>,
+}
+
+/// Share (%) of all controller ticks in `records` whose safety filter answered `what`.
+fn safety_pct(records: &[EpisodeRecord], what: Intervention) -> Option<f64> {
+    let traces = || records.iter().flat_map(|r| &r.robots);
+    let ticks: u64 = traces().flat_map(|t| t.outcomes.values()).sum();
+    let hits: u64 = traces().filter_map(|t| t.safety.get(&what)).sum();
+    (ticks > 0).then(|| 100.0 * hits as f64 / ticks as f64)
 }
 
 fn mean(x: &[f64]) -> Option<f64> {
@@ -197,6 +212,8 @@ pub fn summarise(
                 .collect::<Vec<_>>(),
             0.99,
         ),
+        safety_replaced_pct: safety_pct(records, Intervention::Replaced),
+        safety_unavoidable_pct: safety_pct(records, Intervention::Unavoidable),
         at_fault_collision_pct: blame_pct(details, runs, |d| d.at_fault),
         passive_collision_pct: blame_pct(details, runs, |d| !d.at_fault),
         person_at_fault_pct: kind_pct(CollisionKind::RobotPerson, true),

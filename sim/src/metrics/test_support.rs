@@ -29,6 +29,7 @@ pub(super) fn trace(poses: Vec<Pose>, commands: Vec<Command>) -> RobotTrace {
         commands,
         completed_at: None,
         outcomes: BTreeMap::new(),
+        safety: BTreeMap::new(),
         start_tick: 0,
     }
 }

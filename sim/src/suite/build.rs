@@ -203,6 +203,10 @@ impl Ctx<'_> {
     }
 }
 
+/// Least time a person placed without a given start is in view before the meeting, s: a robot
+/// at v_max needs one tick to see them move and 1.5 s to stand.
+const MIN_IN_VIEW_S: f64 = 2.0;
+
 /// Places a person on the node path `nodes` so that it reaches arc length `x` of that path at
 /// time `t` at `speed`: it starts at arc length `start_s` (or as far upstream as needed, at most
 /// the path's beginning) and waits out the rest of the time as `start_delay_s`.
@@ -232,7 +236,9 @@ pub(crate) fn place(
         return None;
     }
     let delay = t - (x - s) / speed;
-    if delay < -1e-6 {
+    // Someone who waits out of view (no start given) comes into view long enough before the
+    // meeting for a robot to notice and stop: not materialising on its route.
+    if delay < -1e-6 || (start_s.is_none() && delay >= 0.05 && (x - s) / speed < MIN_IN_VIEW_S) {
         return None;
     }
     Some(PersonEntry {

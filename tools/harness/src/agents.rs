@@ -6,6 +6,7 @@ use fonav_grouper::Cgf;
 use fonav_mpc::{Mpc, MpcParams, Recorder};
 use fonav_predictor::{ConstantVelocity, EnergyPredictor, NoPrediction, NoisyConstantVelocity};
 use fonav_rt_config::Config;
+use fonav_safety::{Guarded, SafetyFilter};
 use fonav_shared_types::{Controller, Grouper, Predictor};
 use fonav_sim::{Agents, Scenario};
 use std::path::PathBuf;
@@ -70,11 +71,11 @@ impl AgentSpec {
         match self.controller {
             ControllerKind::Rpp => Box::new(Rpp::new(config, RppParams::default())),
             ControllerKind::Mpc => {
-                let mpc = Mpc::new(MpcParams::from_config(config));
-                match &self.recorder {
-                    Some(rec) => Box::new(mpc.with_recorder(rec.clone())),
-                    None => Box::new(mpc),
+                let mut mpc = Mpc::new(MpcParams::from_config(config));
+                if let Some(rec) = &self.recorder {
+                    mpc = mpc.with_recorder(rec.clone());
                 }
+                Box::new(Guarded::new(mpc, SafetyFilter::from_config(config)))
             }
             ControllerKind::Dwa => Box::new(Dwa::new(config, DwaParams::default())),
         }

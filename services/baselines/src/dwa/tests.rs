@@ -50,6 +50,7 @@ fn tick(dwa: &mut Dwa, pose: Pose, last: Command, people: &[Track]) -> ControlOu
         obstacles,
         prediction,
         fleet,
+        people_age_s: 0.0,
     })
 }
 

@@ -5,9 +5,10 @@
 use super::fallback::{Fallback, Freshness};
 use fonav_ipc::ByTick;
 use fonav_mpc::Mpc;
+use fonav_safety::Guarded;
 use fonav_shared_types::{
-    Command, Controller, Observation, ObstacleForecast, Outcome, Plan, Pose, Prediction, RobotTask,
-    StaticMap, Track,
+    Command, Controller, Intervention, Observation, ObstacleForecast, Outcome, Plan, Pose,
+    Prediction, RobotTask, StaticMap, Track,
 };
 
 /// A controller the MPC service can drive: the [`Controller`] contract, plus the route progress
@@ -26,6 +27,16 @@ impl Resumable for Mpc {
 
     fn resume_at(&mut self, docking: usize) {
         Mpc::resume_at(self, docking);
+    }
+}
+
+impl<C: Resumable> Resumable for Guarded<C> {
+    fn docking(&self) -> usize {
+        self.inner().docking()
+    }
+
+    fn resume_at(&mut self, docking: usize) {
+        self.inner_mut().resume_at(docking);
     }
 }
 
@@ -64,6 +75,8 @@ pub struct Answer {
     pub degraded: usize,
     /// The docking index after this tick.
     pub docking: usize,
+    /// What the safety filter did to the command.
+    pub safety: Intervention,
 }
 
 /// What a [`Machine::step`] decided.
@@ -276,6 +289,7 @@ impl<C: Resumable> Machine<C> {
             obstacles: &self.planned,
             prediction: &self.prediction,
             fleet: &self.fleet,
+            people_age_s: (tick - tracks_tick) as f64 * self.fallback.tick_s,
         };
         let out = self.controller.control(&obs);
         Answer {
@@ -283,6 +297,7 @@ impl<C: Resumable> Machine<C> {
             plan: out.plan,
             command: out.command,
             outcome: out.outcome,
+            safety: out.safety,
             degraded,
             docking: self.controller.docking(),
         }

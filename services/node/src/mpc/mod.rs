@@ -17,6 +17,7 @@ use fonav_ipc::{
 };
 use fonav_latency::{LatencyRecorder, StageId};
 use fonav_mpc::{Mpc, MpcParams};
+use fonav_safety::{Guarded, SafetyFilter};
 use fonav_shared_types::wire::{
     CommandMsg, EllipseSet, PlanMsg, ProcessKind, RobotState, Tracks, WireError, monotonic_ns,
 };
@@ -51,6 +52,8 @@ pub fn run(args: &MpcArgs) -> Result<()> {
         ))
     })?;
     let mpc = Mpc::new(MpcParams::from_config(&ctx.config));
+    let mpc = Guarded::new(mpc, SafetyFilter::from_config(&ctx.config));
+    let filtered = ctx.config.safety.enabled;
     let fallback = Fallback::from_config(&ctx.config);
     let (lockstep, wait_ms) = (args.node.lockstep, args.ellipse_wait_ms);
     let map = ctx.map.clone();
@@ -74,6 +77,10 @@ pub fn run(args: &MpcArgs) -> Result<()> {
             Step::Send(a) => {
                 ports.send(&ctx, me, &a)?;
                 lat.rec.record_since_opt(lat.mpc, t0);
+                if filtered && let Some(stage) = lat.safety {
+                    lat.rec
+                        .record_duration(stage, machine.controller().last_filter_time());
+                }
                 ctx.beat(a.tick);
             }
         }
@@ -81,10 +88,16 @@ pub fn run(args: &MpcArgs) -> Result<()> {
     Ok(())
 }
 
+/// Budget of the safety filter, ms: a small share of the tick's 0.1 s solve deadline (it runs
+/// after the solve, inside the same tick).
+const SAFETY_BUDGET_MS: f64 = 1.0;
+
 /// The latency stages this service reports, their budgets from the config.
 struct Latency {
     rec: LatencyRecorder,
     mpc: Option<StageId>,
+    /// The safety filter's share of the tick.
+    safety: Option<StageId>,
     hop_state: Option<StageId>,
     hop_ellipses: Option<StageId>,
 }
@@ -97,11 +110,13 @@ impl Latency {
         );
         let rec = LatencyRecorder::builder()
             .stage("mpc_tick", tick_ms)
+            .stage("safety_filter", SAFETY_BUDGET_MS)
             .stage("hop_state", hop_ms)
             .stage("hop_ellipses", hop_ms)
             .spawn(&args.run_dir, process)?;
         Ok(Self {
             mpc: rec.stage_id("mpc_tick"),
+            safety: rec.stage_id("safety_filter"),
             hop_state: rec.stage_id("hop_state"),
             hop_ellipses: rec.stage_id("hop_ellipses"),
             rec,
@@ -145,7 +160,7 @@ impl Ports {
     }
 
     /// Hands everything queued to the machine: states, tracks, ellipses, plans.
-    fn receive(&self, m: &mut Machine<Mpc>, lat: &Latency) -> Result<()> {
+    fn receive(&self, m: &mut Machine<Guarded<Mpc>>, lat: &Latency) -> Result<()> {
         let now = monotonic_ns();
         while let Some(s) = self
             .state_sub
@@ -202,7 +217,8 @@ impl Ports {
         }
         let cmd = CommandMsg::new(header, me, a.command, a.outcome)
             .with_degraded(a.degraded)
-            .with_docking(a.docking);
+            .with_docking(a.docking)
+            .with_safety(a.safety);
         self.cmd_pub
             .send_copy(cmd)
             .map_err(|e| ipc("sending the command", &e))?;

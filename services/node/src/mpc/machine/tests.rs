@@ -52,11 +52,11 @@ impl Controller for Fake {
             radii: obs.obstacles.slots.iter().map(radius).collect(),
         });
         self.docking += 1;
-        ControlOutput {
-            command: Command::new(0.5, 0.0),
-            plan: Some(plan(0, obs.pose.x)),
-            outcome: Outcome::Solved,
-        }
+        ControlOutput::new(
+            Command::new(0.5, 0.0),
+            Some(plan(0, obs.pose.x)),
+            Outcome::Solved,
+        )
     }
 }
 
