@@ -178,6 +178,7 @@ fn mpc(c: &Check, cfg: &Config) -> Result<(), Error> {
         ("mpc.q_crit_dyn", m.q_crit_dyn),
         ("mpc.q_fleet_crit", m.q_fleet_crit),
         ("mpc.q_fleet", m.q_fleet),
+        ("mpc.q_static", m.q_static),
     ] {
         c.weight(key, v)?;
     }
@@ -220,10 +221,10 @@ fn mpc(c: &Check, cfg: &Config) -> Result<(), Error> {
         Interval::cc(0.0, 5.0),
         "m",
     )?;
-    c.real(
-        "mpc.static_margin_m",
-        m.static_margin_m.get(),
-        Interval::cc(0.0, 5.0),
+    c.ordered(
+        ("mpc.static_hard_margin_m", m.static_hard_margin_m.get()),
+        ("mpc.static_margin_m", m.static_margin_m.get()),
+        5.0,
         "m",
     )?;
     c.count("mpc.max_static_obstacles", m.max_static_obstacles, 0, 64)?;

@@ -73,6 +73,24 @@ fn a_static_obstacle_is_never_entered() {
 }
 
 #[test]
+fn the_1_m_gap_between_shelves_is_driven_through_not_frozen_in_front_of() {
+    // Leg 10 → 3 passes (−0.2, 3.9) between obstacles[18] and [24], ~1 m apart: an all-hard
+    // 0.45 m margin leaves the robot's centre 0.1 m, and arriving at an angle it stopped there
+    // until the time limit. Hard at 0.3 m (soft to 0.45 m) it gets through.
+    let text = "name = \"t\"\ndescription = \"t\"\nmap = \"warehouse\"\ntime_limit_s = 40.0\n\
+                [[robots]]\nstart = [8.5, 2.3]\nheading_deg = 180.0\nroute = [16, 32, 10, 3]\n";
+    let s = Scenario::from_toml("t", text).unwrap();
+    let ends = ["0.3", "0.45"].map(|hard| {
+        let cfg = Config::builder()
+            .set("mpc.static_hard_margin_m", hard)
+            .build()
+            .unwrap();
+        run(&s, &cfg, false).record.end
+    });
+    assert_eq!(ends, [EndReason::Success, EndReason::Timeout]);
+}
+
+#[test]
 fn a_person_standing_on_the_path_is_avoided() {
     let text = "name = \"t\"\ndescription = \"t\"\nmap = \"warehouse\"\ntime_limit_s = 40.0\n\
                 [[robots]]\nstart = [1.0, -1.7]\nheading_deg = 90.0\nroute = [12, 11, 10, 9, 8]\n\

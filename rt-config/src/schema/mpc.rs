@@ -45,8 +45,15 @@ pub struct MpcConfig {
     /// Static-obstacle constraints in the MPC; `false` reproduces the authors'
     /// pixel-unit bug (no static avoidance in the MPC).
     pub static_constraints: bool,
-    /// Inflation of static polygons for the MPC, metres, [0, 5].
+    /// Inflation of static polygons for the MPC, metres, [0, 5]: the clearance it keeps where
+    /// there is room.
     pub static_margin_m: Metres,
+    /// The hard part of it, metres, [0, `static_margin_m`]: between this and `static_margin_m`
+    /// the clearance is a soft term (`q_static`), so a doorway narrower than twice the margin
+    /// still has a lane.
+    pub static_hard_margin_m: Metres,
+    /// Weight of the soft static clearance (per m² of depth, each step), >= 0.
+    pub q_static: f64,
     /// Most static obstacles passed to the MPC (nearest first), 0..=64.
     pub max_static_obstacles: usize,
     /// Solve deadline in seconds, (0, 1].

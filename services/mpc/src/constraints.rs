@@ -106,9 +106,19 @@ pub(crate) fn for_each_constraint(
             }
         }
         for poly in tp.statics {
+            // Soft at static_margin_m, hard static_relief further in: where two walls are
+            // closer than twice the margin, the soft terms balance and the lane stays open.
             let h = obstacles::polygon(poly, pb);
             if h.gap < near {
-                f(k, h, HARD_PRICE, HARD_PRICE);
+                if p.static_relief > 0.0 {
+                    f(k, h, p.cfg.q_static, 0.0);
+                }
+                let hard = HalfPlane {
+                    d: h.d - p.static_relief,
+                    gap: h.gap + p.static_relief,
+                    ..h
+                };
+                f(k, hard, HARD_PRICE, HARD_PRICE);
             }
         }
         for plan in tp.fleet {

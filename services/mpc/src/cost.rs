@@ -87,7 +87,11 @@ pub fn merit(p: &MpcParams, tp: &TickProblem<'_>, u: &[Command], x: &[Pose]) -> 
             .map(|(c, r)| priced(HARD_PRICE, q.distance(c) - r))
             .sum::<f64>();
         for poly in tp.statics {
-            j += priced(HARD_PRICE, obstacles::polygon(poly, q).gap);
+            let gap = obstacles::polygon(poly, q).gap;
+            if p.static_relief > 0.0 {
+                j += p.cfg.q_static * (-gap).max(0.0).powi(2);
+            }
+            j += priced(HARD_PRICE, gap + p.static_relief);
         }
         for plan in tp.fleet {
             let Some(c) = fleet_at(plan, kk) else {

@@ -39,6 +39,9 @@ pub struct MpcParams {
     pub cvm_critical: bool,
     /// A person's radius, m (their slot-0 circle; the constant-velocity discs are as big).
     pub person_radius: f64,
+    /// How far inside the `static_margin_m` polygons the hard static constraint lies, m
+    /// (`static_margin_m − static_hard_margin_m`); the depth up to it is priced `q_static`.
+    pub static_relief: f64,
     /// Least centre distance to a parked robot, m (2·radius + `hard_margin_m`).
     pub parked_distance: f64,
     /// How far the local reference keeps off the route near people: `mpc.keep_aside_*`, the
@@ -67,6 +70,7 @@ impl MpcParams {
             cvm_critical: m.cvm_critical_in_effect(),
             person_radius: c.pedestrian.radius_m.get(),
             parked_distance: 2.0 * r.radius_m.get() + m.hard_margin_m.get(),
+            static_relief: m.static_margin_m.get() - m.static_hard_margin_m.get(),
             keep_aside: LaneParams {
                 offset: m.keep_aside_in_effect_m(),
                 near: m.keep_aside_near_m.get(),
