@@ -236,6 +236,19 @@ fn mpc(c: &Check, cfg: &Config) -> Result<(), Error> {
     )?;
     c.count("mpc.max_sqp_iterations", m.max_sqp_iterations, 1, 50)?;
     c.real(
+        "mpc.decision_hysteresis",
+        m.decision_hysteresis,
+        Interval::cc(0.0, 1.0),
+        "",
+    )?;
+    c.count("mpc.decision_threads", m.decision_threads, 1, 4)?;
+    c.real(
+        "mpc.yield_gap_m",
+        m.yield_gap_m.get(),
+        Interval::cc(0.0, 5.0),
+        "m",
+    )?;
+    c.real(
         "mpc.solver_tolerance",
         m.solver_tolerance,
         Interval::oc(0.0, 1e-2),

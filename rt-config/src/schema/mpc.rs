@@ -87,6 +87,17 @@ pub struct MpcConfig {
     /// No offset at reference points farther than this from everyone, metres,
     /// [`keep_aside_near_m`, 20].
     pub keep_aside_far_m: Metres,
+    /// With people within `keep_aside_far_m` of the reference, solve go / pass-right /
+    /// pass-left / yield and follow the cheapest plan on the route's own problem (the keep-aside
+    /// side is then decided by solving both, not by `keep_aside`'s rules).
+    pub decisions: bool,
+    /// Keep last tick's decision while its cost is within this share of the best, [0, 1].
+    pub decision_hysteresis: f64,
+    /// Threads the candidates are solved on, 1..=4.
+    pub decision_threads: usize,
+    /// The yield candidate stops this far before the people's constant-velocity path,
+    /// metres, [0, 5].
+    pub yield_gap_m: Metres,
 }
 
 impl MpcConfig {

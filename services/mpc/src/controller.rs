@@ -2,6 +2,8 @@
 //! from the shifted previous plan under the hard deadline, and falls back best iterate →
 //! shifted previous plan → brake.
 
+use crate::cost::merit;
+use crate::decisions::{self, Candidate, Decision, Job, Scene};
 use crate::detour;
 use crate::instance::{Instance, Recorder};
 use crate::lane::Lane;
@@ -43,7 +45,16 @@ pub struct Mpc {
     lane: Lane,
     /// Other robots' last positions, for those that stop planning.
     fleet_memory: ParkedFleet,
+    /// Near people: one candidate per decision (go, pass right, pass left, yield).
+    candidates: [Candidate; 4],
+    /// The decision followed last tick (`None` away from people).
+    chosen: Option<Decision>,
+    /// A second solve from a fresh warm start, when nearly standing.
+    fresh: Candidate,
 }
+
+/// Slower than this, each tick is also solved from a fresh warm start, m/s.
+const RESEED_SPEED: f64 = 0.2;
 
 /// The result of re-solving a recorded instance.
 #[derive(Debug, Clone, PartialEq)]
@@ -81,6 +92,9 @@ impl Mpc {
             neighbours: Neighbours::default(),
             lane: Lane::default(),
             fleet_memory: ParkedFleet::default(),
+            candidates: Default::default(),
+            chosen: None,
+            fresh: Candidate::default(),
         }
     }
 
@@ -127,6 +141,193 @@ impl Mpc {
         ControlOutput::new(u[0], None, Outcome::Brake)
     }
 
+    /// The people standing on the reference and the parked robots, for the standing detour
+    /// (none when it is off or there are no static constraints).
+    fn standing(&self, obs: &Observation<'_>) -> Vec<detour::Standing> {
+        if !self.p.cfg.standing_detour || self.free.is_none() {
+            return Vec::new();
+        }
+        let mut standing = detour::standing_people(
+            obs.people,
+            obs.obstacles,
+            self.p.standing_step,
+            self.p.detour_clearance,
+        );
+        // A parked robot is passed like a person standing: its disc plus the soft margin.
+        standing.extend(
+            self.neighbours
+                .parked
+                .iter()
+                .map(|&centre| detour::Standing {
+                    centre,
+                    clearance: self.p.radius + self.p.detour_clearance,
+                }),
+        );
+        standing
+    }
+
+    /// Near people: every decision's problem solved (in parallel), the cheapest followed.
+    fn decide(
+        &mut self,
+        obs: &Observation<'_>,
+        deadline: Instant,
+        standing: &[detour::Standing],
+        fleet: &[&Plan],
+    ) -> ControlOutput {
+        let pos = obs.pose.position();
+        let Some(free) = self.free.as_ref() else {
+            return self.brake(obs.last_command);
+        };
+        let scene = Scene {
+            walkers: &self.neighbours.walkers,
+            lane: &self.p.keep_aside,
+            free,
+            yield_gap: self.p.cfg.yield_gap_m.get(),
+            contact: self.p.radius + self.p.person_radius + self.p.cfg.hard_margin_m.get(),
+            horizon_s: self.p.n as f64 * self.p.ts,
+        };
+        let mut active = [false; Decision::ALL.len()];
+        let mut had = [false; Decision::ALL.len()];
+        for (i, d) in Decision::ALL.into_iter().enumerate() {
+            let c = &mut self.candidates[i];
+            let mut lean = Lean::Right;
+            active[i] = decisions::reference_for(
+                d,
+                &self.local,
+                &scene,
+                &mut self.lane,
+                &mut c.local,
+                &mut lean,
+            );
+            if !active[i] {
+                (c.previous, c.outcome) = (None, None);
+                continue;
+            }
+            detour::around_standing(&mut c.local.points, pos, standing, free);
+            c.neighbours.clone_from(&self.neighbours);
+            c.neighbours.lean = lean;
+            // Its own last plan, else the one followed, else steer along its reference.
+            let prev = c.previous.as_deref().or(self.previous.as_deref());
+            had[i] = prev.is_some();
+            let tp = TickProblem {
+                s0: obs.pose,
+                last: obs.last_command,
+                local: &c.local,
+                forecast: obs.obstacles,
+                statics: &self.statics,
+                fleet,
+                neighbours: &c.neighbours,
+            };
+            warm_start(prev, &tp, &self.p, &mut c.warm);
+        }
+        if let Some(rec) = &self.recorder {
+            let go = &self.candidates[0];
+            let tp = self.problem(obs, &go.local, &go.neighbours, fleet);
+            record(rec, self.robot_id, obs, &tp, &go.warm, had[0]);
+        }
+        // Nearly standing, go is also solved from a fresh start (see `RESEED_SPEED`).
+        let reseed = had[0] && obs.last_command.v.abs() < RESEED_SPEED;
+        if reseed {
+            let (go, f) = (&self.candidates[0], &mut self.fresh);
+            f.local.clone_from(&go.local);
+            f.neighbours.clone_from(&go.neighbours);
+            f.local
+                .steer_along(obs.pose, obs.last_command, &self.p, &mut f.warm);
+        }
+        let statics = &self.statics;
+        let fresh = reseed.then_some(&mut self.fresh);
+        let jobs: Vec<Job<'_>> = self
+            .candidates
+            .iter_mut()
+            .enumerate()
+            .filter(|(i, _)| active[*i])
+            .chain(fresh.map(|f| (usize::MAX, f)))
+            .map(|(i, c)| {
+                let Candidate {
+                    local,
+                    neighbours,
+                    warm,
+                    work,
+                    outcome,
+                    ..
+                } = c;
+                Job {
+                    tp: TickProblem {
+                        s0: obs.pose,
+                        last: obs.last_command,
+                        local,
+                        forecast: obs.obstacles,
+                        statics,
+                        fleet,
+                        neighbours,
+                    },
+                    had_previous: had.get(i).copied().unwrap_or(false),
+                    warm,
+                    work,
+                    outcome,
+                }
+            })
+            .collect();
+        decisions::solve_all(&self.p, jobs, deadline, self.p.cfg.decision_threads);
+        if reseed && self.fresh.outcome.is_some_and(|o| o != Outcome::Brake) {
+            let (f, go) = (&mut self.fresh, &mut self.candidates[0]);
+            if go.outcome == Some(Outcome::Brake) || f.work.best_merit < go.work.best_merit {
+                std::mem::swap(&mut go.work, &mut f.work);
+                go.outcome = f.outcome;
+            }
+        }
+        // Judged on the route's own problem: the go candidate's reference and speed.
+        let go = &self.candidates[0];
+        let judge = self.problem(obs, &go.local, &go.neighbours, fleet);
+        let judged: Vec<(Decision, f64)> = Decision::ALL
+            .into_iter()
+            .zip(&self.candidates)
+            .filter(|(_, c)| c.outcome.is_some_and(|o| o != Outcome::Brake))
+            .map(|(d, c)| (d, merit(&self.p, &judge, &c.work.best_u, &c.work.best_x)))
+            .collect();
+        let chosen = decisions::choose(&judged, self.chosen, self.p.cfg.decision_hysteresis);
+        for c in &mut self.candidates {
+            match c.outcome {
+                Some(o) if o != Outcome::Brake => match &mut c.previous {
+                    Some(prev) => prev.clone_from(&c.work.best_u),
+                    None => c.previous = Some(c.work.best_u.clone()),
+                },
+                _ => c.previous = None,
+            }
+        }
+        self.chosen = chosen;
+        let Some(d) = chosen else {
+            self.previous = None;
+            return self.brake(obs.last_command);
+        };
+        let c = &self.candidates[Decision::ALL.iter().position(|x| *x == d).unwrap_or(0)];
+        let outcome = c.outcome.unwrap_or(Outcome::Brake);
+        self.previous.clone_from(&c.previous);
+        let plan = Plan {
+            robot_id: self.robot_id,
+            states: c.work.best_x.clone(),
+        };
+        ControlOutput::new(c.work.best_u[0], Some(plan), outcome)
+    }
+
+    fn problem<'a>(
+        &'a self,
+        obs: &'a Observation<'_>,
+        local: &'a LocalReference,
+        neighbours: &'a Neighbours,
+        fleet: &'a [&'a Plan],
+    ) -> TickProblem<'a> {
+        TickProblem {
+            s0: obs.pose,
+            last: obs.last_command,
+            local,
+            forecast: obs.obstacles,
+            statics: &self.statics,
+            fleet,
+            neighbours,
+        }
+    }
+
     fn select_statics(&mut self, pos: glam::DVec2) {
         // The nearest polygons, recomputed every tick ([EBM2]; [EBM] froze the start's 10).
         self.statics.clear();
@@ -150,6 +351,54 @@ impl Mpc {
     }
 }
 
+/// The previous solution shifted by one tick, or steering along the reference without one.
+fn warm_start(
+    prev: Option<&[Command]>,
+    tp: &TickProblem<'_>,
+    p: &MpcParams,
+    out: &mut Vec<Command>,
+) {
+    out.clear();
+    match prev {
+        Some(prev) if !prev.is_empty() => {
+            out.extend_from_slice(&prev[1..]);
+            out.push(prev[prev.len() - 1]);
+        }
+        _ => tp.local.steer_along(tp.s0, tp.last, p, out),
+    }
+}
+
+/// Records the problem `tp` (warm start `warm`) for the benchmarks.
+fn record(
+    rec: &Recorder,
+    robot_id: u32,
+    obs: &Observation<'_>,
+    tp: &TickProblem<'_>,
+    warm: &[Command],
+    had_previous: bool,
+) {
+    let inst = Instance {
+        robot_id,
+        tick: obs.tick,
+        s0: tp.s0,
+        last: tp.last,
+        local: tp.local.clone(),
+        forecast: obs.obstacles.clone(),
+        statics: tp
+            .statics
+            .iter()
+            .map(|p| p.vertices().iter().map(|v| v.to_array()).collect())
+            .collect(),
+        fleet: tp.fleet.iter().map(|p| (*p).clone()).collect(),
+        warm: warm.to_vec(),
+        had_previous,
+        neighbours: tp.neighbours.clone(),
+    };
+    if let Ok(mut r) = rec.lock() {
+        r.push(inst);
+    }
+}
+
 impl Controller for Mpc {
     fn name(&self) -> &str {
         "mpc"
@@ -169,6 +418,10 @@ impl Controller for Mpc {
         self.warned_inside = false;
         self.lane.reset();
         self.fleet_memory.clear();
+        self.chosen = None;
+        for c in &mut self.candidates {
+            c.previous = None;
+        }
     }
 
     fn control(&mut self, obs: &Observation<'_>) -> ControlOutput {
@@ -198,6 +451,30 @@ impl Controller for Mpc {
         );
         let nb = &mut self.neighbours;
         neighbours::from_tracks(obs.people, self.p.ts, &mut nb.walkers);
+        self.fleet_memory
+            .update(obs.fleet, self.robot_id, &mut nb.parked);
+        let standing = self.standing(obs);
+        self.select_statics(pos);
+        let fleet: Vec<&Plan> = obs
+            .fleet
+            .iter()
+            .filter(|p| p.robot_id != self.robot_id)
+            .collect();
+        if self.p.cfg.decisions
+            && self.free.is_some()
+            && decisions::people_near(
+                &self.local.points,
+                &self.neighbours.walkers,
+                self.p.keep_aside.far,
+            )
+        {
+            return self.decide(obs, deadline, &standing, &fleet);
+        }
+        self.chosen = None;
+        for c in &mut self.candidates {
+            c.previous = None;
+        }
+        let nb = &mut self.neighbours;
         let aside = self.free.as_ref().and_then(|free| {
             self.lane.keep_aside(
                 &mut self.local.points,
@@ -213,30 +490,9 @@ impl Controller for Mpc {
         } else {
             Lean::Right
         };
-        self.fleet_memory
-            .update(obs.fleet, self.robot_id, &mut nb.parked);
-        if self.p.cfg.standing_detour
-            && let Some(free) = &self.free
-        {
-            let mut standing = detour::standing_people(
-                obs.people,
-                obs.obstacles,
-                self.p.standing_step,
-                self.p.detour_clearance,
-            );
-            // A parked robot is passed like a person standing: its disc plus the soft margin.
-            standing.extend(nb.parked.iter().map(|&centre| detour::Standing {
-                centre,
-                clearance: self.p.radius + self.p.detour_clearance,
-            }));
+        if let Some(free) = &self.free {
             detour::around_standing(&mut self.local.points, pos, &standing, free);
         }
-        self.select_statics(pos);
-        let fleet: Vec<&Plan> = obs
-            .fleet
-            .iter()
-            .filter(|p| p.robot_id != self.robot_id)
-            .collect();
         let tp = TickProblem {
             s0: obs.pose,
             last: obs.last_command,
@@ -248,39 +504,11 @@ impl Controller for Mpc {
         };
         // Warm start: the previous solution shifted by one tick, or steer along the reference.
         let had_previous = self.previous.is_some();
-        self.warm.clear();
-        match &self.previous {
-            Some(prev) => {
-                self.warm.extend_from_slice(&prev[1..]);
-                self.warm.push(prev[prev.len() - 1]);
-            }
-            None => self
-                .local
-                .steer_along(tp.s0, tp.last, &self.p, &mut self.warm),
-        }
+        warm_start(self.previous.as_deref(), &tp, &self.p, &mut self.warm);
         if let Some(rec) = &self.recorder {
-            let inst = Instance {
-                robot_id: self.robot_id,
-                tick: obs.tick,
-                s0: tp.s0,
-                last: tp.last,
-                local: self.local.clone(),
-                forecast: obs.obstacles.clone(),
-                statics: self
-                    .statics
-                    .iter()
-                    .map(|p| p.vertices().iter().map(|v| v.to_array()).collect())
-                    .collect(),
-                fleet: fleet.iter().map(|p| (*p).clone()).collect(),
-                warm: self.warm.clone(),
-                had_previous,
-                neighbours: self.neighbours.clone(),
-            };
-            if let Ok(mut r) = rec.lock() {
-                r.push(inst);
-            }
+            record(rec, self.robot_id, obs, &tp, &self.warm, had_previous);
         }
-        let outcome = scp(
+        let mut outcome = scp(
             &self.p,
             &tp,
             deadline,
@@ -288,6 +516,19 @@ impl Controller for Mpc {
             &mut self.warm,
             &mut self.work,
         );
+        // Nearly standing, the shifted plan may be a local minimum it never leaves (a robot
+        // that arrived at a doorway at an angle): solve from a fresh start too, keep the better.
+        if had_previous && obs.last_command.v.abs() < RESEED_SPEED {
+            let f = &mut self.fresh;
+            tp.local.steer_along(tp.s0, tp.last, &self.p, &mut f.warm);
+            let o = scp(&self.p, &tp, deadline, false, &mut f.warm, &mut f.work);
+            if o != Outcome::Brake
+                && (outcome == Outcome::Brake || f.work.best_merit < self.work.best_merit)
+            {
+                std::mem::swap(&mut self.work, &mut f.work);
+                outcome = o;
+            }
+        }
         if outcome == Outcome::Brake {
             self.previous = None;
             return self.brake(obs.last_command);

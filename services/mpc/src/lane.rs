@@ -165,9 +165,24 @@ impl Lane {
         lp: &LaneParams,
         free: &StaticMap,
     ) -> Option<(Side, f64)> {
-        let taken = self.place(points, walkers, lp, free);
+        let taken = self.place(points, walkers, lp, free, None);
         self.side = taken.map(|(side, _)| side);
         taken
+    }
+
+    /// Moves `points` off the route near `walkers` to `side`, as far as it has room (the pass
+    /// candidates: the side is decided by solving both). Returns the narrowest room near
+    /// people, or `None` when no point moved; the side remembered by `keep_aside` is kept.
+    pub fn aside_to(
+        &mut self,
+        points: &mut [DVec2],
+        walkers: &[Walker],
+        lp: &LaneParams,
+        free: &StaticMap,
+        side: Side,
+    ) -> Option<f64> {
+        self.place(points, walkers, lp, free, Some(side))
+            .map(|(_, room)| room)
     }
 
     fn place(
@@ -176,6 +191,7 @@ impl Lane {
         walkers: &[Walker],
         lp: &LaneParams,
         free: &StaticMap,
+        force: Option<Side>,
     ) -> Option<(Side, f64)> {
         let n = points.len();
         if n < 2 || lp.offset <= 0.0 || walkers.is_empty() {
@@ -238,7 +254,8 @@ impl Lane {
                 beside += lat.signum() * ramp(points[k].distance(q), lp.near, lp.far);
             }
         }
-        let side = choose_side([r, l], beside, self.side, ROOMY * lp.offset);
+        let side =
+            force.unwrap_or_else(|| choose_side([r, l], beside, self.side, ROOMY * lp.offset));
         let i = usize::from(side == Side::Left);
         let offset = &mut self.offset;
         offset.clear();

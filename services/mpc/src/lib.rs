@@ -13,6 +13,7 @@
 mod constraints;
 mod controller;
 mod cost;
+mod decisions;
 mod detour;
 mod dynamics;
 #[cfg(test)]
@@ -32,6 +33,7 @@ mod scp;
 pub use constraints::fleet_at;
 pub use controller::{InstanceSolution, Mpc};
 pub use cost::HARD_PRICE;
+pub use decisions::Decision;
 pub use dynamics::{jacobians, rollout};
 pub use instance::{Instance, Recorder};
 pub use lane::LaneParams;

@@ -104,9 +104,10 @@ impl LocalReference {
             };
             let to = *target - s.position();
             let turn = wrap_angle_diff(to.y.atan2(to.x) - s.theta);
-            let u = p
-                .limits
-                .clamp(Command::new(self.v_ref, turn / p.ts), prev, p.ts);
+            // Slower the more it has to turn, on the spot beyond 90° (a unicycle that drives
+            // on while turning hard sweeps into whatever is beside it).
+            let v = self.v_ref * turn.cos().max(0.0);
+            let u = p.limits.clamp(Command::new(v, turn / p.ts), prev, p.ts);
             s = rk4_step(s, u, p.ts);
             out.push(u);
             prev = u;
@@ -189,7 +190,8 @@ mod tests {
     fn a_cold_start_turns_towards_the_reference_within_the_limits() {
         // At rest at the origin facing +y, the reference along +x: the first command turns
         // right as hard as allowed, min(π/2 / 0.2 s, ω_max 0.5, α_max 3 · 0.2 = 0.6) = 0.5 rad/s,
-        // and speeds up by acc_max · ts = 0.2 m/s; the heading then comes round towards +x.
+        // on the spot (90° off: v_ref · cos 90° = 0); the heading comes round towards +x and
+        // the robot drives off along it.
         let p = params();
         let l = LocalReference {
             points: (0..=20).map(|k| DVec2::new(0.24 * k as f64, 0.0)).collect(),
@@ -201,11 +203,11 @@ mod tests {
         l.steer_along(s0, Command::default(), &p, &mut u);
         assert_eq!(u.len(), 20);
         assert!((u[0].omega + 0.5).abs() < 1e-12, "{:?}", u[0]);
-        assert!((u[0].v - 0.2).abs() < 1e-12, "{:?}", u[0]);
+        assert!(u[0].v.abs() < 1e-12, "{:?}", u[0]);
         let mut xs = Vec::new();
         crate::dynamics::rollout(s0, &u, p.ts, &mut xs);
         let end = xs[20];
         assert!(end.theta.abs() < 0.5, "heading {}", end.theta);
-        assert!(end.x > 2.0, "{end:?}");
+        assert!(end.x > 2.0 && end.y.abs() < 1.0, "{end:?}");
     }
 }

@@ -3,7 +3,7 @@
 
 use crate::bodies::{self, Body};
 use crate::params::SafetyParams;
-use crate::path::BrakingPath;
+use crate::path::{BrakingPath, Steer};
 use fonav_shared_types::{Command, Intervention, Observation, Pose, StaticMap};
 
 /// A robot moving towards a body's centre faster than this at contact closes on it, m/s.
@@ -26,14 +26,22 @@ impl Assessment {
     pub fn is_safe(&self) -> bool {
         self.contact.is_none()
     }
+
+    /// Order among unsafe manoeuvres, smaller better: least closing speed (in steps of
+    /// `CLOSING_STEP`), then the latest contact.
+    fn rank(&self) -> (f64, f64) {
+        (
+            (self.closing / CLOSING_STEP).floor(),
+            -self.contact.unwrap_or(f64::INFINITY),
+        )
+    }
 }
 
 /// One robot's passive-safety filter (buffers reused between ticks).
 #[derive(Debug, Clone)]
 pub struct SafetyFilter {
     p: SafetyParams,
-    /// The map with obstacles grown by the robot's radius and the margin: where its centre may
-    /// not go.
+    /// The map with obstacles grown by the robot's radius: where its centre may not go.
     walls: Option<StaticMap>,
     /// Indices of the grown obstacles within reach of this tick's manoeuvres.
     near: Vec<usize>,
@@ -73,7 +81,9 @@ impl SafetyFilter {
 
     /// A new episode on `map`.
     pub fn reset(&mut self, map: &StaticMap) {
-        self.walls = Some(map.inflated(self.p.robot_radius + self.p.margin));
+        // A wall is hit at the robot's radius; the MPC keeps its own (larger) margin, and a
+        // filter margin at or beyond it would veto the plans it makes along walls.
+        self.walls = Some(map.inflated(self.p.robot_radius));
     }
 
     /// This tick's command: `proposed` if passively safe, else the nearest safe candidate, else
@@ -105,9 +115,8 @@ impl SafetyFilter {
                         nearest = Some((d, u));
                     }
                 }
-                Some(t) => {
-                    // Least closing speed first (in steps of CLOSING_STEP), then latest contact.
-                    let key = ((a.closing / CLOSING_STEP).floor(), -t);
+                Some(_) => {
+                    let key = a.rank();
                     if gentlest.is_none_or(|(best, _)| key < best) {
                         gentlest = Some((key, u));
                     }
@@ -150,10 +159,24 @@ impl SafetyFilter {
         }
     }
 
-    /// The braking manoeuvre of `u` from `s0` against the bodies and walls of the last
-    /// [`SafetyFilter::prepare`].
+    /// `u` from `s0` against the bodies and walls of the last [`SafetyFilter::prepare`]: safe
+    /// if braking after it with the turn rate held or released is; else the better of the two.
     pub fn assess(&mut self, s0: Pose, u: Command) -> Assessment {
-        self.path.fill(&self.p, s0, u);
+        let hold = self.assess_braking(s0, u, Steer::Hold);
+        if hold.is_safe() {
+            return hold;
+        }
+        let release = self.assess_braking(s0, u, Steer::Release);
+        if release.is_safe() || release.rank() < hold.rank() {
+            release
+        } else {
+            hold
+        }
+    }
+
+    /// One braking manoeuvre of `u` from `s0`.
+    pub fn assess_braking(&mut self, s0: Pose, u: Command, steer: Steer) -> Assessment {
+        self.path.fill(&self.p, s0, u, steer);
         self.touched.clear();
         self.touched.resize(self.bodies.len(), false);
         for s in &self.path.samples {

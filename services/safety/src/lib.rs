@@ -17,4 +17,4 @@ pub use bodies::Body;
 pub use filter::{Assessment, SafetyFilter};
 pub use guarded::Guarded;
 pub use params::SafetyParams;
-pub use path::{BrakingPath, Sample};
+pub use path::{BrakingPath, Sample, Steer};

@@ -23,6 +23,15 @@ pub struct Sample {
     pub velocity: DVec2,
 }
 
+/// What the turn rate does while the robot brakes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Steer {
+    /// Held (steer away while braking).
+    Hold,
+    /// Back towards zero at the angular-acceleration limit (straighten out).
+    Release,
+}
+
 /// A braking manoeuvre, sampled until the robot stands (buffers reused between calls).
 #[derive(Debug, Clone, Default)]
 pub struct BrakingPath {
@@ -31,8 +40,9 @@ pub struct BrakingPath {
 }
 
 impl BrakingPath {
-    /// Fills the manoeuvre of `u` (reachable from the current speeds in one tick) from `s0`.
-    pub fn fill(&mut self, p: &SafetyParams, s0: Pose, u: Command) {
+    /// Fills the manoeuvre of `u` (reachable from the current speeds in one tick) from `s0`,
+    /// the turn rate held or released while braking.
+    pub fn fill(&mut self, p: &SafetyParams, s0: Pose, u: Command, steer: Steer) {
         self.samples.clear();
         let dt = p.ts / SUBSTEPS as f64;
         let (mut pose, mut cmd, mut t) = (s0, u, 0.0);
@@ -56,7 +66,12 @@ impl BrakingPath {
             if v.abs() < STANDING {
                 break;
             }
-            cmd = Command::new(v, cmd.omega);
+            let dw = p.limits.alpha_max * p.ts;
+            let omega = match steer {
+                Steer::Hold => cmd.omega,
+                Steer::Release => cmd.omega - cmd.omega.clamp(-dw, dw),
+            };
+            cmd = Command::new(v, omega);
         }
     }
 
@@ -95,7 +110,12 @@ mod tests {
         // 1.0 m/s for a tick (0.2 m), then 0.8, 0.6, 0.4, 0.2 m/s a tick each (0.4 m), then 0:
         // 0.6 m in 1.0 s, straight ahead.
         let mut path = BrakingPath::default();
-        path.fill(&params(), Pose::new(0.0, 0.0, 0.0), Command::new(1.0, 0.0));
+        path.fill(
+            &params(),
+            Pose::new(0.0, 0.0, 0.0),
+            Command::new(1.0, 0.0),
+            Steer::Hold,
+        );
         let last = path.samples.last().unwrap();
         assert!((last.position.x - 0.6).abs() < 1e-12, "{:?}", last);
         assert!((last.t - 1.0).abs() < 1e-12);
@@ -106,7 +126,12 @@ mod tests {
     #[test]
     fn a_standing_command_stands() {
         let mut path = BrakingPath::default();
-        path.fill(&params(), Pose::new(1.0, 2.0, 0.5), Command::new(0.0, 0.3));
+        path.fill(
+            &params(),
+            Pose::new(1.0, 2.0, 0.5),
+            Command::new(0.0, 0.3),
+            Steer::Hold,
+        );
         // One tick turning on the spot, then it stands.
         assert_eq!(path.samples.len(), SUBSTEPS);
         assert!(path.samples.iter().all(|s| s.velocity == DVec2::ZERO));
@@ -114,10 +139,30 @@ mod tests {
     }
 
     #[test]
+    fn released_steering_straightens_out_within_a_tick() {
+        // 0.5 rad/s, released at 3 rad/s² (0.6 rad/s per tick): straight from the second tick.
+        let mut path = BrakingPath::default();
+        let u = Command::new(1.0, 0.5);
+        path.fill(&params(), Pose::default(), u, Steer::Release);
+        let heading = |i: usize| path.samples[i].velocity.to_angle();
+        let (a, b) = (heading(SUBSTEPS * 2 - 1), heading(path.samples.len() - 1));
+        assert!((a - 0.1).abs() < 1e-9 && (b - 0.1).abs() < 1e-9, "{a} {b}");
+        path.fill(&params(), Pose::default(), u, Steer::Hold);
+        // Held: 0.5 rad/s over the whole second (five ticks).
+        let b = path.samples.last().unwrap().velocity.to_angle();
+        assert!((b - 0.5).abs() < 1e-9, "{b}");
+    }
+
+    #[test]
     fn reverse_brakes_at_the_acceleration_limit() {
         // −0.4 m/s a tick (0.08 m), then −0.2 (0.04 m): 0.12 m backwards.
         let mut path = BrakingPath::default();
-        path.fill(&params(), Pose::new(0.0, 0.0, 0.0), Command::new(-0.4, 0.0));
+        path.fill(
+            &params(),
+            Pose::new(0.0, 0.0, 0.0),
+            Command::new(-0.4, 0.0),
+            Steer::Hold,
+        );
         assert!((path.stop().unwrap().x + 0.12).abs() < 1e-12);
     }
 }

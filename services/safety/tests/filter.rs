@@ -146,7 +146,7 @@ fn with_no_safe_command_the_latest_contact_is_hard_braking() {
 
 #[test]
 fn walls_count_like_people() {
-    // A wall face 1.0 m ahead, grown by 0.25 + 0.05: the robot's centre may not pass 0.7 m.
+    // A wall face 1.0 m ahead, grown by the robot's 0.25 m: its centre may not pass 0.75 m.
     // 1.0 m/s stands at 0.6 m: passes. 1.2 m/s: 0.24 + 0.2 + 0.16 + 0.12 + 0.08 + 0.04 =
     // 0.84 m: replaced.
     let spec = MapSpec {
