@@ -188,6 +188,10 @@ pub struct SafetyConfig {
     /// Candidate turn rates spread across the one-tick reachable range, 1..=21 (odd keeps
     /// the current turn rate among them).
     pub turn_levels: usize,
+    /// The predicted ellipses of each step (grown by the robot's radius and the margin) are
+    /// reachable sets too: a person the map turns towards the robot, which a constant velocity
+    /// misses.
+    pub predictions: bool,
 }
 
 impl RobotSpec {

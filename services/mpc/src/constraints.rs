@@ -3,7 +3,7 @@
 //! constant-velocity positions and of parked robots, the static polygons and the fleet (soft,
 //! and hard over N_crit), each with the weights the QP prices its slack with.
 
-use crate::cost::{HARD_PRICE, alpha};
+use crate::cost::{HARD_PRICE, STATIC_PRICE, alpha};
 use crate::neighbours::Walker;
 use crate::obstacles::{self, HalfPlane};
 use crate::params::MpcParams;
@@ -45,6 +45,24 @@ pub(crate) fn hard_discs<'a>(
         .iter()
         .map(move |w| (w.at(t), p.person_radius + p.extra_hard))
         .chain(nb.parked.iter().map(|&c| (c, p.parked_distance)))
+}
+
+/// The soft discs of walkers beyond N_crit (`q_walker`): where each person's constant
+/// velocity puts them at t = k·ts, as big as the hard discs within N_crit.
+pub(crate) fn walker_discs<'a>(
+    p: &'a MpcParams,
+    tp: &'a TickProblem<'_>,
+    k: usize,
+) -> impl Iterator<Item = (DVec2, f64)> + 'a {
+    let walking: &[Walker] = if p.cvm_critical && k > p.n_crit && p.cfg.q_walker > 0.0 {
+        &tp.neighbours.walkers
+    } else {
+        &[]
+    };
+    let t = k as f64 * p.ts;
+    walking
+        .iter()
+        .map(move |w| (w.at(t), p.person_radius + p.extra_hard))
 }
 
 /// Calls `f(k, half-plane, weight_quadratic, weight_linear)` for every obstacle constraint that
@@ -105,6 +123,12 @@ pub(crate) fn for_each_constraint(
                 f(k, h, HARD_PRICE, HARD_PRICE);
             }
         }
+        for (c, r) in walker_discs(p, tp, k) {
+            let h = obstacles::disc(c, r, pb, -heading);
+            if h.gap < near {
+                f(k, h, p.cfg.q_walker, 0.0);
+            }
+        }
         for poly in tp.statics {
             // Soft at static_margin_m, hard static_relief further in: where two walls are
             // closer than twice the margin, the soft terms balance and the lane stays open.
@@ -118,7 +142,7 @@ pub(crate) fn for_each_constraint(
                     gap: h.gap + p.static_relief,
                     ..h
                 };
-                f(k, hard, HARD_PRICE, HARD_PRICE);
+                f(k, hard, STATIC_PRICE, STATIC_PRICE);
             }
         }
         for plan in tp.fleet {

@@ -2,7 +2,7 @@
 //! them (§5.3), with the "hard" constraints priced as the QP prices their slacks. SCP keeps the
 //! iterate whose merit is lowest.
 
-use crate::constraints::{fleet_at, hard_discs};
+use crate::constraints::{fleet_at, hard_discs, walker_discs};
 use crate::obstacles;
 use crate::params::MpcParams;
 use crate::problem::TickProblem;
@@ -15,6 +15,11 @@ use glam::DVec2;
 /// people now and their constant-velocity positions over N_crit, parked robots, static
 /// polygons. (The fleet's critical distance is priced `mpc.q_fleet_crit`, by default the same.)
 pub const HARD_PRICE: f64 = 1e3;
+
+/// The price of the hard static constraint, ten times [`HARD_PRICE`]: with the hard margin only
+/// 0.05 m beyond the robot's radius, a plan that trades 0.05 m of wall for its reference
+/// touches the wall (and its safety filter then holds it there).
+pub const STATIC_PRICE: f64 = 1e4;
 
 /// The mode weight α_m of an ellipse: its cluster share (authors) or 1 (paper).
 pub(crate) fn alpha(p: &MpcParams, e: &Ellipse) -> f64 {
@@ -86,12 +91,15 @@ pub fn merit(p: &MpcParams, tp: &TickProblem<'_>, u: &[Command], x: &[Pose]) -> 
         j += hard_discs(p, tp, kk)
             .map(|(c, r)| priced(HARD_PRICE, q.distance(c) - r))
             .sum::<f64>();
+        j += walker_discs(p, tp, kk)
+            .map(|(c, r)| p.cfg.q_walker * (r - q.distance(c)).max(0.0).powi(2))
+            .sum::<f64>();
         for poly in tp.statics {
             let gap = obstacles::polygon(poly, q).gap;
             if p.static_relief > 0.0 {
                 j += p.cfg.q_static * (-gap).max(0.0).powi(2);
             }
-            j += priced(HARD_PRICE, gap + p.static_relief);
+            j += priced(STATIC_PRICE, gap + p.static_relief);
         }
         for plan in tp.fleet {
             let Some(c) = fleet_at(plan, kk) else {

@@ -4,7 +4,8 @@
 use crate::bodies::{self, Body};
 use crate::params::SafetyParams;
 use crate::path::{BrakingPath, Steer};
-use fonav_shared_types::{Command, Intervention, Observation, Pose, StaticMap};
+use fonav_shared_types::{Command, Ellipse, Intervention, Observation, Pose, StaticMap};
+use glam::DVec2;
 
 /// A robot moving towards a body's centre faster than this at contact closes on it, m/s.
 const CLOSING: f64 = 1e-6;
@@ -48,6 +49,10 @@ pub struct SafetyFilter {
     check_walls: bool,
     bodies: Vec<Body>,
     touched: Vec<bool>,
+    /// The predicted ellipses of steps 1, 2, … (`safety.predictions`), grown by the robot's
+    /// radius and the margin, and whether each was touched already.
+    predicted: Vec<Vec<Ellipse>>,
+    touched_predicted: Vec<Vec<bool>>,
     path: BrakingPath,
     candidates: Vec<Command>,
 }
@@ -62,6 +67,8 @@ impl SafetyFilter {
             check_walls: false,
             bodies: Vec::new(),
             touched: Vec::new(),
+            predicted: Vec::new(),
+            touched_predicted: Vec::new(),
             path: BrakingPath::default(),
             candidates: Vec::new(),
         }
@@ -139,6 +146,21 @@ impl SafetyFilter {
         self.bodies.clear();
         bodies::people(&self.p, obs.people, obs.people_age_s, &mut self.bodies);
         bodies::robots(&self.p, obs.fleet, me, &mut self.bodies);
+        let grow = self.p.robot_radius + self.p.margin;
+        let slots = if self.p.predictions {
+            obs.obstacles.slots.get(1..).unwrap_or(&[])
+        } else {
+            &[]
+        };
+        self.predicted.resize_with(slots.len(), Vec::new);
+        self.predicted.truncate(slots.len());
+        for (mine, slot) in self.predicted.iter_mut().zip(slots) {
+            mine.clear();
+            mine.extend(slot.iter().map(|e| Ellipse {
+                semi_axes: e.semi_axes + DVec2::splat(grow),
+                ..*e
+            }));
+        }
         let pos = obs.pose.position();
         self.near.clear();
         self.check_walls = false;
@@ -179,6 +201,12 @@ impl SafetyFilter {
         self.path.fill(&self.p, s0, u, steer);
         self.touched.clear();
         self.touched.resize(self.bodies.len(), false);
+        self.touched_predicted
+            .resize_with(self.predicted.len(), Vec::new);
+        for (t, slot) in self.touched_predicted.iter_mut().zip(&self.predicted) {
+            t.clear();
+            t.resize(slot.len(), false);
+        }
         for s in &self.path.samples {
             let speed = s.velocity.length();
             if self.check_walls && speed > CLOSING {
@@ -193,6 +221,32 @@ impl SafetyFilter {
                         contact: Some(s.t),
                         closing: speed,
                     };
+                }
+            }
+            // The predicted ellipses of the step at or after this moment (map-aware turns that
+            // a constant velocity misses).
+            let k = ((s.t / self.p.ts).ceil() as usize).max(1) - 1;
+            if let (Some(slot), Some(touched)) =
+                (self.predicted.get(k), self.touched_predicted.get_mut(k))
+            {
+                for (e, touched) in slot.iter().zip(touched.iter_mut()) {
+                    if *touched || !inside(e, s.position) {
+                        continue;
+                    }
+                    *touched = true;
+                    let towards = e.centre - s.position;
+                    let d = towards.length();
+                    let closing = if d > 0.0 {
+                        s.velocity.dot(towards) / d
+                    } else {
+                        speed
+                    };
+                    if closing > CLOSING {
+                        return Assessment {
+                            contact: Some(s.t),
+                            closing,
+                        };
+                    }
                 }
             }
             for (b, touched) in self.bodies.iter().zip(self.touched.iter_mut()) {
@@ -264,4 +318,11 @@ impl SafetyFilter {
         self.candidates.push(self.p.limits.brake(last, self.p.ts));
         self.candidates.push(Command::new(v_stop, clamped.omega));
     }
+}
+
+/// Whether `q` lies inside (or on) the ellipse `e`.
+fn inside(e: &Ellipse, q: DVec2) -> bool {
+    let d = DVec2::from_angle(-e.angle).rotate(q - e.centre);
+    let (a, b) = (e.semi_axes.x.max(1e-9), e.semi_axes.y.max(1e-9));
+    (d.x / a).powi(2) + (d.y / b).powi(2) <= 1.0
 }

@@ -22,6 +22,8 @@ pub struct SafetyParams {
     pub speed_levels: usize,
     /// Candidate turn rates across the one-tick range.
     pub turn_levels: usize,
+    /// The predicted ellipses are reachable sets too (`safety.predictions`).
+    pub predictions: bool,
 }
 
 impl SafetyParams {
@@ -37,6 +39,7 @@ impl SafetyParams {
             margin: s.margin_m.get(),
             speed_levels: s.speed_levels,
             turn_levels: s.turn_levels,
+            predictions: s.predictions,
         }
     }
 }

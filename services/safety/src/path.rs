@@ -102,6 +102,7 @@ mod tests {
             margin: 0.05,
             speed_levels: 5,
             turn_levels: 5,
+            predictions: true,
         }
     }
 

@@ -193,3 +193,39 @@ fn another_robot_is_followed_along_its_plan() {
         Intervention::None
     );
 }
+
+#[test]
+fn a_predicted_turn_towards_the_robot_counts_like_a_track() {
+    // A person standing 1.5 m to the side of the line 0.9 m ahead (their track alone is
+    // harmless: 1.53 m from where the robot stands, reach 0.9 m), predicted to walk onto it
+    // at 1.5 m/s: at step 4 (0.8 s) the ellipse, 0.3 m grown by 0.25 + 0.05, is centred at
+    // (0.9, 0.3) and holds the robot (0.56 m on, closing in).
+    let people = [person(DVec2::new(0.9, 1.5), DVec2::ZERO)];
+    let ellipse = |k: usize| fonav_shared_types::Ellipse {
+        centre: DVec2::new(0.9, (1.5 - 0.3 * k as f64).max(0.0)),
+        semi_axes: DVec2::splat(0.3),
+        angle: 0.0,
+        weight: 1.0,
+    };
+    let forecast = ObstacleForecast {
+        slots: (0..=20).map(|k| vec![ellipse(k)]).collect(),
+    };
+    let prediction = Prediction::default();
+    let obs = Observation {
+        tick: 0,
+        pose: Pose::new(0.0, 0.0, 0.0),
+        last_command: Command::new(1.0, 0.0),
+        people: &people,
+        obstacles: &forecast,
+        prediction: &prediction,
+        fleet: &[],
+        people_age_s: 0.0,
+    };
+    let u = Command::new(1.0, 0.0);
+    let mut f = filter();
+    assert_ne!(f.filter(&obs, Some(0), u).1, Intervention::None);
+    let mut cfg = Config::default_config();
+    cfg.safety.predictions = false;
+    let mut blind = SafetyFilter::new(SafetyParams::from_config(&cfg));
+    assert_eq!(blind.filter(&obs, Some(0), u), (u, Intervention::None));
+}
