@@ -244,6 +244,12 @@ fn mpc(c: &Check, cfg: &Config) -> Result<(), Error> {
     )?;
     c.count("mpc.decision_threads", m.decision_threads, 1, 4)?;
     c.real(
+        "mpc.yield_margin_s",
+        m.yield_margin_s.get(),
+        Interval::cc(0.0, 10.0),
+        "s",
+    )?;
+    c.real(
         "mpc.yield_gap_m",
         m.yield_gap_m.get(),
         Interval::cc(0.0, 5.0),

@@ -54,6 +54,7 @@ fn table1_only_disables_static_constraints_what_needs_them_and_the_safety_filter
     expected.mpc.keep_aside_m.0 = 0.0;
     expected.safety.enabled = false;
     expected.mpc.decisions = false;
+    expected.mpc.gap_acceptance = false;
     assert_eq!(cfg, expected);
 }
 

@@ -99,9 +99,16 @@ pub struct MpcConfig {
     pub decision_hysteresis: f64,
     /// Threads the candidates are solved on, 1..=4.
     pub decision_threads: usize,
-    /// The yield candidate stops this far before the people's constant-velocity path,
-    /// metres, [0, 5].
+    /// The yield candidate, and gap acceptance, stop this far before the people's
+    /// constant-velocity path, metres, [0, 5].
     pub yield_gap_m: Metres,
+    /// Gap acceptance: a walker crossing the reference ahead who will be there within
+    /// `yield_margin_s` of the robot is let by (the reference stops `yield_gap_m` short of
+    /// their path), unless the robot can no longer stop before it.
+    pub gap_acceptance: bool,
+    /// The robot's and a crossing walker's times at the crossing must be this far apart to go
+    /// first, seconds, [0, 10].
+    pub yield_margin_s: Seconds,
 }
 
 impl MpcConfig {

@@ -3,6 +3,7 @@
 //! shifted previous plan → brake.
 
 use crate::cost::merit;
+use crate::crossing;
 use crate::decisions::{self, Candidate, Decision, Job, Scene};
 use crate::detour;
 use crate::instance::{Instance, Recorder};
@@ -139,6 +140,17 @@ impl Mpc {
         let mut u = [Command::default()];
         clamp_inputs(&self.p, last, &mut u);
         ControlOutput::new(u[0], None, Outcome::Brake)
+    }
+
+    /// The gap-acceptance parameters.
+    fn crossing(&self) -> crossing::Crossing {
+        crossing::Crossing {
+            contact: self.p.radius + self.p.person_radius + self.p.cfg.hard_margin_m.get(),
+            gap: self.p.cfg.yield_gap_m.get(),
+            margin_s: self.p.cfg.yield_margin_s.get(),
+            horizon_s: self.p.n as f64 * self.p.ts,
+            braking: -self.p.limits.acc_min,
+        }
     }
 
     /// The people standing on the reference and the parked robots, for the standing detour
@@ -492,6 +504,17 @@ impl Controller for Mpc {
         };
         if let Some(free) = &self.free {
             detour::around_standing(&mut self.local.points, pos, &standing, free);
+        }
+        if self.p.cfg.gap_acceptance {
+            let c = self.crossing();
+            if let Some(at) = crossing::yield_point(
+                &self.local,
+                &self.neighbours.walkers,
+                obs.last_command.v,
+                &c,
+            ) {
+                self.local.stop_at(at, c.horizon_s);
+            }
         }
         let tp = TickProblem {
             s0: obs.pose,

@@ -103,33 +103,11 @@ fn yield_short(local: &mut LocalReference, scene: &Scene<'_>) -> bool {
         return false;
     };
     // Arc length of point k, less the gap: everything beyond collapses onto that point.
-    let arc = |j: usize| -> f64 {
-        local.points[..=j]
-            .windows(2)
-            .map(|w| w[0].distance(w[1]))
-            .sum()
-    };
-    let stop_s = (arc(k) - scene.yield_gap).max(0.0);
-    let mut stop = local.points[0];
-    let mut s = 0.0;
-    for w in local.points.windows(2) {
-        let seg = w[0].distance(w[1]);
-        if s + seg >= stop_s {
-            stop = w[0].lerp(w[1], ((stop_s - s) / seg.max(1e-12)).clamp(0.0, 1.0));
-            break;
-        }
-        s += seg;
-        stop = w[1];
-    }
-    let mut s = 0.0;
-    for j in 1..local.points.len() {
-        s += local.points[j].distance(local.points[j - 1]);
-        if s > stop_s {
-            local.points[j] = stop;
-        }
-    }
-    // Slow down to arrive at rest there (as near the goal: 2·dist / horizon).
-    local.v_ref = local.v_ref.min(2.0 * stop_s / scene.horizon_s);
+    let arc: f64 = local.points[..=k]
+        .windows(2)
+        .map(|w| w[0].distance(w[1]))
+        .sum();
+    local.stop_at((arc - scene.yield_gap).max(0.0), scene.horizon_s);
     true
 }
 

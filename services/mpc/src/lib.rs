@@ -13,6 +13,7 @@
 mod constraints;
 mod controller;
 mod cost;
+mod crossing;
 mod decisions;
 mod detour;
 mod dynamics;

@@ -19,6 +19,30 @@ pub struct LocalReference {
 }
 
 impl LocalReference {
+    /// Stops the reference at arc length `stop_s`: every point beyond collapses onto that
+    /// point, and v_ref falls so that the plan arrives there at rest (2·stop_s / horizon_s).
+    pub fn stop_at(&mut self, stop_s: f64, horizon_s: f64) {
+        let mut stop = self.points.first().copied().unwrap_or_default();
+        let mut s = 0.0;
+        for w in self.points.windows(2) {
+            let seg = w[0].distance(w[1]);
+            if s + seg >= stop_s {
+                stop = w[0].lerp(w[1], ((stop_s - s) / seg.max(1e-12)).clamp(0.0, 1.0));
+                break;
+            }
+            s += seg;
+            stop = w[1];
+        }
+        let mut s = 0.0;
+        for j in 1..self.points.len() {
+            s += self.points[j].distance(self.points[j - 1]);
+            if s > stop_s {
+                self.points[j] = stop;
+            }
+        }
+        self.v_ref = self.v_ref.min(2.0 * stop_s.max(0.0) / horizon_s);
+    }
+
     /// Fills the reference from the docking index of `progress`.
     ///
     /// `p.base_speed` is the nominal speed; near the goal on the last leg the speed reference falls
