@@ -179,7 +179,6 @@ fn mpc(c: &Check, cfg: &Config) -> Result<(), Error> {
         ("mpc.q_fleet_crit", m.q_fleet_crit),
         ("mpc.q_fleet", m.q_fleet),
         ("mpc.q_static", m.q_static),
-        ("mpc.q_walker", m.q_walker),
     ] {
         c.weight(key, v)?;
     }

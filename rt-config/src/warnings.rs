@@ -59,13 +59,6 @@ impl Config {
                 );
             }
         }
-        if m.q_walker > 0.0 && !m.cvm_critical_in_effect() {
-            warn(
-                "mpc.q_walker",
-                m.q_walker.to_string(),
-                "it prices the constant-velocity discs beyond N_crit, which exist only with mpc.cvm_critical (and mpc.static_constraints) true",
-            );
-        }
         let keep_aside = m.keep_aside_m.get();
         if keep_aside > 0.0 && m.keep_aside_in_effect_m() == 0.0 {
             warn("mpc.keep_aside_m", keep_aside.to_string(), NEEDS_STATIC);
@@ -95,20 +88,18 @@ mod tests {
     }
 
     #[test]
-    fn cvm_critical_q_walker_and_keep_aside_warn_without_static_constraints() {
-        // The defaults switch all three on (q_walker = 100, keep_aside_m = 0.6) and static
-        // constraints on.
+    fn cvm_critical_and_keep_aside_warn_without_static_constraints() {
+        // The defaults switch both on (keep_aside_m = 0.6) and static constraints on.
         let cfg = config(&[("mpc.static_constraints", "false")]);
         let w = cfg.warnings();
-        assert_eq!(w.len(), 3, "{w:?}");
+        assert_eq!(w.len(), 2, "{w:?}");
         assert_eq!(
             w[0].to_string(),
             "config warning: key `mpc.cvm_critical` = true has no effect: it acts only with \
              mpc.static_constraints = true"
         );
-        assert_eq!((w[1].key, w[1].value.as_str()), ("mpc.q_walker", "100"));
-        assert_eq!((w[2].key, w[2].value.as_str()), ("mpc.keep_aside_m", "0.6"));
-        assert_eq!(w[2].reason, NEEDS_STATIC);
+        assert_eq!((w[1].key, w[1].value.as_str()), ("mpc.keep_aside_m", "0.6"));
+        assert_eq!(w[1].reason, NEEDS_STATIC);
     }
 
     #[test]
@@ -116,7 +107,6 @@ mod tests {
         let cfg = config(&[
             ("mpc.static_constraints", "false"),
             ("mpc.cvm_critical", "false"),
-            ("mpc.q_walker", "0"),
             ("mpc.keep_aside_m", "0"),
         ]);
         assert_eq!(cfg.warnings(), []);
@@ -124,7 +114,6 @@ mod tests {
         let cfg = config(&[
             ("mpc.static_constraints", "false"),
             ("mpc.cvm_critical", "false"),
-            ("mpc.q_walker", "0"),
             ("mpc.keep_aside_m", "0.25"),
         ]);
         let w = cfg.warnings();

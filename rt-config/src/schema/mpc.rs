@@ -25,10 +25,6 @@ pub struct MpcConfig {
     pub q_terminal_heading: f64,
     /// Weight on the soft dynamic-obstacle term inside the critical horizon.
     pub q_crit_dyn: f64,
-    /// Weight on coming within a walker's hard disc at their constant-velocity position beyond
-    /// `N_crit` (soft, to the end of the horizon): standing where someone walks is priced early,
-    /// before only braking or being walked into are left. 0 = off; only with `cvm_critical`.
-    pub q_walker: f64,
     /// Per-step weights `β_k` of the dynamic-obstacle term; length = `timing.horizon_steps`.
     pub beta: Vec<f64>,
     /// `true`: mode weight `α_m` = cluster share (authors' code); `false`: `α = 1` (paper).

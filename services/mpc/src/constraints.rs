@@ -47,24 +47,6 @@ pub(crate) fn hard_discs<'a>(
         .chain(nb.parked.iter().map(|&c| (c, p.parked_distance)))
 }
 
-/// The soft discs of walkers beyond N_crit (`q_walker`): where each person's constant
-/// velocity puts them at t = k·ts, as big as the hard discs within N_crit.
-pub(crate) fn walker_discs<'a>(
-    p: &'a MpcParams,
-    tp: &'a TickProblem<'_>,
-    k: usize,
-) -> impl Iterator<Item = (DVec2, f64)> + 'a {
-    let walking: &[Walker] = if p.cvm_critical && k > p.n_crit && p.cfg.q_walker > 0.0 {
-        &tp.neighbours.walkers
-    } else {
-        &[]
-    };
-    let t = k as f64 * p.ts;
-    walking
-        .iter()
-        .map(move |w| (w.at(t), p.person_radius + p.extra_hard))
-}
-
 /// Calls `f(k, half-plane, weight_quadratic, weight_linear)` for every obstacle constraint that
 /// the iterate x̄ makes relevant: soft ellipses, hard ellipses, static polygons, the fleet.
 pub(crate) fn for_each_constraint(
@@ -121,12 +103,6 @@ pub(crate) fn for_each_constraint(
             let h = obstacles::disc(c, r, pb, -heading);
             if h.gap < near {
                 f(k, h, HARD_PRICE, HARD_PRICE);
-            }
-        }
-        for (c, r) in walker_discs(p, tp, k) {
-            let h = obstacles::disc(c, r, pb, -heading);
-            if h.gap < near {
-                f(k, h, p.cfg.q_walker, 0.0);
             }
         }
         for poly in tp.statics {

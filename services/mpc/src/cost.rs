@@ -2,7 +2,7 @@
 //! them (§5.3), with the "hard" constraints priced as the QP prices their slacks. SCP keeps the
 //! iterate whose merit is lowest.
 
-use crate::constraints::{fleet_at, hard_discs, walker_discs};
+use crate::constraints::{fleet_at, hard_discs};
 use crate::obstacles;
 use crate::params::MpcParams;
 use crate::problem::TickProblem;
@@ -90,9 +90,6 @@ pub fn merit(p: &MpcParams, tp: &TickProblem<'_>, u: &[Command], x: &[Pose]) -> 
         }
         j += hard_discs(p, tp, kk)
             .map(|(c, r)| priced(HARD_PRICE, q.distance(c) - r))
-            .sum::<f64>();
-        j += walker_discs(p, tp, kk)
-            .map(|(c, r)| p.cfg.q_walker * (r - q.distance(c)).max(0.0).powi(2))
             .sum::<f64>();
         for poly in tp.statics {
             let gap = obstacles::polygon(poly, q).gap;
