@@ -10,7 +10,7 @@ use fonav_shared_types::geometry::closest_on_segment;
 use glam::DVec2;
 
 /// A walker whose path meets the reference at less than this angle walks along it, not across.
-const ALONG_COS: f64 = 0.7071067811865476;
+const ALONG_COS: f64 = std::f64::consts::FRAC_1_SQRT_2;
 /// Slower than this a person is not walking anywhere (the standing detour's business), m/s.
 const WALKING_M_S: f64 = 0.2;
 
