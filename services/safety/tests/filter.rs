@@ -222,10 +222,11 @@ fn a_predicted_turn_towards_the_robot_counts_like_a_track() {
         people_age_s: 0.0,
     };
     let u = Command::new(1.0, 0.0);
-    let mut f = filter();
-    assert_ne!(f.filter(&obs, Some(0), u).1, Intervention::None);
     let mut cfg = Config::default_config();
-    cfg.safety.predictions = false;
-    let mut blind = SafetyFilter::new(SafetyParams::from_config(&cfg));
+    cfg.safety.predictions = true;
+    let mut seeing = SafetyFilter::new(SafetyParams::from_config(&cfg));
+    assert_ne!(seeing.filter(&obs, Some(0), u).1, Intervention::None);
+    // Off (the default): the track alone, harmless.
+    let mut blind = filter();
     assert_eq!(blind.filter(&obs, Some(0), u), (u, Intervention::None));
 }
