@@ -92,11 +92,21 @@ fn the_1_m_gap_between_shelves_is_driven_through_not_frozen_in_front_of() {
 
 #[test]
 fn a_person_standing_on_the_path_is_avoided() {
+    for decisions in ["false", "true"] {
+        standing_person_avoided(decisions);
+    }
+}
+
+/// With `mpc.decisions` on, the go / pass / yield candidates are solved on two threads.
+fn standing_person_avoided(decisions: &str) {
     let text = "name = \"t\"\ndescription = \"t\"\nmap = \"warehouse\"\ntime_limit_s = 40.0\n\
                 [[robots]]\nstart = [1.0, -1.7]\nheading_deg = 90.0\nroute = [12, 11, 10, 9, 8]\n\
                 [[people]]\nstart = [1.0, 4.0]\nroute = [10]\n";
     let s = Scenario::from_toml("t", text).unwrap();
-    let cfg = Config::default_config();
+    let cfg = Config::builder()
+        .set("mpc.decisions", decisions)
+        .build()
+        .unwrap();
     let ep = run(&s, &cfg, true);
     assert_eq!(
         ep.record.end,
@@ -110,7 +120,7 @@ fn a_person_standing_on_the_path_is_avoided() {
         .map(|p| p.position().distance(glam::DVec2::new(1.0, 4.0)))
         .fold(f64::INFINITY, f64::min);
     // Never within the 0.45 m collision distance; it went round, not through.
-    assert!(closest > 0.45, "closest {closest}");
+    assert!(closest > 0.45, "decisions {decisions}: closest {closest}");
 }
 
 #[test]
