@@ -8,7 +8,8 @@
 //! the result is priced with `merit`.
 
 use fonav_mpc::{
-    HARD_PRICE, Instance, MpcParams, ellipse_half_plane, fleet_at, jacobians, polygon_half_plane,
+    HARD_PRICE, Instance, MpcParams, STATIC_PRICE, ellipse_half_plane, fleet_at, jacobians,
+    polygon_half_plane,
 };
 use fonav_shared_types::geometry::closest_on_segment;
 use fonav_shared_types::kinematics::wrap_angle_diff;
@@ -189,11 +190,12 @@ impl TickCost {
 
     /// Σ_j w_j·(F2_j + F2_j²) of the violations `f2` (as [`TickCost::f2`] writes them): the
     /// exact penalties merit adds to f(u), the fleet's critical distance at `mpc.q_fleet_crit`,
-    /// every other hard constraint at [`HARD_PRICE`].
+    /// walls at [`STATIC_PRICE`], people at [`HARD_PRICE`].
     pub fn hard_prices(&self, f2: &[f64]) -> f64 {
         let weights = self.hard.iter().flatten().map(|h| match h {
             Hard::Fleet(_) => self.p.cfg.q_fleet_crit,
-            Hard::Ellipse(_) | Hard::Polygon(_) => HARD_PRICE,
+            Hard::Ellipse(_) => HARD_PRICE,
+            Hard::Polygon(_) => STATIC_PRICE,
         });
         weights.zip(f2).map(|(w, v)| w * (v + v * v)).sum()
     }
@@ -235,6 +237,17 @@ impl TickCost {
                 if i > 0.0 {
                     j += w * i * i;
                     g += 2.0 * w * i * di;
+                }
+            }
+            // The soft part of the static margin (beyond the hard one, `static_relief` inside).
+            if p.static_relief > 0.0 {
+                for poly in &self.statics {
+                    let hp = polygon_half_plane(poly, q);
+                    let depth = (-hp.gap).max(0.0);
+                    if depth > 0.0 {
+                        j += p.cfg.q_static * depth * depth;
+                        g -= 2.0 * p.cfg.q_static * depth * hp.n;
+                    }
                 }
             }
             for c in &self.fleet_soft[k] {
@@ -343,7 +356,7 @@ impl TickCost {
             Hard::Ellipse(e) => ellipse_gap(e, self.p.extra_hard, q),
             Hard::Polygon(i) => {
                 let hp = polygon_half_plane(&self.statics[*i], q);
-                (hp.gap, hp.n)
+                (hp.gap + self.p.static_relief, hp.n)
             }
             Hard::Fleet(c) => {
                 let r = q - *c;

@@ -33,7 +33,7 @@ mod scp;
 
 pub use constraints::fleet_at;
 pub use controller::{InstanceSolution, Mpc};
-pub use cost::HARD_PRICE;
+pub use cost::{HARD_PRICE, STATIC_PRICE};
 pub use decisions::Decision;
 pub use dynamics::{jacobians, rollout};
 pub use instance::{Instance, Recorder};
