@@ -74,20 +74,19 @@ fn a_static_obstacle_is_never_entered() {
 
 #[test]
 fn the_1_m_gap_between_shelves_is_driven_through_not_frozen_in_front_of() {
-    // Leg 10 → 3 passes (−0.2, 3.9) between obstacles[18] and [24], ~1 m apart: an all-hard
-    // 0.45 m margin leaves the robot's centre 0.1 m, and arriving at an angle it stopped there
-    // until the time limit. Hard at 0.3 m (soft to 0.45 m) it gets through.
+    // Leg 10 → 3 passes (−0.2, 3.9) between obstacles[18] and [24], ~1 m apart: with an
+    // all-hard 0.45 m margin the robot's centre had 0.1 m, and arriving at an angle it stopped
+    // there until the time limit (before the reseed when nearly standing, which frees it too).
+    // Hard at 0.3 m, soft to 0.45 m, it gets through without touching either shelf.
     let text = "name = \"t\"\ndescription = \"t\"\nmap = \"warehouse\"\ntime_limit_s = 40.0\n\
                 [[robots]]\nstart = [8.5, 2.3]\nheading_deg = 180.0\nroute = [16, 32, 10, 3]\n";
     let s = Scenario::from_toml("t", text).unwrap();
-    let ends = ["0.3", "0.45"].map(|hard| {
-        let cfg = Config::builder()
-            .set("mpc.static_hard_margin_m", hard)
-            .build()
-            .unwrap();
-        run(&s, &cfg, false).record.end
-    });
-    assert_eq!(ends, [EndReason::Success, EndReason::Timeout]);
+    let cfg = Config::default_config();
+    assert_eq!(cfg.mpc.static_hard_margin_m.get(), 0.3);
+    let ep = run(&s, &cfg, false);
+    assert_eq!(ep.record.end, EndReason::Success);
+    let map = s.map.geometry.inflated(cfg.robot.radius_m.get());
+    assert!(min_static_clearance(&ep, &map) > 0.0);
 }
 
 #[test]
