@@ -1,12 +1,14 @@
 //! fonav's MPC: one per robot, following its reference path while avoiding static polygons, the
 //! predicted ellipses and the other robots' plans. Sequential convex programming on Clarabel
 //! (linearised RK4 unicycle, obstacles as half-planes around the previous iterate, soft terms
-//! as slacks), under a hard per-tick deadline with counted fallbacks.
+//! as slacks), under a hard per-tick deadline with counted fallbacks. Near people it can solve
+//! one problem per [`Decision`] (go, pass right, pass left, yield; `mpc.decisions`) and lets
+//! crossing walkers go first (`mpc.gap_acceptance`).
 //!
 //! The crate's surface is [`Mpc`] (the `Controller`) built from [`MpcParams`], and the recorded
 //! [`Instance`]s that benchmarks re-solve; the rest is exported for the benchmarks' second
 //! solver (PANOC on the same cost): the roll-out and its Jacobians, the input clamp, the
-//! obstacle half-planes and the price of the hard constraints.
+//! obstacle half-planes and the prices of the hard constraints.
 
 #![deny(missing_docs)]
 
