@@ -48,39 +48,51 @@ pub fn yield_point(
         if vw < WALKING_M_S {
             continue;
         }
-        let end = w.at(c.horizon_s);
-        let mut s = 0.0;
-        for j in 0..pts.len() {
-            if j > 0 {
-                s += pts[j].distance(pts[j - 1]);
-            }
-            let q = pts[j];
-            if closest_on_segment(q, w.position, end).distance(q) >= c.contact {
-                continue;
-            }
-            // The first point of the reference on their path: are they crossing it?
-            let (a, b) = (pts[j.saturating_sub(1)], pts[(j + 1).min(pts.len() - 1)]);
-            let Some(t) = (b - a).try_normalize() else {
-                break;
-            };
-            if (t.dot(w.velocity) / vw).abs() > ALONG_COS {
-                break;
-            }
-            let Some((t1, t2)) = occupancy(w, q, c.contact) else {
-                break;
-            };
-            // At the reference speed the robot is within contact of q over [in, out].
-            let (r_in, r_out) = ((s - c.contact) / local.v_ref, (s + c.contact) / local.v_ref);
-            let conflict = r_in < t2 + c.margin_s && r_out > t1 - c.margin_s;
-            let at = s - c.contact - c.gap;
-            let can_stop = at >= speed * speed / (2.0 * c.braking);
-            if conflict && can_stop {
-                stop = Some(stop.map_or(at, |x: f64| x.min(at)));
-            }
-            break;
+        let Some((j, s)) = first_on_path(pts, w, c.horizon_s, c.contact) else {
+            continue;
+        };
+        // The first point of the reference on their path: are they crossing it?
+        let (a, b) = (pts[j.saturating_sub(1)], pts[(j + 1).min(pts.len() - 1)]);
+        let Some(t) = (b - a).try_normalize() else {
+            continue;
+        };
+        if (t.dot(w.velocity) / vw).abs() > ALONG_COS {
+            continue;
+        }
+        let Some((t1, t2)) = occupancy(w, pts[j], c.contact) else {
+            continue;
+        };
+        // At the reference speed the robot is within contact of the point over [in, out].
+        let (r_in, r_out) = ((s - c.contact) / local.v_ref, (s + c.contact) / local.v_ref);
+        let conflict = r_in < t2 + c.margin_s && r_out > t1 - c.margin_s;
+        let at = s - c.contact - c.gap;
+        let can_stop = at >= speed * speed / (2.0 * c.braking);
+        if conflict && can_stop {
+            stop = Some(stop.map_or(at, |x: f64| x.min(at)));
         }
     }
     stop.map(|x| x.max(0.0))
+}
+
+/// The first point of `points` within `contact` of walker `w`'s constant-velocity path over
+/// `horizon_s`: its index and arc length along the points.
+pub(crate) fn first_on_path(
+    points: &[DVec2],
+    w: &Walker,
+    horizon_s: f64,
+    contact: f64,
+) -> Option<(usize, f64)> {
+    let end = w.at(horizon_s);
+    let mut s = 0.0;
+    for (j, &q) in points.iter().enumerate() {
+        if j > 0 {
+            s += q.distance(points[j - 1]);
+        }
+        if closest_on_segment(q, w.position, end).distance(q) < contact {
+            return Some((j, s));
+        }
+    }
+    None
 }
 
 /// When walker `w` is within `r` of `q`: the times (≥ 0) of entering and leaving.

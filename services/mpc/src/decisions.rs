@@ -3,13 +3,13 @@
 //! problem (the route as it is), with hysteresis so that it does not dither (after T-MPC's one
 //! MPC per passing topology, solved in parallel).
 
+use crate::crossing::first_on_path;
 use crate::lane::{Lane, LaneParams, Side};
 use crate::neighbours::{Lean, Neighbours, Walker};
 use crate::params::MpcParams;
 use crate::problem::TickProblem;
 use crate::reference::LocalReference;
 use crate::scp::{Workspace, scp};
-use fonav_shared_types::geometry::closest_on_segment;
 use fonav_shared_types::{Command, Outcome, StaticMap};
 use glam::DVec2;
 use std::time::Instant;
@@ -94,19 +94,16 @@ pub(crate) fn reference_for(
 /// constant-velocity path over the horizon passes within contact distance of, so the plan
 /// stops there; `false` when no walker's path crosses it.
 fn yield_short(local: &mut LocalReference, scene: &Scene<'_>) -> bool {
-    let crossing = local.points.iter().position(|&q| {
-        scene.walkers.iter().any(|w| {
-            closest_on_segment(q, w.position, w.at(scene.horizon_s)).distance(q) < scene.contact
-        })
-    });
-    let Some(k) = crossing else {
+    // The nearest point of the reference on anyone's path, less the gap.
+    let first = scene
+        .walkers
+        .iter()
+        .filter_map(|w| first_on_path(&local.points, w, scene.horizon_s, scene.contact))
+        .map(|(_, arc)| arc)
+        .reduce(f64::min);
+    let Some(arc) = first else {
         return false;
     };
-    // Arc length of point k, less the gap: everything beyond collapses onto that point.
-    let arc: f64 = local.points[..=k]
-        .windows(2)
-        .map(|w| w[0].distance(w[1]))
-        .sum();
     local.stop_at((arc - scene.yield_gap).max(0.0), scene.horizon_s);
     true
 }

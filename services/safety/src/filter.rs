@@ -3,7 +3,7 @@
 
 use crate::bodies::{self, Body};
 use crate::params::SafetyParams;
-use crate::path::{BrakingPath, Steer};
+use crate::path::{BrakingPath, Sample, Steer};
 use fonav_shared_types::{Command, Ellipse, Intervention, Observation, Pose, StaticMap};
 use glam::DVec2;
 
@@ -234,18 +234,8 @@ impl SafetyFilter {
                         continue;
                     }
                     *touched = true;
-                    let towards = e.centre - s.position;
-                    let d = towards.length();
-                    let closing = if d > 0.0 {
-                        s.velocity.dot(towards) / d
-                    } else {
-                        speed
-                    };
-                    if closing > CLOSING {
-                        return Assessment {
-                            contact: Some(s.t),
-                            closing,
-                        };
+                    if let Some(a) = at_fault(s, e.centre) {
+                        return a;
                     }
                 }
             }
@@ -254,23 +244,13 @@ impl SafetyFilter {
                     continue;
                 }
                 let (c, r) = b.at(s.t);
-                let towards = c - s.position;
-                let d = towards.length();
-                if d > r {
+                if c.distance(s.position) > r {
                     continue;
                 }
                 // The first touch decides: after it the robot is in contact anyway.
                 *touched = true;
-                let closing = if d > 0.0 {
-                    s.velocity.dot(towards) / d
-                } else {
-                    speed
-                };
-                if closing > CLOSING {
-                    return Assessment {
-                        contact: Some(s.t),
-                        closing,
-                    };
+                if let Some(a) = at_fault(s, c) {
+                    return a;
                 }
             }
         }
@@ -318,6 +298,22 @@ impl SafetyFilter {
         self.candidates.push(self.p.limits.brake(last, self.p.ts));
         self.candidates.push(Command::new(v_stop, clamped.omega));
     }
+}
+
+/// A touch at sample `s` of a body centred at `centre`: at fault (an [`Assessment`] with a
+/// contact) if the robot moves towards that centre.
+fn at_fault(s: &Sample, centre: DVec2) -> Option<Assessment> {
+    let towards = centre - s.position;
+    let d = towards.length();
+    let closing = if d > 0.0 {
+        s.velocity.dot(towards) / d
+    } else {
+        s.velocity.length()
+    };
+    (closing > CLOSING).then_some(Assessment {
+        contact: Some(s.t),
+        closing,
+    })
 }
 
 /// Whether `q` lies inside (or on) the ellipse `e`.

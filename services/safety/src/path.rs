@@ -85,25 +85,9 @@ impl BrakingPath {
 mod tests {
     use super::*;
 
+    /// The default configuration: limits ±1 m/s², 3 rad/s², 0.5 rad/s; tick 0.2 s.
     fn params() -> SafetyParams {
-        SafetyParams {
-            limits: fonav_shared_types::limits::Limits {
-                v_min: -0.5,
-                v_max: 1.5,
-                omega_max: 0.5,
-                acc_min: -1.0,
-                acc_max: 1.0,
-                alpha_max: 3.0,
-            },
-            ts: 0.2,
-            robot_radius: 0.25,
-            person_radius: 0.2,
-            deviation: 0.4,
-            margin: 0.05,
-            speed_levels: 5,
-            turn_levels: 5,
-            predictions: true,
-        }
+        SafetyParams::from_config(&fonav_rt_config::Config::default_config())
     }
 
     #[test]

@@ -29,6 +29,27 @@ fn person(at: DVec2, step: DVec2) -> Track {
     }
 }
 
+/// The robot at the origin heading +x at `speed`, with these people, plans and forecast.
+fn observation<'a>(
+    speed: f64,
+    people: &'a [Track],
+    fleet: &'a [Plan],
+    age: f64,
+    forecast: &'a ObstacleForecast,
+    prediction: &'a Prediction,
+) -> Observation<'a> {
+    Observation {
+        tick: 0,
+        pose: Pose::new(0.0, 0.0, 0.0),
+        last_command: Command::new(speed, 0.0),
+        people,
+        obstacles: forecast,
+        prediction,
+        fleet,
+        people_age_s: age,
+    }
+}
+
 fn decide(
     f: &mut SafetyFilter,
     speed: f64,
@@ -38,16 +59,7 @@ fn decide(
     proposed: Command,
 ) -> (Command, Intervention) {
     let (forecast, prediction) = (ObstacleForecast::default(), Prediction::default());
-    let obs = Observation {
-        tick: 0,
-        pose: Pose::new(0.0, 0.0, 0.0),
-        last_command: Command::new(speed, 0.0),
-        people,
-        obstacles: &forecast,
-        prediction: &prediction,
-        fleet,
-        people_age_s: age,
-    };
+    let obs = observation(speed, people, fleet, age, &forecast, &prediction);
     f.filter(&obs, Some(0), proposed)
 }
 
@@ -74,16 +86,7 @@ fn a_command_whose_braking_reaches_a_person_is_replaced_by_a_safe_slower_one() {
     let people = [person(DVec2::new(1.4, 0.0), DVec2::ZERO)];
     let s0 = Pose::new(0.0, 0.0, 0.0);
     let (forecast, prediction) = (ObstacleForecast::default(), Prediction::default());
-    let obs = Observation {
-        tick: 0,
-        pose: s0,
-        last_command: Command::new(1.0, 0.0),
-        people: &people,
-        obstacles: &forecast,
-        prediction: &prediction,
-        fleet: &[],
-        people_age_s: 0.0,
-    };
+    let obs = observation(1.0, &people, &[], 0.0, &forecast, &prediction);
     f.prepare(&obs, Some(0));
     let keep = f.assess(s0, Command::new(1.0, 0.0));
     assert!((keep.contact.unwrap() - 0.85).abs() < 1e-9, "{keep:?}");
@@ -211,16 +214,7 @@ fn a_predicted_turn_towards_the_robot_counts_like_a_track() {
         slots: (0..=20).map(|k| vec![ellipse(k)]).collect(),
     };
     let prediction = Prediction::default();
-    let obs = Observation {
-        tick: 0,
-        pose: Pose::new(0.0, 0.0, 0.0),
-        last_command: Command::new(1.0, 0.0),
-        people: &people,
-        obstacles: &forecast,
-        prediction: &prediction,
-        fleet: &[],
-        people_age_s: 0.0,
-    };
+    let obs = observation(1.0, &people, &[], 0.0, &forecast, &prediction);
     let u = Command::new(1.0, 0.0);
     let mut cfg = Config::default_config();
     cfg.safety.predictions = true;
