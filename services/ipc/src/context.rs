@@ -57,6 +57,7 @@ pub struct NodeContext {
     kind: ProcessKind,
     source: u32,
     shutdown: Arc<AtomicBool>,
+    parent: u32,
     heartbeat: Publisher<Ipc, Heartbeat, ()>,
     beats: u64,
     last_beat_ns: u64,
@@ -96,6 +97,7 @@ impl NodeContext {
             kind,
             source: kind.source_id(instance),
             shutdown,
+            parent: std::os::unix::process::parent_id(),
             heartbeat,
             beats: 0,
             last_beat_ns: 0,
@@ -115,6 +117,12 @@ impl NodeContext {
     /// False once SIGTERM or SIGINT arrived.
     pub fn running(&self) -> bool {
         !self.shutdown.load(Ordering::Relaxed)
+    }
+
+    /// True once the process that started this one has died (this one was re-parented): a
+    /// SIGTERM then came from the supervisor's death signal, not from a stop.
+    pub fn orphaned(&self) -> bool {
+        std::os::unix::process::parent_id() != self.parent
     }
 
     /// Publishes a heartbeat (at most every 50 ms); `tick` is the last tick handled.

@@ -6,7 +6,7 @@ use std::process::Command;
 /// dies, even by SIGKILL, instead of running on unsupervised under init; one whose supervisor
 /// died before the signal was armed exits at once. Linux sends it when the *thread* that forked
 /// exits: the supervisor spawns and restarts from the one thread that polls.
-pub(crate) fn die_with_parent(cmd: &mut Command) {
+pub fn die_with_parent(cmd: &mut Command) {
     use std::os::unix::process::CommandExt;
     let parent = std::process::id();
     // SAFETY: between fork and exec the closure makes only async-signal-safe calls (prctl(2),

@@ -1,12 +1,10 @@
 //! `fonav-supervisor --launch FILE`: runs a launch file until its main process exits or Ctrl-C.
-//! Exit codes: 0 done, 1 a runtime failure, 2 a bad launch file.
+//! Exit codes: 0 done (the main process exited with 0, or a stop was asked), 1 a runtime
+//! failure or a main process that failed, 2 a bad launch file.
 
 use clap::Parser;
-use fonav_supervisor::systemd::{self, Watchdog};
-use fonav_supervisor::{Event, LaunchSpec, Supervisor};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
+use fonav_supervisor::LaunchSpec;
+use fonav_supervisor::systemd;
 
 /// Launch and supervise fonav's services.
 #[derive(Debug, Parser)]
@@ -42,39 +40,5 @@ fn main() {
         );
         return;
     }
-    let stop = Arc::new(AtomicBool::new(false));
-    for sig in [signal_hook::consts::SIGTERM, signal_hook::consts::SIGINT] {
-        let _ = signal_hook::flag::register(sig, Arc::clone(&stop));
-    }
-    let mut sup = match Supervisor::start(spec) {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("fonav-supervisor: {e}");
-            std::process::exit(e.exit_code());
-        }
-    };
-    let mut watchdog = Watchdog::from_env();
-    watchdog.ready();
-    while !stop.load(Ordering::Relaxed) {
-        match sup.poll() {
-            Ok(events) => {
-                // Fed only from here: a loop that stops polling stops feeding.
-                watchdog.feed();
-                for e in &events {
-                    eprintln!("fonav-supervisor: {e:?}");
-                }
-                if events.iter().any(|e| matches!(e, Event::MainExited { .. })) {
-                    break;
-                }
-            }
-            Err(e) => {
-                eprintln!("fonav-supervisor: {e}");
-                sup.stop_all();
-                std::process::exit(1);
-            }
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    watchdog.stopping();
-    sup.stop_all();
+    std::process::exit(fonav_supervisor::serve(spec));
 }

@@ -112,7 +112,8 @@ impl Proc {
 }
 
 /// Something that happened during [`Supervisor::poll`].
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(tag = "event", rename_all = "kebab-case")]
 pub enum Event {
     /// A process died (exit code, or None when killed by a signal).
     Died {

@@ -10,7 +10,9 @@
 //!   `deadlines.command_timeout_s`, then brakes within the base's acceleration limits.
 //!
 //! Episodes chain until `--episodes` or `--duration` is reached; each is appended to
-//! `<run dir>/records.jsonl`, and `<run dir>/world.json` gets the run's totals.
+//! `<run dir>/records.jsonl`, and `<run dir>/world.json` gets the run's totals. The episode in
+//! progress is journaled tick by tick (`episode.jsonl`, see [`Journal`]): a world restarted
+//! after its own death or its supervisor's steps those ticks again and goes on from there.
 //!
 //! The per-tick logic is [`WorldMachine`] (no iceoryx2, time an argument); this file holds the
 //! arguments and the iceoryx2 loop around it.
@@ -18,12 +20,14 @@
 #![deny(missing_docs)]
 
 mod error;
+mod journal;
 mod machine;
 mod ready;
 mod totals;
 pub mod watchdog;
 
 pub use error::WorldError;
+pub use journal::{JOURNAL_FILE, Journal, JournalTick, JournalTickRef};
 pub use machine::{CommandIn, Poll, Received, RunPlan, WorldMachine};
 pub use totals::WorldTotals;
 
@@ -132,6 +136,7 @@ struct Loop<'a> {
     latency: Latency,
     records: File,
     records_path: PathBuf,
+    journal: Journal,
 }
 
 /// Runs the world until its episodes are done (or SIGTERM); returns the totals.
@@ -176,7 +181,16 @@ pub fn run(args: &WorldArgs) -> Result<WorldTotals, WorldError> {
         args.duration_s,
         tick_s,
     );
+    let episode = totals.episodes;
     let mut machine = WorldMachine::new(scenario, config, plan, totals, monotonic_ns());
+    let replayed = machine.resume_episode(&Journal::load(&run_dir, episode));
+    if replayed > 0 {
+        tracing::warn!(
+            "resumed episode {episode} at tick {} after stepping its {replayed} journaled ticks \
+             again",
+            machine.tick()
+        );
+    }
     let mut lp = Loop {
         ctx,
         ports: &ports,
@@ -184,8 +198,17 @@ pub fn run(args: &WorldArgs) -> Result<WorldTotals, WorldError> {
         latency,
         records,
         records_path,
+        journal: Journal::new(&run_dir),
     };
     lp.drive(&mut machine, &run_dir)?;
+    if lp.ctx.orphaned() {
+        // The episode in progress stays in the journal for the world that takes over.
+        tracing::warn!(
+            "the supervisor died: leaving episode {} to the next world",
+            episode
+        );
+        return Ok(machine.settle().clone());
+    }
     let totals = machine.settle();
     totals.save(&run_dir)?;
     Ok(totals.clone())
@@ -197,9 +220,12 @@ impl Loop<'_> {
         let lockstep = self.ctx.args.lockstep;
         loop {
             if !self.ctx.running() {
-                if let Some(record) = m.end_episode() {
-                    self.write_record(&record)?;
-                    m.settle().save(run_dir)?;
+                // Stopped by its supervisor, the run ends here; orphaned (the supervisor died),
+                // the episode is left to the journal, as after this world's own death.
+                if !self.ctx.orphaned()
+                    && let Some(record) = m.end_episode()
+                {
+                    self.end_episode(m, &record, run_dir)?;
                 }
                 return Ok(());
             }
@@ -218,9 +244,13 @@ impl Loop<'_> {
             }
             let ended = m.step();
             self.ctx.beat(m.tick());
-            if let Some(record) = ended {
-                self.write_record(&record)?;
-                m.settle().save(run_dir)?;
+            match ended {
+                Some(record) => self.end_episode(m, &record, run_dir)?,
+                None => {
+                    if let Some(t) = m.journal_tick() {
+                        self.journal.append(&t)?;
+                    }
+                }
             }
         }
     }
@@ -295,6 +325,19 @@ impl Loop<'_> {
             }
         }
         Ok(())
+    }
+
+    /// An episode ended: its record, then the totals, then no more journal (a death between
+    /// the first two writes the record twice, never loses it).
+    fn end_episode(
+        &mut self,
+        m: &mut WorldMachine,
+        record: &EpisodeRecord,
+        run_dir: &Path,
+    ) -> Result<(), WorldError> {
+        self.write_record(record)?;
+        m.settle().save(run_dir)?;
+        self.journal.clear()
     }
 
     /// Appends an episode's record to `records.jsonl`.

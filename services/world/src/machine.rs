@@ -9,6 +9,7 @@
 //! [`step`](WorldMachine::step) advances the world, returning the episode's record when it ended.
 
 use crate::error::WorldError;
+use crate::journal::{JournalTick, JournalTickRef};
 use crate::totals::WorldTotals;
 use crate::watchdog::{CommandWatchdog, WatchdogCounts};
 use fonav_rt_config::Config;
@@ -319,6 +320,61 @@ impl WorldMachine {
             return self.end_episode();
         }
         None
+    }
+
+    /// The tick [`step`](Self::step) just stepped, for the journal (while the episode runs).
+    pub fn journal_tick(&mut self) -> Option<JournalTickRef<'_>> {
+        self.stepper.as_ref()?;
+        let tick = self.tick.checked_sub(1)?;
+        let now = self.watchdog.counts();
+        self.totals.settle(self.earlier, now, &self.docking);
+        Some(JournalTickRef {
+            episode: self.episode,
+            tick,
+            commands: &self.cmd,
+            outcomes: &self.outcome,
+            totals: &self.totals,
+        })
+    }
+
+    /// Steps again the ticks a dead world journaled for the episode that follows the saved
+    /// totals, with their commands, and goes on from the state and totals after the last one;
+    /// returns how many ticks were stepped. Call it before the first [`next_tick`]; a journal
+    /// that does not start at the saved tick count is refused (the episode starts afresh).
+    ///
+    /// [`next_tick`]: Self::next_tick
+    pub fn resume_episode(&mut self, ticks: &[JournalTick]) -> usize {
+        let n = self.robots();
+        let fits = |t: &JournalTick| t.commands.len() == n && t.outcomes.len() == n;
+        let Some(last) = ticks.last() else {
+            return 0;
+        };
+        if self.stepper.is_some()
+            || ticks[0].episode != self.episode
+            || ticks[0].tick != self.tick
+            || !ticks.iter().all(fits)
+            || self.next_tick().is_none()
+        {
+            tracing::warn!("the journal does not follow world.json: the episode starts afresh");
+            self.stepper = None;
+            return 0;
+        }
+        let Some(stepper) = self.stepper.as_mut() else {
+            return 0;
+        };
+        for t in ticks {
+            stepper.step(&t.commands, &t.outcomes);
+        }
+        // One more world took this run over than the dead one had counted.
+        self.totals = last.totals.clone();
+        self.totals.resumed += 1;
+        self.earlier = self.totals.watchdog_counts();
+        self.docking.clone_from(&self.totals.docking);
+        self.docking.resize(n, 0);
+        // The first tick of this world is the one after the journal's, due at once.
+        self.tick = last.tick + 1;
+        self.first_tick = self.tick;
+        ticks.len()
     }
 
     /// Ends the running episode where it stands (also on shutdown) and returns its record.

@@ -31,8 +31,8 @@ pub struct WorldTotals {
     pub late_commands: u64,
     /// True when lockstep.
     pub lockstep: bool,
-    /// Times a restarted world of this run resumed from the totals an earlier one saved at the
-    /// end of an episode (fault injection).
+    /// Times a restarted world took this run over from the totals an earlier one saved at the
+    /// end of an episode, and from the journal of the episode it left (fault injection).
     #[serde(default)]
     pub resumed: u32,
     /// Each robot's docking index on its reference path as its MPC last reported it, in the

@@ -4,18 +4,18 @@
 //! heartbeat, in an HdrHistogram), the MPCs' degraded ticks, the bases' timeout brakes,
 //! collisions, missed commands, hangs and the iceoryx2 files left after the run.
 
+mod inner;
+mod outer;
+
 use crate::error::CliError;
 use crate::run::{self, Precision, RunArgs};
 use fonav_harness::{ConfigLayers, PredictorKind};
-use fonav_supervisor::{Event, ProcState, Supervisor};
 use hdrhistogram::Histogram;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use std::collections::HashMap;
 use std::path::PathBuf;
-use std::sync::atomic::Ordering;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// Arguments of `fonav chaos`.
 #[derive(Debug, Clone, clap::Args)]
@@ -26,15 +26,18 @@ pub struct ChaosArgs {
     /// How long the campaign runs (e.g. `5m`, `90s`).
     #[arg(long, default_value = "5m", value_parser = run::parse_duration)]
     pub duration: f64,
-    /// What to kill: `random` (predictor, grouper or any MPC), `all` (those and the world), or a
-    /// comma list of names (`predictor`, `grouper`, `mpc` = every MPC, `mpc-1`, `world`).
+    /// What to kill: `random` (predictor, grouper or any MPC), `all` (those and the world), a
+    /// comma list of names (`predictor`, `grouper`, `mpc` = every MPC, `mpc-1`, `world`), or
+    /// `supervisor` (the supervisor itself, run as a process; the campaign restarts it as
+    /// systemd would, and every service dies and restarts with it).
     #[arg(long, default_value = "random")]
     pub kill: String,
     /// Kills per minute (`10/min`, `0.5/s`, or a plain number per minute).
     #[arg(long, default_value = "10/min", value_parser = parse_rate)]
     pub rate: f64,
     /// Keep each killed service down this long before the supervisor restarts it (an outage
-    /// rather than a crash; e.g. `2s`). Recovery is then timed from the end of the outage.
+    /// rather than a crash; e.g. `2s`; with `--kill supervisor`, systemd's `RestartSec=`).
+    /// Recovery is then timed from the end of the outage.
     #[arg(long, default_value = "0s", value_parser = parse_down)]
     pub down: f64,
     /// Seed of the scenario's episodes and of the kill schedule.
@@ -128,12 +131,20 @@ struct ChaosReport {
     collisions: usize,
     episodes: u32,
     ticks: u64,
+    /// Times a restarted world resumed the run from `world.json` and the episode journal.
+    world_resumed: u32,
     hangs: usize,
+    /// Services restarted by the supervisor(s).
     restarts: u32,
+    /// Supervisors restarted by the harness (`--kill supervisor`, standing in for systemd).
+    supervisor_restarts: u32,
     leftover_shm_files: usize,
     run_dir: String,
     kill_log: Vec<Kill>,
 }
+
+/// `--kill supervisor`: the supervisor itself (see [`outer`]).
+const SUPERVISOR: &str = "supervisor";
 
 /// The services `--kill` names, checked against the launch file.
 fn targets(kill: &str, names: &[String]) -> Result<Vec<String>, CliError> {
@@ -144,6 +155,15 @@ fn targets(kill: &str, names: &[String]) -> Result<Vec<String>, CliError> {
             .cloned()
             .collect()
     };
+    if kill.split(',').any(|w| w.trim() == SUPERVISOR) {
+        if kill.trim() != SUPERVISOR {
+            return Err(CliError::Usage(format!(
+                "--kill {kill}: `supervisor` runs a campaign of its own (the supervisor then runs \
+                 as a process, and its death takes every service with it)"
+            )));
+        }
+        return Ok(vec![SUPERVISOR.to_string()]);
+    }
     let out = match kill {
         "random" => services(false),
         "all" => services(true),
@@ -188,6 +208,18 @@ fn schedule(duration_s: f64, per_min: f64, down_s: f64, rng: &mut ChaCha8Rng) ->
         .collect()
 }
 
+/// What a campaign's loop hands back for the report.
+struct Campaign {
+    kills: Vec<Kill>,
+    hangs: usize,
+    /// How the world exited (`None`: interrupted).
+    main_code: Option<Option<i32>>,
+    /// Service restarts by the supervisor(s).
+    restarts: u32,
+    /// Supervisor restarts by the harness (`--kill supervisor`).
+    supervisor_restarts: u32,
+}
+
 /// Runs the campaign and prints its report.
 pub fn run(args: &ChaosArgs) -> Result<(), CliError> {
     let run_args = RunArgs {
@@ -208,83 +240,18 @@ pub fn run(args: &ChaosArgs) -> Result<(), CliError> {
     let targets = targets(&args.kill, &names)?;
     let mut rng = ChaCha8Rng::seed_from_u64(args.seed ^ 0xC4A0_5EED);
     let times = schedule(args.duration, args.rate, args.down, &mut rng);
-
-    let stop = run::stop_flag();
     let t0 = Instant::now();
-    let mut sup = Supervisor::start(p.spec.clone()).map_err(|e| CliError::Run(e.to_string()))?;
     let bar = run::status_bar(args.json);
-    let (mut main_code, mut hangs) = (None, 0usize);
-    let mut kills: Vec<Kill> = Vec::new();
-    // Service → index in `kills` of its kill still waiting for the new instance's heartbeat.
-    let mut waiting: HashMap<String, (usize, Instant)> = HashMap::new();
-    let mut next = 0;
-    // The pipeline's clock starts when the world is ready; kills count from the first tick.
-    let mut started: Option<Instant> = None;
-    while !stop.load(Ordering::Relaxed) {
-        for e in sup.poll().map_err(|e| CliError::Run(e.to_string()))? {
-            match e {
-                Event::MainExited { code } => main_code = Some(code),
-                Event::Hung { name } => {
-                    tracing::warn!("{name} hung and was killed");
-                    hangs += 1;
-                }
-                Event::Recovered { name, .. } => {
-                    if let Some((i, from)) = waiting.remove(&name) {
-                        let back = Instant::now().saturating_duration_since(from);
-                        kills[i].recovery_s = Some(back.as_secs_f64());
-                    }
-                }
-                Event::Died { .. } => {}
-            }
-        }
-        if main_code.is_some() {
-            break;
-        }
-        let world_ticking = sup.procs.iter().any(|q| q.spec.main && q.tick > 0);
-        if started.is_none() && world_ticking {
-            started = Some(Instant::now());
-        }
-        if let Some(s) = started
-            && next < times.len()
-            && s.elapsed().as_secs_f64() >= times[next]
-        {
-            next += 1;
-            let up: Vec<&String> = targets
-                .iter()
-                .filter(|n| !waiting.contains_key(*n))
-                .filter(|n| {
-                    sup.procs
-                        .iter()
-                        .any(|q| &q.spec.name == *n && q.state == ProcState::Running)
-                })
-                .collect();
-            if !up.is_empty() {
-                let name = up[rng.random_range(0..up.len())].clone();
-                let down = Duration::from_secs_f64(args.down);
-                if sup.kill_for(&name, down) {
-                    waiting.insert(name.clone(), (kills.len(), Instant::now() + down));
-                    kills.push(Kill {
-                        at_s: s.elapsed().as_secs_f64(),
-                        name,
-                        recovery_s: None,
-                    });
-                }
-            }
-        }
-        bar.set_message(format!(
-            "kills {}/{} | {}",
-            kills.len(),
-            times.len(),
-            run::status_line(&sup)
-        ));
-        bar.tick();
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    let campaign = if targets == [SUPERVISOR] {
+        outer::campaign(&p, &times, args.down, &bar)?
+    } else {
+        inner::campaign(&p, &targets, &times, args.down, &mut rng, &bar)?
+    };
     bar.finish_and_clear();
-    let c = run::collect(&p, sup, main_code, t0)?;
+    let c = run::read_back(&p, campaign.main_code, t0, campaign.restarts)?;
     let mut h = Histogram::<u64>::new_with_bounds(1, 600_000_000, 3)
         .map_err(|e| CliError::Run(e.to_string()))?;
-    for k in &kills {
+    for k in &campaign.kills {
         if let Some(r) = k.recovery_s {
             let _ = h.record(((r * 1e6) as u64).max(1));
         }
@@ -296,7 +263,7 @@ pub fn run(args: &ChaosArgs) -> Result<(), CliError> {
         seed: args.seed,
         duration_s: args.duration,
         down_s: args.down,
-        kills: kills.len(),
+        kills: campaign.kills.len(),
         recovered: h.len() as usize,
         recovery_p50_s: s(0.5),
         recovery_p99_s: s(0.99),
@@ -312,11 +279,13 @@ pub fn run(args: &ChaosArgs) -> Result<(), CliError> {
         collisions: c.records.iter().filter(|r| r.collision.is_some()).count(),
         episodes: t.episodes,
         ticks: t.ticks,
-        hangs,
+        world_resumed: t.resumed,
+        hangs: campaign.hangs,
         restarts: c.restarts,
+        supervisor_restarts: campaign.supervisor_restarts,
         leftover_shm_files: c.leftovers,
         run_dir: p.dir.display().to_string(),
-        kill_log: kills,
+        kill_log: campaign.kills,
     };
     let text = serde_json::to_string_pretty(&report).map_err(|e| CliError::Run(e.to_string()))?;
     let path = p.dir.join("chaos.json");
@@ -373,6 +342,14 @@ fn print_report(r: &ChaosReport) {
         r.degraded_ticks,
         r.leftover_shm_files
     );
+    if r.supervisor_restarts > 0 || r.world_resumed > 0 {
+        say!(
+            "  supervisor started again {} times; the world took the run over {} times (episode \
+             journal)",
+            r.supervisor_restarts,
+            r.world_resumed
+        );
+    }
     let mut by: std::collections::BTreeMap<&str, (usize, f64)> = Default::default();
     for k in &r.kill_log {
         let e = by.entry(k.name.as_str()).or_default();
@@ -439,5 +416,9 @@ mod tests {
         );
         let e = targets("planner", &names).unwrap_err().to_string();
         assert!(e.contains("no service `planner`"), "{e}");
+        // The supervisor is no service of the launch file, and runs a campaign of its own.
+        assert_eq!(targets("supervisor", &names).unwrap(), vec!["supervisor"]);
+        let e = targets("supervisor,mpc", &names).unwrap_err().to_string();
+        assert!(e.contains("campaign of its own"), "{e}");
     }
 }

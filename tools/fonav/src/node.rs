@@ -1,6 +1,7 @@
 //! `fonav node <service>`: runs one service of the pipeline in this process. The supervisor of
 //! `fonav run` starts its children this way, so that one `fonav` executable is all a run needs;
-//! the `fonav-world` and `fonav-node` binaries run the same code for deployments.
+//! the `fonav-world`, `fonav-node` and `fonav-supervisor` binaries run the same code for
+//! deployments.
 
 use crate::error::CliError;
 use fonav_node::{grouper, mpc, predictor};
@@ -16,6 +17,13 @@ pub enum NodeCommand {
     Grouper(fonav_node::NodeArgs),
     /// One robot's MPC.
     Mpc(mpc::MpcArgs),
+    /// The supervisor of a launch file as a process of its own (what `fonav-supervisor` runs;
+    /// `fonav chaos --kill supervisor` starts it this way).
+    Supervisor {
+        /// The launch file.
+        #[arg(long)]
+        launch: std::path::PathBuf,
+    },
 }
 
 /// Runs the service until it is done or stopped.
@@ -26,5 +34,13 @@ pub fn run(cmd: &NodeCommand) -> Result<(), CliError> {
         NodeCommand::Predictor(a) => predictor::run(a).map_err(CliError::from),
         NodeCommand::Grouper(a) => grouper::run(a).map_err(CliError::from),
         NodeCommand::Mpc(a) => mpc::run(a).map_err(CliError::from),
+        NodeCommand::Supervisor { launch } => {
+            let spec = fonav_supervisor::LaunchSpec::load(launch)
+                .map_err(|e| CliError::Usage(format!("--launch: {e}")))?;
+            match fonav_supervisor::serve(spec) {
+                0 => Ok(()),
+                code => std::process::exit(code),
+            }
+        }
     }
 }

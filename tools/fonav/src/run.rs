@@ -225,6 +225,17 @@ pub(crate) fn collect(
     sup.stop_all();
     let restarts: u32 = sup.procs.iter().map(|p| p.restarts).sum();
     drop(sup);
+    read_back(p, main_code, t0, restarts)
+}
+
+/// [`collect`] once every process of the run has stopped: `restarts` as the supervisors
+/// counted them.
+pub(crate) fn read_back(
+    p: &Prepared,
+    main_code: Option<Option<i32>>,
+    t0: Instant,
+    restarts: u32,
+) -> Result<Collected, CliError> {
     let leftovers = fonav_supervisor::remove_shm_leftovers(&p.spec.prefix);
     if leftovers > 0 {
         tracing::warn!(

@@ -163,3 +163,61 @@ fn with_the_grouper_or_predictor_down_the_mpcs_keep_driving_degraded() {
     assert_eq!(n("leftover_shm_files"), 0.0, "{r}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Issue 20: the supervisor itself SIGKILLed 3 times in 30 s, restarted by the campaign as
+/// systemd would. Every time the whole pipeline must come back, the world must go on with the
+/// episode in progress from its journal (one record whose 150 ticks span every kill, not an
+/// episode replayed from its start), and nothing may be left in shared memory.
+#[test]
+fn three_supervisor_kills_lose_no_tick_of_the_episode_in_progress() {
+    let dir = std::env::temp_dir().join(format!("fonav-chaos-sup-{}", std::process::id()));
+    let out = Command::new(env!("CARGO_BIN_EXE_fonav"))
+        .args([
+            "chaos",
+            "--scenario",
+            "long-term",
+            "--duration",
+            "30s",
+            "--rate",
+            "6/min",
+            "--kill",
+            "supervisor",
+            "--seed",
+            "3",
+            "--json",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .expect("fonav runs");
+    assert!(
+        out.status.success(),
+        "fonav chaos failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    let n = |k: &str| {
+        r[k].as_f64()
+            .unwrap_or_else(|| panic!("{k} missing in {r}"))
+    };
+    // floor(30 s · 6/min) = 3 kills, each followed by a new supervisor and a resumed world.
+    assert_eq!(n("kills"), 3.0, "{r}");
+    assert_eq!(n("recovered"), 3.0, "{r}");
+    assert_eq!(n("supervisor_restarts"), 3.0, "{r}");
+    assert_eq!(n("world_resumed"), 3.0, "{r}");
+    assert_eq!(n("hangs"), 0.0, "{r}");
+    assert_eq!(n("collisions"), 0.0, "{r}");
+    assert_eq!(n("missed_commands"), 0.0, "{r}");
+    assert_eq!(n("leftover_shm_files"), 0.0, "{r}");
+    // 30 s of 0.2 s ticks, all in the one long-term episode (200 s limit) the kills cut into.
+    assert_eq!(n("ticks"), 150.0, "{r}");
+    let run_dir = std::path::Path::new(r["run_dir"].as_str().expect("run_dir"));
+    let records = std::fs::read_to_string(run_dir.join("records.jsonl")).expect("records");
+    let lines: Vec<&str> = records.lines().collect();
+    assert_eq!(lines.len(), 1, "{records}");
+    let record: Value = serde_json::from_str(lines[0]).expect("a record");
+    assert_eq!(record["ticks"], 150, "{}", lines[0]);
+    // The episode ended, so its journal is gone.
+    assert!(!run_dir.join("episode.jsonl").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

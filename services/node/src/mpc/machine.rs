@@ -57,6 +57,8 @@ pub struct StateIn {
     pub done: bool,
     /// The docking index the base kept (0 at an episode's start).
     pub docking: u32,
+    /// When the world published it (a restarted world publishes its first tick again).
+    pub stamp_ns: u64,
 }
 
 /// What is sent for a tick: the plan first (to the other robots), then the command (to the
@@ -100,6 +102,7 @@ struct Pending {
     pose: Pose,
     last: Command,
     arrived_ns: u64,
+    stamp_ns: u64,
 }
 
 /// One robot's MPC service logic (see the module docs).
@@ -125,6 +128,9 @@ pub struct Machine<C> {
     prediction: Prediction,
     pending: Option<Pending>,
     answered: Option<u64>,
+    // The stamp of the state answered last: the same tick stamped anew comes from a world that
+    // resumed the episode after its death.
+    answered_stamp: u64,
     episode: Option<u32>,
     warned_degraded: bool,
 }
@@ -160,6 +166,7 @@ impl<C: Resumable> Machine<C> {
             prediction: Prediction::default(),
             pending: None,
             answered: None,
+            answered_stamp: 0,
             episode: None,
             warned_degraded: false,
         }
@@ -171,11 +178,13 @@ impl<C: Resumable> Machine<C> {
     }
 
     /// A state arrived at `arrived_ns`. A new episode, or a tick older than the last answered
-    /// (a restarted world replays its predecessor's episode), resets the controller and resumes
-    /// at the base's docking index; a done robot, or a tick already answered, is not planned.
+    /// or the same one stamped anew (a restarted world), resets the controller and resumes at
+    /// the base's docking index; a done robot, or a tick already answered, is not planned.
     pub fn on_state(&mut self, s: &StateIn, arrived_ns: u64) {
         let tick = s.tick;
-        let replayed = self.answered.is_some_and(|a| tick < a);
+        let replayed = self
+            .answered
+            .is_some_and(|a| tick < a || (tick == a && s.stamp_ns != self.answered_stamp));
         if self.episode != Some(s.episode) || replayed {
             // A new task, no plans from the last one, and the progress the base kept (0 at
             // the episode's start). A restarted world goes on from an earlier tick.
@@ -193,6 +202,7 @@ impl<C: Resumable> Machine<C> {
                 pose: s.pose,
                 last: s.last,
                 arrived_ns,
+                stamp_ns: s.stamp_ns,
             });
         }
     }
@@ -244,6 +254,7 @@ impl<C: Resumable> Machine<C> {
         }
         let answer = self.plan(&p);
         self.answered = Some(p.tick);
+        self.answered_stamp = p.stamp_ns;
         self.pending = None;
         Step::Send(answer)
     }

@@ -240,5 +240,6 @@ fn decode_state(s: &RobotState) -> Result<StateIn, WireError> {
         last,
         done,
         docking: s.docking,
+        stamp_ns: s.header.stamp_ns,
     })
 }

@@ -477,4 +477,5 @@ fn a_stopped_episode_ends_where_it_stands() {
     assert_eq!((t.episodes, t.ticks), (1, 2));
 }
 
+mod journal;
 mod safety;

@@ -118,6 +118,7 @@ fn state(tick: u64, episode: u32, episode_tick: u64) -> StateIn {
         last: Command::default(),
         done: false,
         docking: 0,
+        stamp_ns: 1_000 + tick,
     }
 }
 
@@ -302,6 +303,22 @@ fn a_replayed_tick_resets_and_is_planned_but_an_answered_one_is_not() {
     assert_eq!(
         (m.controller().resets, &m.controller().resumed[..]),
         (3, &[0, 4][..])
+    );
+    // A world that resumed the episode after its death publishes tick 5 again, stamped anew:
+    // it is answered again, from the docking index its journal kept.
+    m.on_state(
+        &StateIn {
+            docking: 5,
+            stamp_ns: 9_999,
+            ..state(5, 0, 5)
+        },
+        T0,
+    );
+    let a = send(m.step(T0));
+    assert_eq!(a.tick, 5);
+    assert_eq!(
+        (m.controller().resets, &m.controller().resumed[..]),
+        (4, &[0, 4, 5][..])
     );
 }
 
