@@ -10,6 +10,7 @@ mod outer;
 use crate::error::CliError;
 use crate::run::{self, Precision, RunArgs};
 use fonav_harness::{ConfigLayers, PredictorKind};
+use fonav_sim::metrics::Summary;
 use hdrhistogram::Histogram;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -129,6 +130,9 @@ struct ChaosReport {
     /// timeout, and no brake.
     missed_commands: u64,
     collisions: usize,
+    /// Collisions the robot caused (it closed in faster than `eval.passive_speed_m_s`); the
+    /// rest are people walking into a robot that stood or backed away.
+    at_fault_collisions: usize,
     episodes: u32,
     ticks: u64,
     /// Times a restarted world resumed the run from `world.json` and the episode journal.
@@ -277,6 +281,7 @@ pub fn run(args: &ChaosArgs) -> Result<(), CliError> {
             .missed_commands
             .saturating_sub(t.held_commands + t.braked_ticks),
         collisions: c.records.iter().filter(|r| r.collision.is_some()).count(),
+        at_fault_collisions: at_fault(&c.summary),
         episodes: t.episodes,
         ticks: t.ticks,
         world_resumed: t.resumed,
@@ -296,6 +301,12 @@ pub fn run(args: &ChaosArgs) -> Result<(), CliError> {
     }
     print_report(&report);
     Ok(())
+}
+
+/// Collisions the robot was at fault in, back from the summary's share of runs.
+fn at_fault(s: &Summary) -> usize {
+    s.at_fault_collision_pct
+        .map_or(0, |p| (p * s.runs as f64 / 100.0).round() as usize)
 }
 
 fn print_report(r: &ChaosReport) {
@@ -321,10 +332,11 @@ fn print_report(r: &ChaosReport) {
         }
     );
     say!(
-        "  {} episodes, {} ticks: collisions {}, hangs {}, restarts {}",
+        "  {} episodes, {} ticks: collisions {} ({} at fault), hangs {}, restarts {}",
         r.episodes,
         r.ticks,
         r.collisions,
+        r.at_fault_collisions,
         r.hangs,
         r.restarts
     );
