@@ -52,7 +52,7 @@ impl WorldTotals {
             Some(mut t) => {
                 t.resumed += 1;
                 tracing::warn!(
-                    "resuming after episode {} (tick {}): a previous world of this run died",
+                    "a previous world of this run died after {} finished episodes ({} ticks): resuming",
                     t.episodes,
                     t.ticks
                 );
