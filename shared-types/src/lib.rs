@@ -5,6 +5,7 @@
 
 #![deny(missing_docs)]
 
+mod cpu_time;
 pub mod domain;
 pub mod geometry;
 pub mod kinematics;
@@ -17,6 +18,7 @@ pub mod traits;
 pub mod units;
 pub mod wire;
 
+pub use cpu_time::thread_cpu_ns;
 pub use domain::{Command, Ellipse, ObstacleForecast, Plan, Pose, Prediction, Track};
 pub use geometry::{MapSpec, Polygon, StaticMap};
 pub use map_stack::{MapStack, PersonMaps};

@@ -7,7 +7,7 @@ use crate::world::{Collision, EndReason, World};
 use fonav_rt_config::Config;
 use fonav_shared_types::{
     Command, Controller, Ellipse, Grouper, Intervention, Observation, ObstacleForecast, Outcome,
-    Plan, Pose, Prediction, Predictor, RobotTask, Track,
+    Plan, Pose, Prediction, Predictor, RobotTask, Track, thread_cpu_ns,
 };
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
@@ -74,7 +74,9 @@ pub struct EpisodeTiming {
     pub solve_s: Vec<f64>,
     /// Prediction (+ grouping) time per tick, seconds.
     pub predict_s: Vec<f64>,
-    /// Prediction time alone divided by the people predicted, per tick with anyone, seconds.
+    /// Prediction alone, as CPU time of the episode's thread (other episodes' load does not
+    /// count; with `predictor.intra_threads` = 1 ONNX Runtime runs on it), divided by the
+    /// people predicted, per tick with anyone, seconds.
     #[serde(default)]
     pub predict_per_person_s: Vec<f64>,
 }
@@ -256,11 +258,13 @@ pub fn run_episode(
     let mut outcomes = vec![None; n];
     while !stepper.finished() {
         stepper.tracks(&mut tracks);
-        let t0 = Instant::now();
+        let (t0, cpu0) = (Instant::now(), thread_cpu_ns());
         agents.predictor.predict(&tracks, horizon, &mut prediction);
         if !tracks.is_empty() {
-            let per_person = t0.elapsed().as_secs_f64() / tracks.len() as f64;
-            timing.predict_per_person_s.push(per_person);
+            let cpu_s = thread_cpu_ns().saturating_sub(cpu0) as f64 * 1e-9;
+            timing
+                .predict_per_person_s
+                .push(cpu_s / tracks.len() as f64);
         }
         match agents.grouper.as_mut() {
             Some(g) => g.group(&tracks, &prediction, &mut forecast),

@@ -45,7 +45,8 @@ pub struct Summary {
     pub solve_p99_s: Option<f64>,
     /// Controller time per tick, maximum, s.
     pub solve_max_s: Option<f64>,
-    /// Predictor time per person (one tick's call over its people), 99th percentile, s.
+    /// Predictor CPU time per person (one tick's call over its people, on the episode's own
+    /// thread: a cost, not a latency), 99th percentile, s.
     #[serde(default)]
     pub predict_per_person_p99_s: Option<f64>,
     /// Share of runs ended by a collision the robot was at fault in (static included), %.

@@ -71,8 +71,10 @@ struct JsonReport<'a> {
     seed: u64,
     #[serde(flatten)]
     summary: Summary,
-    /// Predictor time per person, 99th percentile, ms (absent without a predictor).
-    predict_per_person_p99_ms: Option<f64>,
+    /// Predictor CPU time per person on the episode's thread, 99th percentile, ms (absent
+    /// without a predictor). A cost unaffected by the other episodes; the 3 ms latency budget
+    /// is checked by `predictor-latency` and `fonav report`.
+    predict_cpu_per_person_p99_ms: Option<f64>,
     run_dir: String,
 }
 
@@ -101,6 +103,13 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         args.controller.name(),
         args.predictor.name()
     ));
+    if args.predictor.is_learned() && config.predictor.intra_threads > 1 {
+        tracing::warn!(
+            "predictor.intra_threads = {}: predict_cpu_per_person_p99_ms counts only the \
+             episode thread's share of each inference",
+            config.predictor.intra_threads
+        );
+    }
     let mut spec = AgentSpec::new(args.controller, args.predictor);
     spec.model = args.model.clone();
     let agents = |seed| spec.build(&scenario, &config, seed);
@@ -152,7 +161,7 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
             predictor: args.predictor.name(),
             seed: args.seed,
             summary: rounded_for_json(&summary),
-            predict_per_person_p99_ms: summary
+            predict_cpu_per_person_p99_ms: summary
                 .predict_per_person_p99_s
                 .map(|s| (s * 1e5).round() / 1e2),
             run_dir: dir.display().to_string(),
