@@ -102,6 +102,8 @@ pub struct Frame<'a> {
     pub people: Vec<DVec2>,
     /// The plans the controllers returned this tick.
     pub plans: &'a [Plan],
+    /// The command each robot applied this tick, by id (zero for a robot that is done).
+    pub commands: &'a [Command],
     /// The obstacle forecast the controllers saw this tick.
     pub forecast: &'a ObstacleForecast,
 }
@@ -307,6 +309,7 @@ pub fn run_episode(
                 robots: (0..n).map(|i| world.robot_pose(i)).collect(),
                 people: world.people_positions().collect(),
                 plans: &plans,
+                commands: &commands,
                 forecast: &forecast,
             });
         }

@@ -214,6 +214,7 @@ fn draw_cell(scene: &Scene<'_>, rec: &Recording, config: &Config) -> Result<Imag
         None => {
             first = Snapshot {
                 tick: 0,
+                speeds: vec![0.0; start.len()],
                 robots: start.clone(),
                 people: Vec::new(),
                 plans: Vec::new(),

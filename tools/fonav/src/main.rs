@@ -19,6 +19,7 @@ mod distribution;
 mod error;
 mod eval;
 mod eval_prediction;
+mod fonts;
 mod gallery;
 mod node;
 mod paper;

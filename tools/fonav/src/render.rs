@@ -12,6 +12,11 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
+mod gif;
+mod panel;
+
+pub(crate) use gif::Gif;
+
 /// Arguments of `fonav render`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct RenderArgs {
@@ -53,6 +58,8 @@ pub(crate) struct Snapshot {
     pub(crate) tick: u64,
     /// Robot poses, by id.
     pub(crate) robots: Vec<Pose>,
+    /// Each robot's speed command in the tick just completed (signed), m/s.
+    pub(crate) speeds: Vec<f64>,
     /// Every person by id; `None` before it appears (`start_delay_s`), so it is not drawn.
     pub(crate) people: Vec<Option<DVec2>>,
     /// The plans the controllers returned this tick.
@@ -74,6 +81,7 @@ impl Snapshot {
         Self {
             tick: f.tick,
             robots: f.robots.clone(),
+            speeds: f.commands.iter().map(|c| c.v).collect(),
             people: f
                 .people
                 .iter()
@@ -220,6 +228,18 @@ pub fn gif_from_record(
                 .robots
                 .iter()
                 .map(|r| r.poses[(t as usize).min(r.poses.len() - 1)])
+                .collect(),
+            // commands[t - 1] moved the robot to poses[t]; none before the first tick or
+            // after the robot finished.
+            speeds: record
+                .robots
+                .iter()
+                .map(|r| {
+                    (t as usize)
+                        .checked_sub(1)
+                        .and_then(|k| r.commands.get(k))
+                        .map_or(0.0, |c| c.v)
+                })
                 .collect(),
             people: record
                 .people
@@ -416,51 +436,6 @@ fn contact_parties(
                     .map(|p| (p, person_r)),
             )
             .collect(),
-    }
-}
-
-/// A GIF of frames over the whole map.
-pub(crate) struct Gif<'a> {
-    pub(crate) path: &'a Path,
-    pub(crate) scene: Scene<'a>,
-    /// Pixels per metre.
-    pub(crate) scale: f64,
-    pub(crate) delay_ms: u32,
-    /// Marked on the last frame (how the episode ended).
-    pub(crate) contact: Option<Collision>,
-    /// Extra copies of the last frame, so a looping viewer holds on the ending.
-    pub(crate) hold_frames: usize,
-}
-
-impl Gif<'_> {
-    /// Writes `frames` (trails start at `start`).
-    pub(crate) fn write(&self, start: &[Pose], frames: &[Snapshot]) -> Result<(), CliError> {
-        let path = self.path;
-        let (min, max) = self.scene.bounds();
-        let size = ((max - min) * self.scale).ceil();
-        let (w, h) = (size.x as u32, size.y as u32);
-        let root = BitMapBackend::gif(path, (w, h), self.delay_ms)
-            .map_err(|e| CliError::Run(format!("{}: {e}", path.display())))?
-            .into_drawing_area();
-        let draw_err = |e: DrawingAreaErrorKind<_>| {
-            CliError::Run(format!("drawing {}: {e:?}", path.display()))
-        };
-        // The window is the map's bounds stretched to whole pixels, so a metre is `scale` px.
-        let window = (min, min + size / self.scale);
-        let mut trails = Trails::new(start);
-        for (k, snap) in frames.iter().enumerate() {
-            trails.push(snap);
-            let last = k + 1 == frames.len();
-            let contact = if last { self.contact } else { None };
-            draw_frame(&root, &self.scene, window, &trails, snap, contact).map_err(draw_err)?;
-            root.present().map_err(draw_err)?;
-            if last {
-                for _ in 0..self.hold_frames {
-                    root.present().map_err(draw_err)?;
-                }
-            }
-        }
-        Ok(())
     }
 }
 

@@ -4,8 +4,9 @@
 
 use crate::error::CliError;
 use fonav_latency::{LatencyError, StageSummary};
-use plotters::prelude::*;
 use std::path::{Path, PathBuf};
+
+mod plot;
 
 /// Arguments of `fonav report`.
 #[derive(Debug, Clone, clap::Args)]
@@ -16,24 +17,6 @@ pub struct ReportArgs {
     #[arg(long)]
     pub json: bool,
 }
-
-/// Line colours of the plot with the names the caption uses (matplotlib's tab10, so that
-/// neighbouring stages stay distinguishable); they repeat after ten stages.
-const PALETTE: [(&str, RGBColor); 10] = [
-    ("blue", RGBColor(31, 119, 180)),
-    ("orange", RGBColor(255, 127, 14)),
-    ("green", RGBColor(44, 160, 44)),
-    ("red", RGBColor(214, 39, 40)),
-    ("purple", RGBColor(148, 103, 189)),
-    ("brown", RGBColor(140, 86, 75)),
-    ("pink", RGBColor(227, 119, 194)),
-    ("grey", RGBColor(127, 127, 127)),
-    ("olive", RGBColor(188, 189, 34)),
-    ("cyan", RGBColor(23, 190, 207)),
-];
-
-/// The plot's x axis ends at 99.99 % (four nines).
-const NINES: f64 = 4.0;
 
 /// Reads the run's latency logs, prints the report and writes the plot.
 pub fn run(args: &ReportArgs) -> Result<(), CliError> {
@@ -69,7 +52,12 @@ pub fn run(args: &ReportArgs) -> Result<(), CliError> {
         )));
     }
     let plot = dir.join("latency.png");
-    draw(&plot, &stages)?;
+    let name = dir
+        .canonicalize()
+        .ok()
+        .and_then(|d| d.file_name().map(|n| n.to_string_lossy().into_owned()))
+        .unwrap_or_else(|| dir.display().to_string());
+    plot::draw(&plot, &name, &stages)?;
     if args.json {
         let report = json(dir, &plot, &stages);
         let text =
@@ -77,12 +65,15 @@ pub fn run(args: &ReportArgs) -> Result<(), CliError> {
         say!("{text}");
     } else {
         print_table(dir, &stages);
-        say!("{}", caption(&plot, &stages));
+        say!(
+            "{}: each stage's latency by percentile against its budget",
+            plot.display()
+        );
     }
     Ok(())
 }
 
-/// `process/stage`, the key of a stage in the JSON output and the caption.
+/// `process/stage`, the key of a stage in the JSON output.
 fn key(s: &StageSummary) -> String {
     format!("{}/{}", s.process, s.stage)
 }
@@ -191,101 +182,6 @@ fn print_table(dir: &Path, stages: &[StageSummary]) {
         "{over} of {} stages with p99 over budget; {dropped} values dropped by full recorder channels",
         stages.len()
     );
-}
-
-/// What the plot shows, since it carries no text (plotters is built without a font backend).
-fn caption(plot: &Path, stages: &[StageSummary]) -> String {
-    let lines: Vec<String> = stages
-        .iter()
-        .enumerate()
-        .map(|(i, s)| {
-            let name = PALETTE[i % PALETTE.len()].0;
-            let empty = if s.count == 0 { " (no values)" } else { "" };
-            format!("{name} {}{empty}", key(s))
-        })
-        .collect();
-    format!(
-        "{}: x = percentile on a nines scale (gridlines at 90, 99, 99.9 %; right edge 99.99 %), \
-         y = latency in ms on a log scale (gridlines at powers of 10); dashed = each stage's \
-         budget in its colour; {}",
-        plot.display(),
-        lines.join(", ")
-    )
-}
-
-/// The y range: powers of ten around every value and budget drawn.
-fn y_range(stages: &[StageSummary]) -> (f64, f64) {
-    let mut lo = f64::INFINITY;
-    let mut hi = 0.0f64;
-    for s in stages {
-        if s.count > 0 {
-            lo = lo.min(s.min_ms());
-            hi = hi.max(s.max_ms);
-        }
-        if let Some(b) = s.budget_ms {
-            lo = lo.min(b);
-            hi = hi.max(b);
-        }
-    }
-    // A log axis needs positive ends; 1 ns is the recorder's resolution.
-    let lo = 10f64.powf(lo.max(1e-6).log10().floor());
-    let hi = 10f64.powf(hi.max(lo).log10().ceil());
-    (lo, if hi > lo { hi } else { lo * 10.0 })
-}
-
-/// Draws one percentile line per stage and a dashed line at each budget, without any text.
-fn draw(path: &Path, stages: &[StageSummary]) -> Result<(), CliError> {
-    let err = |e: String| CliError::Run(format!("drawing {}: {e}", path.display()));
-    let root = BitMapBackend::new(path, (900, 560)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let (lo, hi) = y_range(stages);
-    let mut chart = ChartBuilder::on(&root)
-        .margin(24)
-        .build_cartesian_2d(0.0..NINES, (lo..hi).log_scale())
-        .map_err(|e| err(e.to_string()))?;
-    let grid = RGBColor(215, 215, 215);
-    for x in 1..NINES as u32 {
-        let x = f64::from(x);
-        chart
-            .draw_series(LineSeries::new([(x, lo), (x, hi)], grid))
-            .map_err(|e| err(e.to_string()))?;
-    }
-    let mut decade = lo;
-    while decade <= hi * 1.000_001 {
-        chart
-            .draw_series(LineSeries::new([(0.0, decade), (NINES, decade)], grid))
-            .map_err(|e| err(e.to_string()))?;
-        decade *= 10.0;
-    }
-    let frame = [(0.0, lo), (NINES, lo), (NINES, hi), (0.0, hi), (0.0, lo)];
-    chart
-        .draw_series(LineSeries::new(frame, BLACK))
-        .map_err(|e| err(e.to_string()))?;
-    for (i, s) in stages.iter().enumerate() {
-        let colour = PALETTE[i % PALETTE.len()].1;
-        if let Some(b) = s.budget_ms {
-            chart
-                .draw_series(DashedLineSeries::new(
-                    [(0.0, b), (NINES, b)],
-                    10,
-                    6,
-                    colour.stroke_width(1),
-                ))
-                .map_err(|e| err(e.to_string()))?;
-        }
-        if s.count == 0 {
-            continue;
-        }
-        // x = number of nines: percentile p sits at -log10(1 - p) (90 % at 1, 99 % at 2, …).
-        let curve = (0..=400).map(|k| {
-            let x = f64::from(k) * NINES / 400.0;
-            (x, s.quantile_ms(1.0 - 10f64.powf(-x)).max(lo))
-        });
-        chart
-            .draw_series(LineSeries::new(curve, colour.stroke_width(2)))
-            .map_err(|e| err(e.to_string()))?;
-    }
-    root.present().map_err(|e| err(e.to_string()))
 }
 
 #[cfg(test)]

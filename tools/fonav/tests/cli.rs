@@ -150,4 +150,32 @@ fn render_writes_a_gif() {
     );
     let bytes = std::fs::read(&gif).unwrap();
     assert_eq!(&bytes[..6], b"GIF89a");
+    // S3's warehouse is 33 m x 29.3 m: 528 x 469 px at 16 px/m, and the 200 px panel beside.
+    use image::AnimationDecoder;
+    let decoder = image::codecs::gif::GifDecoder::new(std::io::Cursor::new(bytes)).unwrap();
+    let frames: Vec<image::RgbaImage> = decoder
+        .into_frames()
+        .map(|f| f.unwrap().into_buffer())
+        .collect();
+    assert_eq!(frames[0].dimensions(), (728, 469));
+    // The panel's second line is the time ("t = 1.0 s   tick 5", then "t = 2.0 s ..."): it
+    // holds glyphs, and they change from frame to frame far more than the title line does
+    // (which differs only by the GIF's per-frame palette on anti-aliased edges).
+    let dark_at = |f: &image::RgbaImage, y0: u32| -> Vec<bool> {
+        (536..728)
+            .flat_map(|x| (y0..y0 + 17).map(move |y| (x, y)))
+            .map(|(x, y)| f.get_pixel(x, y).0[..3].iter().all(|&c| c < 100))
+            .collect()
+    };
+    let changed = |y0: u32| {
+        let (a, b) = (dark_at(&frames[0], y0), dark_at(&frames[1], y0));
+        a.iter().zip(&b).filter(|(p, q)| p != q).count()
+    };
+    let time_dark = dark_at(&frames[0], 25).iter().filter(|&&d| d).count();
+    assert!(time_dark > 40, "{time_dark} dark pixels on the time line");
+    let (time, title) = (changed(25), changed(8));
+    assert!(
+        time > 10 && time > 3 * title,
+        "time line: {time} pixels changed, title: {title}"
+    );
 }

@@ -81,10 +81,21 @@ fn report_json_has_hand_checked_percentiles_and_budget_counts() {
     assert_eq!(m["over_budget"], 0);
     assert_eq!(m["p99_over_budget"], false);
 
-    let png = std::fs::read(dir.join("latency.png")).unwrap();
-    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    // The picture carries its own text: the legend column (right of x = 800) holds one line
+    // per stage, so its top rows have dark glyph pixels; an empty legend would be all white.
+    let png = image::open(dir.join("latency.png")).unwrap().to_rgb8();
+    assert_eq!(png.dimensions(), (1200, 640));
+    let dark_in = |x0: u32, y0: u32, x1: u32, y1: u32| {
+        (x0..x1)
+            .flat_map(|x| (y0..y1).map(move |y| (x, y)))
+            .filter(|&(x, y)| png.get_pixel(x, y).0.iter().all(|&c| c < 100))
+            .count()
+    };
+    assert!(dark_in(848, 80, 1200, 130) > 100, "legend rows are blank");
+    // The title above the plot.
+    assert!(dark_in(100, 0, 700, 40) > 100, "no title");
 
-    // The table marks the stage over budget and the caption names every colour.
+    // The table marks the stage over budget.
     let out = fonav(&["report", dir.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(0));
     let text = String::from_utf8_lossy(&out.stdout);
@@ -98,11 +109,6 @@ fn report_json_has_hand_checked_percentiles_and_budget_counts() {
         .find(|l| l.trim_start().starts_with("solve"))
         .unwrap_or_else(|| panic!("{text}"));
     assert!(!solve.contains("OVER BUDGET"), "{text}");
-    // Files are read in name order: mpc.hlog, then predictor.hlog.
-    assert!(
-        text.contains("blue mpc/solve") && text.contains("orange predictor/inference_per_person"),
-        "{text}"
-    );
 }
 
 #[test]
