@@ -63,6 +63,14 @@ impl Config {
         if keep_aside > 0.0 && m.keep_aside_in_effect_m() == 0.0 {
             warn("mpc.keep_aside_m", keep_aside.to_string(), NEEDS_STATIC);
         }
+        if m.keep_aside_meeting && m.keep_aside_in_effect_m() == 0.0 {
+            warn(
+                "mpc.keep_aside_meeting",
+                "true".into(),
+                "it acts only on the keep-aside lane (mpc.keep_aside_m > 0 with \
+                 mpc.static_constraints = true)",
+            );
+        }
         out
     }
 }
@@ -89,10 +97,10 @@ mod tests {
 
     #[test]
     fn cvm_critical_and_keep_aside_warn_without_static_constraints() {
-        // The defaults switch both on (keep_aside_m = 0.6) and static constraints on.
+        // The defaults switch them on (keep_aside_m = 0.6) and static constraints on.
         let cfg = config(&[("mpc.static_constraints", "false")]);
         let w = cfg.warnings();
-        assert_eq!(w.len(), 2, "{w:?}");
+        assert_eq!(w.len(), 3, "{w:?}");
         assert_eq!(
             w[0].to_string(),
             "config warning: key `mpc.cvm_critical` = true has no effect: it acts only with \
@@ -100,6 +108,7 @@ mod tests {
         );
         assert_eq!((w[1].key, w[1].value.as_str()), ("mpc.keep_aside_m", "0.6"));
         assert_eq!(w[1].reason, NEEDS_STATIC);
+        assert_eq!(w[2].key, "mpc.keep_aside_meeting");
     }
 
     #[test]
@@ -108,6 +117,7 @@ mod tests {
             ("mpc.static_constraints", "false"),
             ("mpc.cvm_critical", "false"),
             ("mpc.keep_aside_m", "0"),
+            ("mpc.keep_aside_meeting", "false"),
         ]);
         assert_eq!(cfg.warnings(), []);
         // Only the one still on warns.
@@ -115,6 +125,7 @@ mod tests {
             ("mpc.static_constraints", "false"),
             ("mpc.cvm_critical", "false"),
             ("mpc.keep_aside_m", "0.25"),
+            ("mpc.keep_aside_meeting", "false"),
         ]);
         let w = cfg.warnings();
         assert_eq!(w.len(), 1, "{w:?}");

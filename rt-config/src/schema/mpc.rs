@@ -87,6 +87,10 @@ pub struct MpcConfig {
     /// No offset at reference points farther than this from everyone, metres,
     /// [`keep_aside_near_m`, 20].
     pub keep_aside_far_m: Metres,
+    /// Also measure each reference point's distance to where each person will be (constant
+    /// velocity) when the robot gets there, so the lane starts earlier for people walking at
+    /// the robot and not for those walking away or standing.
+    pub keep_aside_meeting: bool,
     /// With people within `keep_aside_far_m` of the reference, solve go / pass-right /
     /// pass-left / yield and follow the cheapest plan on the route's own problem (the keep-aside
     /// side is then decided by solving both, not by `keep_aside`'s rules).

@@ -209,6 +209,7 @@ mod tests {
             offset: 0.6,
             near: 3.0,
             far: 5.0,
+            meet_ts: 0.0,
         };
         let scene = Scene {
             walkers: &walkers,

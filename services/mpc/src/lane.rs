@@ -6,7 +6,9 @@
 //! junction. A social-force pedestrian sidesteps away from a robot that is clearly to one side,
 //! but one met on their own line zig-zags (the force's side flips with the heading) and walks
 //! into it. Near people, the reference is therefore offset by up to `offset` to one side for
-//! the whole horizon, fading in with proximity and limited in slope so it does not jump. The
+//! the whole horizon, fading in with proximity and limited in slope so it does not jump.
+//! Proximity is to where a person is or, if nearer, to where they will be when the robot
+//! reaches the point, so someone walking at the robot is made way for early. The
 //! side: the one taken last tick while it still has room; else away from people beside the
 //! route (who come in from that side), if that side has room; else the one whose narrowest point
 //! near people has more room, the right on a tie. It fits each point into the free space (the
@@ -61,6 +63,9 @@ pub struct LaneParams {
     pub near: f64,
     /// No offset at points farther than this from every person, m.
     pub far: f64,
+    /// Reference point k is k·`meet_ts` s ahead: its distance to a person is also taken to
+    /// where they will be then (0: their current positions only).
+    pub meet_ts: f64,
 }
 
 /// Weight of the offset at a reference point `d` metres from the nearest person: 1 within
@@ -206,9 +211,15 @@ impl Lane {
         room.clear();
         room.resize(n, [0.0; 2]);
         for k in 0..n {
+            // Where they are, or where they will be when the robot gets here if that is nearer.
+            let when = k as f64 * lp.meet_ts;
             let d = walkers
                 .iter()
-                .map(|w| w.position.distance(points[k]))
+                .map(|w| {
+                    w.position
+                        .distance(points[k])
+                        .min(w.at(when).distance(points[k]))
+                })
                 .fold(f64::INFINITY, f64::min);
             let (a, b) = (points[k.saturating_sub(1)], points[(k + 1).min(n - 1)]);
             let Some(t) = (b - a).try_normalize() else {
@@ -297,6 +308,7 @@ mod tests {
         offset: 0.6,
         near: 3.0,
         far: 5.0,
+        meet_ts: 0.0,
     };
 
     /// `lane` along y = `y` past `walkers` in the corridor: what it returned and the points.
@@ -352,6 +364,31 @@ mod tests {
         };
         let (side, _) = aside(Lane::default(), 1.0, &[walker]);
         assert_eq!(side.map(|(s, _)| s), Some(Side::Right));
+    }
+
+    #[test]
+    fn someone_walking_at_the_robot_is_met_where_they_will_be() {
+        // 10 m ahead on the route, walking at the robot at 1.5 m/s: 6 m from the last point
+        // now (beyond `far`), but point k (x = 0.2 k, reached at 0.2 k s) is 10 − 0.5 k m
+        // from where they will be then: within `near` from k = 14 on, so the end of the
+        // reference keeps right, y = 1 − 0.6, and the start stays on the route.
+        let walker = |vx| Walker {
+            position: DVec2::new(10.0, 1.0),
+            velocity: DVec2::new(vx, 0.0),
+        };
+        let meeting = LaneParams {
+            meet_ts: 0.2,
+            ..LANE
+        };
+        let mut pts = line(1.0);
+        let side = Lane::default().keep_aside(&mut pts, &[walker(-1.5)], &meeting, &corridor());
+        assert_eq!(side.map(|(s, _)| s), Some(Side::Right));
+        assert!((pts[20].y - 0.4).abs() < 1e-9 && pts[0].y == 1.0, "{pts:?}");
+        // Without the meeting, or walking away, nobody is near.
+        assert_eq!(aside(Lane::default(), 1.0, &[walker(-1.5)]).0, None);
+        let mut pts = line(1.0);
+        let away = Lane::default().keep_aside(&mut pts, &[walker(1.5)], &meeting, &corridor());
+        assert_eq!(away, None);
     }
 
     #[test]

@@ -75,6 +75,11 @@ impl MpcParams {
                 offset: m.keep_aside_in_effect_m(),
                 near: m.keep_aside_near_m.get(),
                 far: m.keep_aside_far_m.get(),
+                meet_ts: if m.keep_aside_meeting {
+                    c.timing.tick_s.get()
+                } else {
+                    0.0
+                },
             },
         }
     }
