@@ -1,7 +1,7 @@
 //! fonav's supervisor: starts every service of a run from a launch file ([`LaunchSpec`]),
 //! restarts what dies with backoff, kills what hangs, cleans stale iceoryx2 resources, and
 //! stops everything on request. `fonav run` and `fonav chaos` drive it through
-//! [`Supervisor::poll`]; as a process of its own it runs [`serve`].
+//! [`Supervisor::poll`]; as a process of its own it runs [`serve()`].
 
 #![deny(missing_docs)]
 
