@@ -97,8 +97,11 @@ mod tests {
 
     #[test]
     fn cvm_critical_and_keep_aside_warn_without_static_constraints() {
-        // The defaults switch them on (keep_aside_m = 0.6) and static constraints on.
-        let cfg = config(&[("mpc.static_constraints", "false")]);
+        // The defaults switch the first two on (keep_aside_m = 0.6) and static constraints on.
+        let cfg = config(&[
+            ("mpc.static_constraints", "false"),
+            ("mpc.keep_aside_meeting", "true"),
+        ]);
         let w = cfg.warnings();
         assert_eq!(w.len(), 3, "{w:?}");
         assert_eq!(
@@ -117,7 +120,6 @@ mod tests {
             ("mpc.static_constraints", "false"),
             ("mpc.cvm_critical", "false"),
             ("mpc.keep_aside_m", "0"),
-            ("mpc.keep_aside_meeting", "false"),
         ]);
         assert_eq!(cfg.warnings(), []);
         // Only the one still on warns.
@@ -125,7 +127,6 @@ mod tests {
             ("mpc.static_constraints", "false"),
             ("mpc.cvm_critical", "false"),
             ("mpc.keep_aside_m", "0.25"),
-            ("mpc.keep_aside_meeting", "false"),
         ]);
         let w = cfg.warnings();
         assert_eq!(w.len(), 1, "{w:?}");

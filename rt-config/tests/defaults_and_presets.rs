@@ -51,7 +51,6 @@ fn table1_only_disables_static_constraints_what_needs_them_and_the_safety_filter
     expected.mpc.static_constraints = false;
     expected.mpc.cvm_critical = false;
     expected.mpc.keep_aside_m.0 = 0.0;
-    expected.mpc.keep_aside_meeting = false;
     expected.safety.enabled = false;
     expected.mpc.decisions = false;
     expected.mpc.gap_acceptance = false;
