@@ -7,6 +7,7 @@
 
 mod child;
 pub mod launch;
+mod proc;
 pub mod serve;
 mod stale;
 pub mod supervise;
