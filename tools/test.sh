@@ -11,11 +11,13 @@ cargo clippy --workspace --all-targets -- -D warnings
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 (cd tools/train && ../../.venv/bin/python -m pytest -q tests)
 
-# Smoke run: a few training steps on a tiny crossroad dataset, exported like a real model.
+# Smoke run: a few training steps of a distilled student on a tiny crossroad dataset, exported
+# like a real model.
 smoke=target/fonav-smoke
 cargo run -q -p fonav -- dataset --scene crossroad --trajectories 6 --seed 1 --out "$smoke/data"
 PYTHONPATH=tools/train .venv/bin/python -m fonav_train.train --dataset "$smoke/data" --loss enll \
     --out "$smoke/enll" --samples 40 --validation 0 --epochs 1 --max-steps 3 --seed 1 \
+    --width 8 --teacher services/predictor/models/crossroad-enll.onnx \
     2>&1 | grep -v -e '^W[0-9]' -e 'torch.onnx'
 rm -f "$smoke/enll.ckpt"
 FONAV_SMOKE_MODEL="$PWD/$smoke/enll.onnx" cargo test --workspace

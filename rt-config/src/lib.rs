@@ -56,8 +56,8 @@ pub use error::Error;
 pub use layers::describe_toml_error;
 pub use schema::{
     CgfConfig, CgfGrouping, Config, CovarianceModel, Deadlines, EvalConfig, MpcConfig,
-    PedestrianModel, PedestrianSpec, PredictorConfig, PredictorInput, RobotSpec, SafetyConfig,
-    SocialForceParams, Timing,
+    PedestrianModel, PedestrianSpec, PredictorConfig, PredictorInput, PredictorNetwork, RobotSpec,
+    SafetyConfig, SocialForceParams, Timing,
 };
 pub use warnings::ConfigWarning;
 

@@ -10,7 +10,9 @@ mod perception;
 
 pub use mpc::MpcConfig;
 
-pub use perception::{CgfConfig, CgfGrouping, CovarianceModel, PredictorConfig, PredictorInput};
+pub use perception::{
+    CgfConfig, CgfGrouping, CovarianceModel, PredictorConfig, PredictorInput, PredictorNetwork,
+};
 
 use fonav_shared_types::units::{
     Metres, MetresPerSecond, MetresPerSecond2, RadiansPerSecond, RadiansPerSecond2, Seconds,

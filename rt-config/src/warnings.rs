@@ -1,7 +1,7 @@
 //! Keys whose value has no effect under the rest of the configuration: allowed, but warned
 //! about, so that a user who switches one on learns why nothing changes.
 
-use crate::Config;
+use crate::{Config, PredictorNetwork};
 
 /// A key that is set (switched on) but has no effect, and why.
 ///
@@ -71,6 +71,13 @@ impl Config {
                  mpc.static_constraints = true)",
             );
         }
+        if self.predictor.quantized && self.predictor.network == PredictorNetwork::Student {
+            warn(
+                "predictor.network",
+                "\"student\"".into(),
+                "predictor.quantized = true runs the teacher's int8 model (no int8 student is shipped)",
+            );
+        }
         out
     }
 }
@@ -112,6 +119,18 @@ mod tests {
         assert_eq!((w[1].key, w[1].value.as_str()), ("mpc.keep_aside_m", "0.6"));
         assert_eq!(w[1].reason, NEEDS_STATIC);
         assert_eq!(w[2].key, "mpc.keep_aside_meeting");
+    }
+
+    #[test]
+    fn the_int8_teacher_overrides_the_student() {
+        let w = config(&[("predictor.quantized", "true")]).warnings();
+        assert_eq!(w.len(), 1);
+        assert_eq!(w[0].key, "predictor.network");
+        let teacher = [
+            ("predictor.quantized", "true"),
+            ("predictor.network", "teacher"),
+        ];
+        assert_eq!(config(&teacher).warnings(), []);
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! The default file and the built-in presets: exact values and round trips.
 
-use fonav_rt_config::{Config, PRESETS, PedestrianModel};
+use fonav_rt_config::{Config, PRESETS, PedestrianModel, PredictorNetwork};
 
 #[test]
 fn default_has_the_documented_values() {
@@ -44,7 +44,7 @@ fn every_preset_builds() {
 }
 
 #[test]
-fn table1_only_disables_static_constraints_what_needs_them_and_the_safety_filter() {
+fn table1_only_disables_static_constraints_what_needs_them_and_the_safety_filter_and_the_student() {
     let cfg = Config::builder().preset("ral2025-table1").build().unwrap();
     assert!(!cfg.mpc.static_constraints);
     let mut expected = Config::default_config();
@@ -54,6 +54,7 @@ fn table1_only_disables_static_constraints_what_needs_them_and_the_safety_filter
     expected.safety.enabled = false;
     expected.mpc.decisions = false;
     expected.mpc.gap_acceptance = false;
+    expected.predictor.network = PredictorNetwork::Teacher;
     assert_eq!(cfg, expected);
 }
 

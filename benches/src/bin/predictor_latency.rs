@@ -17,9 +17,12 @@ use std::time::Instant;
 #[derive(Debug, Parser)]
 #[command(about = "Predictor inference time per person at batch 1, 4, 8")]
 struct Args {
-    /// ONNX model (default: the shipped warehouse ENLL model).
+    /// ONNX model (default: the shipped warehouse ENLL model that `--network` picks).
     #[arg(long)]
     model: Option<PathBuf>,
+    /// Override `predictor.network`: `student` (the default) or `teacher`.
+    #[arg(long)]
+    network: Option<String>,
     /// Timed calls per batch size (after 20 warm-up calls).
     #[arg(long, default_value_t = 300)]
     calls: usize,
@@ -57,11 +60,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(s) = args.spinning {
         b = b.set("predictor.spinning", &s.to_string());
     }
+    if let Some(n) = &args.network {
+        b = b.set("predictor.network", n);
+    }
     let config = b.build()?;
     let map = Map::builtin("warehouse")?.geometry;
-    let model = args
-        .model
-        .unwrap_or_else(|| fonav_predictor::energy::model_dir().join("warehouse-enll.onnx"));
+    let model = args.model.clone().unwrap_or_else(|| {
+        let dir = fonav_predictor::energy::model_dir();
+        fonav_predictor::energy::shipped_model(&dir, "warehouse", "enll", &config.predictor)
+    });
     let mut rows = Vec::new();
     for &k in &args.batches {
         let mut p = EnergyPredictor::load(&model, &config.predictor, 20, 0.2, map.clone(), 1)?;

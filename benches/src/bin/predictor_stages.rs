@@ -20,9 +20,12 @@ use std::time::Instant;
 #[derive(Debug, Parser)]
 #[command(about = "Predictor tick broken into input, inference and probability conversion")]
 struct Args {
-    /// ONNX model (default: the shipped warehouse ENLL model).
+    /// ONNX model (default: the shipped warehouse ENLL model that `--network` picks).
     #[arg(long)]
     model: Option<PathBuf>,
+    /// Override `predictor.network`: `student` (the default) or `teacher`.
+    #[arg(long)]
+    network: Option<String>,
     /// People per tick.
     #[arg(long, default_value_t = 3)]
     people: usize,
@@ -40,11 +43,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(t) = args.threads {
         b = b.set("predictor.intra_threads", &t.to_string());
     }
+    if let Some(n) = &args.network {
+        b = b.set("predictor.network", n);
+    }
     let config = b.build()?;
     let map = Map::builtin("warehouse")?.geometry;
-    let model = args
-        .model
-        .unwrap_or_else(|| fonav_predictor::energy::model_dir().join("warehouse-enll.onnx"));
+    let model = args.model.clone().unwrap_or_else(|| {
+        let dir = fonav_predictor::energy::model_dir();
+        fonav_predictor::energy::shipped_model(&dir, "warehouse", "enll", &config.predictor)
+    });
     let mut inf = MapInference::load(&model, &config.predictor, 20, 0.2, map)?;
     // People walking through the open aisle around (8, 0), each in a different direction.
     let tracks: Vec<Track> = (0..args.people)

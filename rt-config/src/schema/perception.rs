@@ -68,8 +68,21 @@ pub struct PredictorConfig {
     pub intra_threads: usize,
     /// Busy-wait instead of sleeping between requests.
     pub spinning: bool,
-    /// Use the static int8 (QDQ) variant of the shipped model (`<map>-<loss>-int8.onnx`).
+    /// Which shipped network runs when no model file is named.
+    pub network: PredictorNetwork,
+    /// Use the static int8 (QDQ) variant of the shipped teacher (`<map>-<loss>-int8.onnx`).
     pub quantized: bool,
+}
+
+/// Which of the shipped networks the learned predictor runs.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum PredictorNetwork {
+    /// The distilled student, `<map>-<loss>-student.onnx`: a quarter of the teacher's
+    /// multiply-adds; the teacher where no student is shipped (`"student"`).
+    Student,
+    /// The authors' network, `<map>-<loss>.onnx` (`"teacher"`).
+    Teacher,
 }
 
 /// What the predictor network sees.

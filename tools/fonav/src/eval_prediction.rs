@@ -37,7 +37,8 @@ pub struct EvalPredictionArgs {
     /// Scene of the evaluation; Table II is defined on the crossroad.
     #[arg(long, default_value = "crossroad")]
     pub scene: String,
-    /// Predictors to compare (learned ones load `<model dir>/crossroad-<loss>.onnx`).
+    /// Predictors to compare (learned ones load the crossroad model `[predictor]` picks:
+    /// `--set predictor.network=teacher` for the authors' network).
     #[arg(
         long,
         value_enum,
@@ -195,12 +196,12 @@ pub fn run(args: &EvalPredictionArgs) -> Result<(), CliError> {
         let mut rng = ChaCha8Rng::seed_from_u64(args.seed);
         match kind {
             PredictorKind::Enll | PredictorKind::Nll | PredictorKind::Kld | PredictorKind::Bce => {
-                let suffix = if config.predictor.quantized {
-                    "-int8"
-                } else {
-                    ""
-                };
-                let path = dir.join(format!("crossroad-{}{suffix}.onnx", kind.name()));
+                let path = fonav_predictor::energy::shipped_model(
+                    &dir,
+                    "crossroad",
+                    kind.name(),
+                    &config.predictor,
+                );
                 let tick_s = config.timing.tick_s.get();
                 let mut p = EnergyPredictor::load(
                     &path,

@@ -6,6 +6,7 @@ use crate::error::CliError;
 use crate::records::{read_json, read_records, summarise};
 use crate::{render, report};
 use fonav_harness::{ConfigLayers, PredictorKind};
+use fonav_rt_config::{PredictorConfig, PredictorNetwork};
 use fonav_shared_types::mission::Mission;
 use fonav_sim::metrics::Summary;
 use fonav_sim::{EpisodeRecord, Scenario, Stepper, run_seed};
@@ -32,7 +33,7 @@ pub struct RunArgs {
     /// The learned predictor (the pipeline runs the network; cvm/ncvm/none are `fonav eval`'s).
     #[arg(long, value_enum, default_value = "enll")]
     pub predictor: PredictorKind,
-    /// ONNX model (default: the shipped `<map>-<loss>[-int8].onnx`, see `--precision`).
+    /// ONNX model (default: the shipped model `--precision` picks).
     #[arg(long, value_name = "FILE")]
     pub model: Option<PathBuf>,
     /// Which shipped model runs when `--model` is not given.
@@ -56,41 +57,36 @@ pub struct RunArgs {
     pub config: ConfigLayers,
 }
 
-/// Precision of the shipped model.
+/// Which shipped model runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Precision {
-    /// Real time: the int8 model where one is shipped for the map (on 2 cores its inference is
-    /// what keeps tracks → command within 30 ms; same S1–S3 success as fp32). Lockstep: as
-    /// `predictor.quantized` says, so the run equals `fonav eval`.
+    /// As `[predictor]` says (`network`, `quantized`): the distilled student by default, so a
+    /// lockstep run equals `fonav eval`.
     Auto,
-    /// The fp32 model.
-    Fp32,
-    /// The int8 (static QDQ) model.
+    /// The distilled student (fp32), where one is shipped for the map and loss.
+    Student,
+    /// The authors' network, the teacher, in fp32.
+    #[value(alias = "fp32")]
+    Full,
+    /// The teacher's static int8 (QDQ) variant.
     Int8,
 }
 
 impl Precision {
     /// The shipped model this precision picks for `map`.
-    fn model(
-        self,
-        predictor: PredictorKind,
-        map: &str,
-        lockstep: bool,
-        quantized: bool,
-    ) -> PathBuf {
-        match self {
-            Self::Fp32 => predictor.shipped_model(map, false),
-            Self::Int8 => predictor.shipped_model(map, true),
-            Self::Auto if lockstep => predictor.shipped_model(map, quantized),
-            Self::Auto => {
-                let int8 = predictor.shipped_model(map, true);
-                if int8.is_file() {
-                    int8
-                } else {
-                    predictor.shipped_model(map, quantized)
-                }
-            }
-        }
+    fn model(self, predictor: PredictorKind, map: &str, cfg: &PredictorConfig) -> PathBuf {
+        let pick = |network, quantized| PredictorConfig {
+            network,
+            quantized,
+            ..cfg.clone()
+        };
+        let cfg = match self {
+            Self::Auto => cfg.clone(),
+            Self::Student => pick(PredictorNetwork::Student, false),
+            Self::Full => pick(PredictorNetwork::Teacher, false),
+            Self::Int8 => pick(PredictorNetwork::Teacher, true),
+        };
+        predictor.shipped_model(map, &cfg)
     }
 }
 
@@ -195,12 +191,8 @@ pub(crate) fn prepare(args: &RunArgs, kind: &str) -> Result<Prepared, CliError> 
         .save(&dir.join("mission.json"))
         .map_err(|e| CliError::Run(e.to_string()))?;
     let model = args.model.clone().unwrap_or_else(|| {
-        args.precision.model(
-            args.predictor,
-            &scenario.file.map,
-            args.lockstep,
-            config.predictor.quantized,
-        )
+        args.precision
+            .model(args.predictor, &scenario.file.map, &config.predictor)
     });
     let spec = launch_spec(args, &dir, &model, tasks.len())?;
     write("launch.toml", &spec.to_toml())?;

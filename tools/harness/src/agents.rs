@@ -96,7 +96,7 @@ impl AgentSpec {
             PredictorKind::Enll | PredictorKind::Nll | PredictorKind::Kld | PredictorKind::Bce => {
                 let path = self.model.clone().unwrap_or_else(|| {
                     self.predictor
-                        .shipped_model(&scenario.file.map, config.predictor.quantized)
+                        .shipped_model(&scenario.file.map, &config.predictor)
                 });
                 Box::new(EnergyPredictor::load(
                     &path,

@@ -1,5 +1,6 @@
 //! The controllers and predictors an episode can run.
 
+use fonav_rt_config::PredictorConfig;
 use std::path::PathBuf;
 
 /// Controllers of a robot.
@@ -64,9 +65,10 @@ impl PredictorKind {
         matches!(self, Self::Enll | Self::Nll | Self::Kld | Self::Bce)
     }
 
-    /// The shipped model for `map`: `<model dir>/<map>-<loss>[-int8].onnx`.
-    pub fn shipped_model(self, map: &str, quantized: bool) -> PathBuf {
-        let suffix = if quantized { "-int8" } else { "" };
-        fonav_predictor::energy::model_dir().join(format!("{map}-{}{suffix}.onnx", self.name()))
+    /// The shipped model that `[predictor]` picks for `map` (see
+    /// [`fonav_predictor::energy::shipped_model`]).
+    pub fn shipped_model(self, map: &str, cfg: &PredictorConfig) -> PathBuf {
+        let dir = fonav_predictor::energy::model_dir();
+        fonav_predictor::energy::shipped_model(&dir, map, self.name(), cfg)
     }
 }

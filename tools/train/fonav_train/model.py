@@ -1,6 +1,8 @@
 """The authors' lite U-Net (reference §6.1): channels 16/32/64/128/128, BatchNorm, LeakyReLU 0.1,
 bilinear ×2 up-sampling with align_corners, 1×1 output conv to one map per future step, then
-the output layer: PELU = ELU + 1 + 1e-6 (energy-based ENLL models) or none (BCE, KLD, NLL)."""
+the output layer: PELU = ELU + 1 + 1e-6 (energy-based ENLL models) or none (BCE, KLD, NLL).
+`width` scales every channel count (16 is the authors' network, the teacher; 8 is fonav's
+student: about a quarter of the multiply-adds)."""
 
 from __future__ import annotations
 
@@ -47,16 +49,20 @@ class PELU(nn.Module):
 
 
 class UNet(nn.Module):
-    def __init__(self, in_channels: int = 6, steps: int = 20, output_layer: str = "pelu"):
+    def __init__(self, in_channels: int = 6, steps: int = 20, output_layer: str = "pelu", width: int = 16):
         super().__init__()
         if output_layer not in OUTPUT_LAYERS:
             raise ValueError(f"output layer {output_layer!r}: expected one of {OUTPUT_LAYERS}")
-        self.inc = DoubleConv(in_channels, 16)
-        self.down1, self.down2 = Down(16, 32), Down(32, 64)
-        self.down3, self.down4 = Down(64, 128), Down(128, 128)
-        self.up1, self.up2 = Up(256, 64), Up(128, 32)
-        self.up3, self.up4 = Up(64, 16), Up(32, 16)
-        self.outc = nn.Conv2d(16, steps, 1)
+        if width < 2 or width % 2:
+            raise ValueError(f"width {width}: expected an even channel count >= 2")
+        w = width
+        self.width = w
+        self.inc = DoubleConv(in_channels, w)
+        self.down1, self.down2 = Down(w, 2 * w), Down(2 * w, 4 * w)
+        self.down3, self.down4 = Down(4 * w, 8 * w), Down(8 * w, 8 * w)
+        self.up1, self.up2 = Up(16 * w, 4 * w), Up(8 * w, 2 * w)
+        self.up3, self.up4 = Up(4 * w, w), Up(2 * w, w)
+        self.outc = nn.Conv2d(w, steps, 1)
         self.out = PELU() if output_layer == "pelu" else nn.Identity()
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
@@ -70,3 +76,26 @@ class UNet(nn.Module):
         x = self.up3(x, x2)
         x = self.up4(x, x1)
         return self.out(self.outc(x))
+
+
+@torch.no_grad()
+def macs_per_person(model: nn.Module, in_channels: int, crop_px: int) -> int:
+    """Multiply-adds of the convolutions for one input crop (the cost that matters on a CPU;
+    pooling, up-sampling and activations are a few per cent on top)."""
+    total = 0
+
+    def hook(m: nn.Conv2d, _inp, out: torch.Tensor) -> None:
+        nonlocal total
+        k = m.kernel_size[0] * m.kernel_size[1]
+        total += out.shape[1] * out.shape[2] * out.shape[3] * k * (m.in_channels // m.groups)
+
+    handles = [m.register_forward_hook(hook) for m in model.modules() if isinstance(m, nn.Conv2d)]
+    was_training = model.training
+    model.eval()
+    try:
+        model(torch.zeros(1, in_channels, crop_px, crop_px))
+    finally:
+        model.train(was_training)
+        for h in handles:
+            h.remove()
+    return total

@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from . import data, export, losses
-from .model import UNet
+from . import data, distill, export, losses
+from .model import UNet, macs_per_person
 from .tensor import InputSpec
 
 
@@ -37,6 +37,9 @@ def parse(argv: list[str]) -> argparse.Namespace:
     p.add_argument("--batch", type=int, default=20)
     p.add_argument("--crop-px", type=int, default=64)
     p.add_argument("--resolution", type=float, default=0.2, help="metres per pixel")
+    p.add_argument("--width", type=int, default=16, help="channels of the first block (16: the authors' network)")
+    p.add_argument("--teacher", type=Path, help="an exported ENLL model whose maps the student also learns (distillation)")
+    p.add_argument("--distill-weight", type=float, default=1.0, help="weight of KL(teacher ‖ student) beside the ENLL")
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--seed", type=int, default=1)
     return p.parse_args(argv)
@@ -60,8 +63,16 @@ def main(argv: list[str] | None = None) -> int:
     x_tr, y_tr = torch.from_numpy(x[n_val:]), torch.from_numpy(y[n_val:])
     x_va, y_va = torch.from_numpy(x[:n_val]), torch.from_numpy(y[:n_val])
     print(f"train: {len(x_tr)} samples, {n_val} validation, tensors in {time.time() - t0:.1f} s", flush=True)
+    p_teacher = None
+    if args.teacher is not None:
+        if args.loss != "enll":
+            raise SystemExit("train: --teacher distils an ENLL teacher into an ENLL student; use --loss enll")
+        t0 = time.time()
+        p_teacher = torch.from_numpy(distill.teacher_probabilities(args.teacher, x[n_val:], args.threads))
+        print(f"train: teacher maps from {args.teacher} in {time.time() - t0:.1f} s", flush=True)
 
-    model = UNet(spec.channels, y.shape[1], losses.output_layer_for(args.loss)).to(memory_format=torch.channels_last)
+    model = UNet(spec.channels, y.shape[1], losses.output_layer_for(args.loss), args.width)
+    model = model.to(memory_format=torch.channels_last)
     opt = torch.optim.Adam(model.parameters(), lr=1e-3, weight_decay=1e-4, betas=(0.99, 0.999))
     sched = torch.optim.lr_scheduler.ExponentialLR(opt, gamma=0.99)
     args.out.parent.mkdir(parents=True, exist_ok=True)
@@ -91,6 +102,8 @@ def main(argv: list[str] | None = None) -> int:
             idx = perm[b : b + args.batch]
             out = model(x_tr[idx].contiguous(memory_format=torch.channels_last))
             l = losses.loss(args.loss, out, y_tr[idx], sigma_px)
+            if p_teacher is not None:
+                l = l + args.distill_weight * distill.kd_loss(out, p_teacher[idx])
             if not torch.isfinite(l):
                 raise SystemExit(f"train: loss became {l.item()} at epoch {epoch + 1}, step {steps}")
             opt.zero_grad()
@@ -122,6 +135,9 @@ def main(argv: list[str] | None = None) -> int:
                         "seed": samples.manifest.get("seed"), "samples_used": len(x_tr)},
             "training": {"command": "python -m fonav_train.train " + shlex.join(argv), "epochs": args.epochs,
                          "steps": steps, "seconds": round(seconds, 1), "seed": args.seed, "sigma_px": sigma_px},
+            "network": {"width": args.width, "macs_per_person": macs_per_person(model, spec.channels, spec.crop_px),
+                        "parameters": sum(p.numel() for p in model.parameters())},
+            **({"distillation": {"teacher": str(args.teacher), "weight": args.distill_weight}} if args.teacher else {}),
         },
     )
     print(f"train: wrote {args.out.with_suffix('.onnx')} after {steps} steps, {seconds:.0f} s", flush=True)

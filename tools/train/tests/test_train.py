@@ -7,8 +7,8 @@ from pathlib import Path
 
 import torch
 
-from fonav_train import losses
-from fonav_train.model import UNet
+from fonav_train import distill, losses
+from fonav_train.model import UNet, macs_per_person
 
 
 def test_unet_has_the_authors_parameter_count_and_shapes():
@@ -63,3 +63,22 @@ def test_the_committed_golden_file_is_what_this_code_builds():
     root = Path(__file__).resolve().parents[1]
     r = subprocess.run([sys.executable, "-m", "fonav_train.golden", "--check"], cwd=root, capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_multiply_adds_are_counted_per_output_pixel():
+    net = torch.nn.Sequential(torch.nn.Conv2d(3, 4, 3, padding=1), torch.nn.Conv2d(4, 2, 1))
+    # 5×5 outputs: 3×3×3 inputs for each of 4 channels, then 4 inputs for each of 2 channels.
+    assert macs_per_person(net, 3, 5) == 25 * 27 * 4 + 25 * 4 * 2
+    teacher, student = UNet(6, 20, "pelu"), UNet(6, 20, "pelu", 8)
+    ratio = macs_per_person(student, 6, 64) / macs_per_person(teacher, 6, 64)
+    assert 0.25 < ratio < 0.27  # conv cost ∝ c_in·c_out; the 6 inputs and 20 outputs stay
+    assert student.eval()(torch.randn(1, 6, 64, 64)).shape == (1, 20, 64, 64)
+
+
+def test_the_distillation_term_is_the_kl_divergence_of_the_normalised_maps():
+    teacher = torch.tensor([[[[1.0, 0.0]]]])  # B=1, T=1, 1×2 map: all mass on the left
+    even = torch.tensor([[[[5.0, 5.0]]]])
+    assert math.isclose(distill.kd_loss(even, teacher).item(), math.log(2), rel_tol=1e-6)
+    # The student's scale cancels, as in the ENLL: E' = 3·p_T is a perfect student.
+    same = torch.tensor([[[[0.25, 0.75]]]])
+    assert abs(distill.kd_loss(3 * same, same).item()) < 1e-6

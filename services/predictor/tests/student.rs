@@ -1,0 +1,67 @@
+//! The shipped distilled students: a quarter of their teachers' multiply-adds (from the
+//! metadata), and a walker forecast ahead along their line (the mean of each step's samples).
+
+use fonav_predictor::EnergyPredictor;
+use fonav_rt_config::Config;
+use fonav_shared_types::{MapSpec, Prediction, Predictor, StaticMap, Track};
+use glam::DVec2;
+
+/// 30 m of open floor.
+fn open_floor() -> StaticMap {
+    StaticMap::from_spec(&MapSpec {
+        name: "t".into(),
+        boundary: vec![[-15.0, -15.0], [15.0, -15.0], [15.0, 15.0], [-15.0, 15.0]],
+        obstacles: vec![],
+    })
+    .unwrap()
+}
+
+fn metadata(map: &str, suffix: &str) -> serde_json::Value {
+    let p = fonav_predictor::energy::model_dir().join(format!("{map}-enll{suffix}.json"));
+    let text = std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    serde_json::from_str(&text).unwrap()
+}
+
+/// Mean of the samples at each step for one person walking +x at `speed` m/s.
+fn mean_path(map: &str, suffix: &str, speed: f64) -> Vec<DVec2> {
+    let cfg = Config::builder().build().unwrap().predictor;
+    let path = fonav_predictor::energy::model_dir().join(format!("{map}-enll{suffix}.onnx"));
+    let mut p = EnergyPredictor::load(&path, &cfg, 20, 0.2, open_floor(), 3).unwrap();
+    let track = Track {
+        id: 1,
+        history: (0..5)
+            .map(|k| DVec2::new(-4.0 + 0.2 * speed * k as f64, 0.0))
+            .collect(),
+    };
+    let mut out = Prediction::default();
+    p.predict(&[track], 20, &mut out);
+    out.samples[0]
+        .iter()
+        .map(|s| s.iter().copied().sum::<DVec2>() / s.len() as f64)
+        .collect()
+}
+
+#[test]
+fn each_student_does_a_quarter_of_the_work() {
+    for map in ["warehouse", "hospital", "crossroad"] {
+        let (s, t) = (metadata(map, "-student"), metadata(map, ""));
+        assert_eq!(s["network"]["width"], 8, "{map}");
+        assert_eq!(s["loss"], t["loss"], "{map}");
+        let macs = s["network"]["macs_per_person"].as_f64().unwrap();
+        // The teachers predate the field: 160.6 M multiply-adds (width 16, 64×64 crops).
+        assert!(macs < 0.27 * 160.6e6, "{map}: {macs}");
+    }
+}
+
+#[test]
+fn each_student_forecasts_a_walker_ahead_along_their_line() {
+    for map in ["warehouse", "hospital", "crossroad"] {
+        // Last seen at x = -3.2 m walking +x at 1 m/s: constant velocity says x = 0.8 m at 4 s.
+        let m = mean_path(map, "-student", 1.0);
+        let ahead = |k: usize| m[k].x + 3.2;
+        assert!(ahead(4) < ahead(9) && ahead(9) < ahead(19), "{map}: {m:?}");
+        // Measured 2.8–3.7 m ahead and 0.3–0.8 m aside (the teachers: 1.8–4.2 m, 0.4–1.05 m).
+        assert!(ahead(19) > 2.0, "{map}: {}", m[19]);
+        assert!(m[19].y.abs() < 1.0, "{map}: {}", m[19]);
+    }
+}
