@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Every test of fonav, from a fresh clone (CI runs exactly this via .ci/run): formatting, lints,
 # the docs (rustdoc warnings are errors), the Python training package's tests, a smoke training
-# run whose model the Rust tests load, then the whole workspace's tests, sharing one target
-# directory.
+# run whose model the Rust tests load, the MCAP recording's test, then the whole workspace's
+# tests, sharing one target directory.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/python-env.sh
@@ -20,4 +20,7 @@ PYTHONPATH=tools/train .venv/bin/python -m fonav_train.train --dataset "$smoke/d
     --width 8 --teacher services/predictor/models/crossroad-enll.onnx \
     2>&1 | grep -v -e '^W[0-9]' -e 'torch.onnx'
 rm -f "$smoke/enll.ckpt"
+# The MCAP recording of one short episode, read back with the PyPI reader (the debug fonav the
+# smoke run built).
+FONAV_BIN="$PWD/target/debug/fonav" .venv/bin/python -m pytest -q tools/fonav/tests/test_mcap.py
 FONAV_SMOKE_MODEL="$PWD/$smoke/enll.onnx" cargo test --workspace

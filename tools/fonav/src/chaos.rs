@@ -236,6 +236,7 @@ pub fn run(args: &ChaosArgs) -> Result<(), CliError> {
         seed: args.seed,
         out: args.out.clone(),
         no_gif: true,
+        record: None,
         json: args.json,
         config: args.config.clone(),
     };

@@ -33,6 +33,9 @@ pub enum CliError {
         /// The OS error.
         source: std::io::Error,
     },
+    /// A recording (`--record`) could not be written.
+    #[error("recording {0}")]
+    Record(#[from] crate::record::RecordError),
     /// Anything else that went wrong while running.
     #[error("{0}")]
     Run(String),
@@ -61,7 +64,7 @@ impl CliError {
             Self::Node(e) => e.exit_code(),
             Self::Ipc(e) => e.exit_code(),
             Self::World(e) => e.exit_code(),
-            Self::Io { .. } | Self::Run(_) => 1,
+            Self::Io { .. } | Self::Record(_) | Self::Run(_) => 1,
         }
     }
 

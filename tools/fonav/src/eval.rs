@@ -57,6 +57,16 @@ pub struct EvalArgs {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Also write every episode as an MCAP file that Foxglove opens as it is,
+    /// `DIR/<scenario>-run<N>.mcap`: `/map`, `/scene` (robots, people, plans, the forecast
+    /// ellipses the controllers saw), `/robot_<i>/cmd` (README). Log time is simulated time,
+    /// so the same seed gives the same bytes.
+    #[arg(long, value_name = "DIR", conflicts_with = "suite")]
+    pub record: Option<PathBuf>,
+    /// With --record: add the wall-clock timing topics `/latency/predict` and
+    /// `/latency/robot_<i>` (ms per tick; files then differ from run to run).
+    #[arg(long, requires = "record")]
+    pub record_latency: bool,
     #[command(flatten)]
     /// Configuration.
     pub config: ConfigLayers,
@@ -121,11 +131,30 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
             .map(|r| {
                 let seed = run_seed(args.seed, r);
                 let mut agents = agents(seed)?;
-                let ep = run_episode(&scenario, &config, r, seed, &mut agents, None);
+                let Some(dir) = &args.record else {
+                    let ep = run_episode(&scenario, &config, r, seed, &mut agents, None);
+                    bar.inc(1);
+                    return Ok(ep);
+                };
+                let mut seen = Vec::new();
+                let ep = {
+                    let mut watch = crate::record::watch(&mut seen);
+                    run_episode(&scenario, &config, r, seed, &mut agents, Some(&mut watch))
+                };
+                let view = crate::record::EpisodeView {
+                    scenario: &scenario,
+                    config: &config,
+                    tasks: &ep.tasks,
+                    record: &ep.record,
+                    seen: Some(&seen),
+                    timing: args.record_latency.then_some(&ep.timing),
+                };
+                let path = dir.join(format!("{}-run{r}.mcap", scenario.file.name));
+                crate::record::write_file(&path, &[view])?;
                 bar.inc(1);
                 Ok(ep)
             })
-            .collect::<Result<_, fonav_harness::Error>>()
+            .collect::<Result<_, CliError>>()
     })?;
     bar.finish_and_clear();
 

@@ -24,6 +24,7 @@ mod gallery;
 mod node;
 mod paper;
 mod prediction_figure;
+mod record;
 mod records;
 mod render;
 mod report;

@@ -48,6 +48,15 @@ pub struct RunArgs {
     /// Skip the GIF.
     #[arg(long)]
     pub no_gif: bool,
+    /// Also write the run as an MCAP file that Foxglove opens as it is (topics: `/map`,
+    /// `/scene`, `/robot_<i>/cmd`; README), made after the run. With --lockstep each episode is
+    /// replayed in-process from the same seed and, where it matches the pipeline's record, has
+    /// the plans and forecast ellipses too (a one-episode file then equals `fonav eval
+    /// --record`'s run 0). In real time it holds only what `records.jsonl` keeps: robots,
+    /// people, commands and the map — no plans, ellipses or per-tick latency (the latency
+    /// histograms are `fonav report`'s).
+    #[arg(long, value_name = "FILE.mcap")]
+    pub record: Option<PathBuf>,
     /// Print one JSON object (the eval summary keys plus `ticks`, `missed_commands`,
     /// `run_dir`) instead of the report.
     #[arg(long)]
@@ -323,6 +332,14 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     {
         let gif = dir.join("run.gif");
         render::gif_from_record(&gif, scenario, &p.config, &p.tasks, r, 2)?;
+    }
+    if let Some(path) = &args.record {
+        let full = crate::record::pipeline::write(path, &p, &records, args)?;
+        eprintln!(
+            "{}: {} episodes, {full} with plans and forecasts",
+            path.display(),
+            records.len()
+        );
     }
     if args.json {
         let out = JsonReport {
