@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Trains fonav's fourteen shipped predictor models (eleven teachers, three students) into services/predictor/models/ (one thread,
-# in the background: `nohup bash tools/train/train-all.sh &`). Resumable: a model whose .onnx
+# Trains fonav's shipped predictor models (eleven teachers, three distilled students) into
+# services/predictor/models/ (one thread, in the background: `nohup bash tools/train/train-all.sh &`). Resumable: a model whose .onnx
 # exists is skipped, and a stopped one resumes from its per-epoch checkpoint.
 # Sizes keep the whole set within ~1.5 h on one core of the 2-core development machine
 # (~20 ms per sample-step at 64×64 on one thread).
@@ -13,12 +13,11 @@ for scene in warehouse hospital crossroad; do
     [[ -f runs/datasets/$scene/samples.csv ]] ||
         cargo run --release -q -p fonav -- dataset --scene "$scene" --seed 1 --out "runs/datasets/$scene"
 done
-train() { # scene loss samples epochs [suffix extra-arguments...]
-    local scene=$1 loss=$2 samples=$3 epochs=$4 out=$models/$1-$2${5:-}
-    shift 4 && shift $(($# > 0))
+train() { # scene loss samples epochs
+    local out=$models/$1-$2
     [[ -f $out.onnx ]] && return 0
-    PYTHONPATH=tools/train .venv/bin/python -m fonav_train.train --dataset "runs/datasets/$scene" \
-        --loss "$loss" --out "$out" --samples "$samples" --epochs "$epochs" --seed 1 --threads 1 "$@" 2>&1 |
+    PYTHONPATH=tools/train .venv/bin/python -m fonav_train.train --dataset "runs/datasets/$1" \
+        --loss "$2" --out "$out" --samples "$3" --epochs "$4" --seed 1 --threads 1 2>&1 |
         grep --line-buffered -v -e '^W[0-9]' -e 'torch.onnx'
     rm -f "$out.ckpt"
 }
@@ -30,10 +29,19 @@ for loss in nll kld bce; do train crossroad "$loss" 3000 5; done
 for loss in bce kld; do train warehouse "$loss" 3000 4; done
 for loss in kld bce; do train hospital "$loss" 2000 4; done
 train warehouse nll 3000 4
-# The distilled students (width 8: a quarter of the multiply-adds), the default networks; each
-# learns its teacher's maps beside the data, so it needs the teacher above.
-student() { train "$1" enll "$2" "$3" -student --width 8 --teacher "$models/$1-enll.onnx"; }
-student warehouse 6000 10
+# The distilled students (width 8: a quarter of the multiply-adds), the default networks where
+# they passed the evaluation gate; each learns its teacher's maps beside the data, so it needs the
+# teacher above. The warehouse one did not pass (long-term success 83 → 67 %): a candidate.
+student() { # scene samples epochs [directory]
+    local out=${4:-$models}/$1-enll-student
+    [[ -f $out.onnx ]] && return 0
+    mkdir -p "${4:-$models}"
+    PYTHONPATH=tools/train .venv/bin/python -m fonav_train.train --dataset "runs/datasets/$1" \
+        --loss enll --out "$out" --samples "$2" --epochs "$3" --seed 1 --threads 1 \
+        --width 8 --teacher "$models/$1-enll.onnx" 2>&1 | grep --line-buffered -v -e '^W[0-9]' -e 'torch.onnx'
+    rm -f "$out.ckpt"
+}
 student hospital 4000 12
 student crossroad 3000 20
+student warehouse 6000 10 "$models/candidates"
 echo "train-all: done"
