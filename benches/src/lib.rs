@@ -14,6 +14,7 @@ pub mod record;
 pub mod report;
 
 use fonav_mpc::{Instance, Mpc, MpcParams};
+use fonav_shared_types::thread_cpu_ns;
 use panoc::PanocSettings;
 use report::Row;
 use std::time::Instant;
@@ -41,27 +42,35 @@ pub fn compare(
     let mut rows = Vec::with_capacity(instances.len());
     for (i, inst) in instances.iter().enumerate() {
         let (mut scp_t, mut pan_t) = (Vec::new(), Vec::new());
+        let (mut scp_c, mut pan_c) = (Vec::new(), Vec::new());
         let mut last = None;
         for _ in 0..repeat.max(1) {
-            let t0 = Instant::now();
+            let (t0, c0) = (Instant::now(), thread_cpu_ns());
             let scp = mpc.solve_instance(inst);
             scp_t.push(t0.elapsed().as_secs_f64() * 1e3);
+            let c1 = thread_cpu_ns();
+            scp_c.push((c1 - c0) as f64 * 1e-6);
             let pan = panoc::solve(p, inst, settings);
             pan_t.push(pan.time.as_secs_f64() * 1e3);
+            pan_c.push((thread_cpu_ns() - c1) as f64 * 1e-6);
             last = Some((scp, pan));
         }
         let Some((scp, pan)) = last else { continue };
         let (scp_ms, panoc_ms) = (median_ms(scp_t), median_ms(pan_t));
+        let (scp_cpu_ms, panoc_cpu_ms) = (median_ms(scp_c), median_ms(pan_c));
         let mut warm = inst.warm.clone();
         fonav_mpc::clamp_inputs(p, inst.last, &mut warm);
         rows.push(Row {
             scp_ms,
             panoc_ms,
+            scp_cpu_ms,
+            panoc_cpu_ms,
             scp_merit: panoc::merit_of(p, inst, &scp.u),
             panoc_merit: panoc::merit_of(p, inst, &pan.u),
             warm_merit: panoc::merit_of(p, inst, &warm),
             scp_outcome: scp.outcome,
             scp_qps: scp.qps,
+            scp_builds: scp.builds,
             panoc_exit: pan.exit,
             panoc_outer: pan.outer,
             panoc_inner: pan.inner,

@@ -14,6 +14,10 @@ pub struct Row {
     pub scp_ms: f64,
     /// PANOC wall time per tick, ms.
     pub panoc_ms: f64,
+    /// SCP CPU time of this thread per tick, ms (what preemption on a shared machine leaves).
+    pub scp_cpu_ms: f64,
+    /// PANOC CPU time per tick, ms (the call around its solve).
+    pub panoc_cpu_ms: f64,
     /// Merit of SCP's inputs.
     pub scp_merit: f64,
     /// Merit of PANOC's inputs.
@@ -24,6 +28,8 @@ pub struct Row {
     pub scp_outcome: Outcome,
     /// QPs SCP solved.
     pub scp_qps: usize,
+    /// Clarabel solvers SCP built (its other QPs updated a kept one).
+    pub scp_builds: usize,
     /// How PANOC ended.
     pub panoc_exit: PanocExit,
     /// PANOC outer iterations.
@@ -39,9 +45,11 @@ impl Row {
     }
 }
 
-/// Median, p90, p99 and max.
+/// Mean, median, p90, p99 and max.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Dist {
+    /// Mean.
+    pub mean: f64,
     /// Median.
     pub median: f64,
     /// 90th percentile.
@@ -67,6 +75,7 @@ impl Dist {
         let mut v: Vec<f64> = values.collect();
         v.sort_by(f64::total_cmp);
         Self {
+            mean: v.iter().sum::<f64>() / v.len() as f64,
             median: q(&v, 0.5),
             p90: q(&v, 0.9),
             p99: q(&v, 0.99),
@@ -84,6 +93,10 @@ pub struct Summary {
     pub scp_ms: Dist,
     /// PANOC time per tick, ms.
     pub panoc_ms: Dist,
+    /// SCP CPU time per tick, ms.
+    pub scp_cpu_ms: Dist,
+    /// PANOC CPU time per tick, ms.
+    pub panoc_cpu_ms: Dist,
     /// SCP/PANOC of the medians.
     pub ratio_median: f64,
     /// SCP/PANOC of the p99s.
@@ -106,6 +119,8 @@ pub struct Summary {
     pub panoc_exits: BTreeMap<String, usize>,
     /// Mean QPs per SCP solve.
     pub scp_mean_qps: f64,
+    /// Mean Clarabel solvers built per SCP solve.
+    pub scp_mean_builds: f64,
     /// Mean PANOC outer iterations.
     pub panoc_mean_outer: f64,
     /// Mean PANOC inner iterations.
@@ -123,6 +138,8 @@ impl Summary {
             |f: &dyn Fn(&Row) -> usize| rows.iter().map(f).sum::<usize>() as f64 / n.max(1) as f64;
         let scp_ms = Dist::of(rows.iter().map(|r| r.scp_ms));
         let panoc_ms = Dist::of(rows.iter().map(|r| r.panoc_ms));
+        let scp_cpu_ms = Dist::of(rows.iter().map(|r| r.scp_cpu_ms));
+        let panoc_cpu_ms = Dist::of(rows.iter().map(|r| r.panoc_cpu_ms));
         let gap = Dist::of(rows.iter().map(Row::gap));
         let mut scp_outcomes = BTreeMap::new();
         let mut panoc_exits = BTreeMap::new();
@@ -140,6 +157,8 @@ impl Summary {
             count: n,
             scp_ms,
             panoc_ms,
+            scp_cpu_ms,
+            panoc_cpu_ms,
             ratio_median: scp_ms.median / panoc_ms.median,
             ratio_p99: scp_ms.p99 / panoc_ms.p99,
             gap_median: gap.median,
@@ -151,6 +170,7 @@ impl Summary {
             scp_outcomes,
             panoc_exits,
             scp_mean_qps: mean(&|r| r.scp_qps),
+            scp_mean_builds: mean(&|r| r.scp_builds),
             panoc_mean_outer: mean(&|r| r.panoc_outer),
             panoc_mean_inner: mean(&|r| r.panoc_inner),
         }
@@ -169,11 +189,11 @@ pub fn table(groups: &[(String, Summary)]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{:<6} {:>6} | {:>25} | {:>25} | {:>5} {:>5} | {:>9} {:>9} {:>6} {:>6}",
+        "{:<6} {:>6} | {:>30} | {:>30} | {:>5} {:>5} | {:>9} {:>9} {:>6} {:>6}",
         "group",
         "count",
-        "SCP ms med/p90/p99/max",
-        "PANOC ms med/p90/p99/max",
+        "SCP ms mean/med/p90/p99/max",
+        "PANOC ms mean/med/p90/p99/max",
         "r.med",
         "r.p99",
         "gap med",
@@ -182,10 +202,15 @@ pub fn table(groups: &[(String, Summary)]) -> String {
         "≤1%"
     );
     for (name, m) in groups {
-        let d = |d: &Dist| format!("{:.2}/{:.2}/{:.2}/{:.1}", d.median, d.p90, d.p99, d.max);
+        let d = |d: &Dist| {
+            format!(
+                "{:.2}/{:.2}/{:.2}/{:.2}/{:.1}",
+                d.mean, d.median, d.p90, d.p99, d.max
+            )
+        };
         let _ = writeln!(
             s,
-            "{:<6} {:>6} | {:>25} | {:>25} | {:>5.2} {:>5.2} | {:>9.2e} {:>9.2e} {:>5.1}% {:>5.1}%",
+            "{:<6} {:>6} | {:>30} | {:>30} | {:>5.2} {:>5.2} | {:>9.2e} {:>9.2e} {:>5.1}% {:>5.1}%",
             name,
             m.count,
             d(&m.scp_ms),
@@ -202,15 +227,23 @@ pub fn table(groups: &[(String, Summary)]) -> String {
     for (name, m) in groups {
         let _ = writeln!(
             s,
-            "{name}: SCP [{}], {:.2} QPs/tick; PANOC [{}], {:.2} outer / {:.1} inner iterations; \
-             SCP >1% cheaper {:.1}%; PANOC above warm start {:.1}%",
+            "{name}: SCP [{}], {:.2} QPs/tick, {:.2} solver builds/tick; PANOC [{}], {:.2} outer / {:.1} inner iterations; \
+             SCP >1% cheaper {:.1}%; PANOC above warm start {:.1}%; CPU ms mean/med/p99 SCP \
+             {:.2}/{:.2}/{:.2}, PANOC {:.2}/{:.2}/{:.2}",
             counts(&m.scp_outcomes),
             m.scp_mean_qps,
+            m.scp_mean_builds,
             counts(&m.panoc_exits),
             m.panoc_mean_outer,
             m.panoc_mean_inner,
             100.0 * m.scp_better_1pct,
-            100.0 * m.panoc_worse_than_warm
+            100.0 * m.panoc_worse_than_warm,
+            m.scp_cpu_ms.mean,
+            m.scp_cpu_ms.median,
+            m.scp_cpu_ms.p99,
+            m.panoc_cpu_ms.mean,
+            m.panoc_cpu_ms.median,
+            m.panoc_cpu_ms.p99
         );
     }
     s

@@ -85,20 +85,23 @@ fn write_rows(path: &std::path::Path, rows: &[Row]) -> Result<(), Error> {
     let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
     writeln!(
         w,
-        "scp_ms,panoc_ms,scp_merit,panoc_merit,warm_merit,gap,scp_outcome,scp_qps,panoc_exit,panoc_outer,panoc_inner"
+        "scp_ms,panoc_ms,scp_cpu_ms,panoc_cpu_ms,scp_merit,panoc_merit,warm_merit,gap,scp_outcome,scp_qps,scp_builds,panoc_exit,panoc_outer,panoc_inner"
     )?;
     for r in rows {
         writeln!(
             w,
-            "{},{},{},{},{},{},{:?},{},{:?},{},{}",
+            "{},{},{},{},{},{},{},{},{:?},{},{},{:?},{},{}",
             r.scp_ms,
             r.panoc_ms,
+            r.scp_cpu_ms,
+            r.panoc_cpu_ms,
             r.scp_merit,
             r.panoc_merit,
             r.warm_merit,
             r.gap(),
             r.scp_outcome,
             r.scp_qps,
+            r.scp_builds,
             r.panoc_exit,
             r.panoc_outer,
             r.panoc_inner

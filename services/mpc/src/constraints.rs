@@ -121,7 +121,7 @@ pub(crate) fn for_each_constraint(
                 f(k, hard, STATIC_PRICE, STATIC_PRICE);
             }
         }
-        for plan in tp.fleet {
+        for plan in tp.fleet.iter() {
             let Some(c) = fleet_at(plan, k) else { continue };
             let dir = passing::fleet_normal(c, pb, heading);
             let h = obstacles::disc(c, fleet_safe, c + dir, dir);
@@ -157,8 +157,7 @@ mod tests {
         let mut p = MpcParams::from_config(&Config::default_config());
         p.cfg.q_fleet_crit = 7.0;
         let scene = FleetScene::new(p.n);
-        let fleet = [&scene.plan];
-        let tp = scene.problem(&fleet);
+        let tp = scene.problem();
         let x = vec![Pose::default(); p.n + 1];
         let mut rows = Vec::new();
         for_each_constraint(&p, &tp, &x, |k, h, wq, wl| rows.push((k, h.gap, wq, wl)));

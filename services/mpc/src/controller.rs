@@ -10,7 +10,7 @@ use crate::lane::Lane;
 use crate::neighbours::{self, Lean, Neighbours};
 use crate::params::MpcParams;
 use crate::parked::ParkedFleet;
-use crate::problem::TickProblem;
+use crate::problem::{Fleet, TickProblem};
 use crate::reference::LocalReference;
 use crate::scp::{Workspace, clamp_inputs, scp};
 use fonav_shared_types::reference::Progress;
@@ -31,11 +31,15 @@ pub struct Mpc {
     goal: Pose,
     progress: Progress,
     local: LocalReference,
-    statics_all: Vec<Polygon>,
+    /// The map's inflated polygons, the `near` nearest first (reordered in place each tick:
+    /// copying the chosen ones out allocated every tick).
+    statics: Vec<Polygon>,
+    /// Each polygon's distance to the robot, in `statics`' order.
+    statics_distance: Vec<f64>,
+    near: usize,
     collision: Option<StaticMap>,
     /// The map with obstacles grown by the static margin: where the robot's centre may plan.
     free: Option<StaticMap>,
-    statics: Vec<Polygon>,
     previous: Option<Vec<Command>>,
     warned_inside: bool,
     warm: Vec<Command>,
@@ -69,6 +73,8 @@ pub struct InstanceSolution {
     pub merit: f64,
     /// QPs solved.
     pub qps: usize,
+    /// Clarabel solvers built (the other QPs updated the kept one).
+    pub builds: usize,
 }
 
 impl Mpc {
@@ -82,10 +88,11 @@ impl Mpc {
             goal: Pose::default(),
             progress: Progress::new(),
             local: LocalReference::default(),
-            statics_all: Vec::new(),
+            statics: Vec::new(),
+            statics_distance: Vec::new(),
+            near: 0,
             collision: None,
             free: None,
-            statics: Vec::new(),
             previous: None,
             warned_inside: false,
             warm: Vec::new(),
@@ -98,6 +105,17 @@ impl Mpc {
             chosen: None,
             fresh: Candidate::default(),
         }
+    }
+
+    /// Clarabel solvers built and QPs solved so far, by every problem it solves (a QP of a new
+    /// pattern builds a solver; the others update a kept one).
+    pub fn qp_counts(&self) -> (usize, usize) {
+        let works = [&self.work, &self.fresh.work]
+            .into_iter()
+            .chain(self.candidates.iter().map(|c| &c.work));
+        works
+            .map(Workspace::qp_counts)
+            .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
     }
 
     /// Records every tick's problem into `recorder` (for benchmarks).
@@ -134,6 +152,7 @@ impl Mpc {
             u: self.work.best_u.clone(),
             merit: self.work.best_merit,
             qps: self.work.qps,
+            builds: self.work.builds,
         }
     }
 
@@ -181,24 +200,22 @@ impl Mpc {
 
     fn select_statics(&mut self, pos: glam::DVec2) {
         // The nearest polygons, recomputed every tick ([EBM2]; [EBM] froze the start's 10).
-        self.statics.clear();
+        self.near = 0;
         if !self.p.cfg.static_constraints {
             return;
         }
-        let mut by_distance: Vec<(f64, usize)> = self
-            .statics_all
-            .iter()
-            .enumerate()
-            .map(|(i, o)| (o.distance(pos), i))
-            .collect();
-        by_distance.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let all = &self.statics_all;
-        self.statics.extend(
-            by_distance
-                .iter()
-                .take(self.p.cfg.max_static_obstacles)
-                .map(|&(_, i)| all[i].clone()),
-        );
+        let (polys, dist) = (&mut self.statics, &mut self.statics_distance);
+        dist.clear();
+        dist.extend(polys.iter().map(|o| o.distance(pos)));
+        self.near = self.p.cfg.max_static_obstacles.min(polys.len());
+        // A selection sort of the first `near`: a few dozen comparisons per polygon kept.
+        for i in 0..self.near {
+            let j = (i..dist.len())
+                .min_by(|&a, &b| dist[a].total_cmp(&dist[b]))
+                .unwrap_or(i);
+            polys.swap(i, j);
+            dist.swap(i, j);
+        }
     }
 }
 
@@ -240,7 +257,7 @@ fn record(
             .iter()
             .map(|p| p.vertices().iter().map(|v| v.to_array()).collect())
             .collect(),
-        fleet: tp.fleet.iter().map(|p| (*p).clone()).collect(),
+        fleet: tp.fleet.iter().cloned().collect(),
         warm: warm.to_vec(),
         had_previous,
         neighbours: tp.neighbours.clone(),
@@ -262,7 +279,7 @@ impl Controller for Mpc {
         self.goal = task.goal;
         self.progress = Progress::new();
         let free = map.inflated(self.p.cfg.static_margin_m.get());
-        self.statics_all = free.obstacles.clone();
+        self.statics = free.obstacles.clone();
         self.free = Some(free);
         self.collision = Some(map.inflated(self.p.radius));
         self.previous = None;
@@ -306,11 +323,7 @@ impl Controller for Mpc {
             .update(obs.fleet, self.robot_id, &mut nb.parked);
         let standing = self.standing(obs);
         self.select_statics(pos);
-        let fleet: Vec<&Plan> = obs
-            .fleet
-            .iter()
-            .filter(|p| p.robot_id != self.robot_id)
-            .collect();
+        let fleet = Fleet::new(obs.fleet, self.robot_id);
         if self.p.cfg.decisions
             && self.free.is_some()
             && decisions::people_near(
@@ -319,7 +332,7 @@ impl Controller for Mpc {
                 self.p.keep_aside.far,
             )
         {
-            return self.decide(obs, deadline, &standing, &fleet);
+            return self.decide(obs, deadline, &standing, fleet);
         }
         self.chosen = None;
         for c in &mut self.candidates {
@@ -360,8 +373,8 @@ impl Controller for Mpc {
             last: obs.last_command,
             local: &self.local,
             forecast: obs.obstacles,
-            statics: &self.statics,
-            fleet: &fleet,
+            statics: &self.statics[..self.near],
+            fleet,
             neighbours: &self.neighbours,
         };
         // Warm start: the previous solution shifted by one tick, or steer along the reference.
@@ -399,7 +412,10 @@ impl Controller for Mpc {
             robot_id: self.robot_id,
             states: self.work.best_x.clone(),
         };
-        self.previous = Some(self.work.best_u.clone());
+        // Kept in last tick's buffer: a fresh copy would allocate every tick.
+        self.previous
+            .get_or_insert_with(Vec::new)
+            .clone_from(&self.work.best_u);
         ControlOutput::new(self.work.best_u[0], Some(plan), outcome)
     }
 }

@@ -98,7 +98,7 @@ pub fn merit(p: &MpcParams, tp: &TickProblem<'_>, u: &[Command], x: &[Pose]) -> 
             }
             j += priced(STATIC_PRICE, gap + p.static_relief);
         }
-        for plan in tp.fleet {
+        for plan in tp.fleet.iter() {
             let Some(c) = fleet_at(plan, kk) else {
                 continue;
             };
@@ -129,8 +129,7 @@ mod tests {
         let mut p = MpcParams::from_config(&Config::default_config());
         assert_eq!((p.n_crit, p.cfg.q_fleet_crit), (5, HARD_PRICE));
         let scene = FleetScene::new(p.n);
-        let fleet = [&scene.plan];
-        let tp = scene.problem(&fleet);
+        let tp = scene.problem();
         let u = vec![Command::default(); p.n];
         let x = vec![Pose::default(); p.n + 1];
         let at_default = merit(&p, &tp, &u, &x);

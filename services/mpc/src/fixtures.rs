@@ -55,18 +55,15 @@ impl FleetScene {
         }
     }
 
-    /// Its problem, with `fleet` = [&self.plan].
-    pub fn problem<'a>(
-        &'a self,
-        fleet: &'a [&'a fonav_shared_types::Plan],
-    ) -> crate::problem::TickProblem<'a> {
+    /// Its problem, with the other robot's plan in the fleet.
+    pub fn problem(&self) -> crate::problem::TickProblem<'_> {
         crate::problem::TickProblem {
             s0: fonav_shared_types::Pose::default(),
             last: fonav_shared_types::Command::default(),
             local: &self.local,
             forecast: &self.forecast,
             statics: &[],
-            fleet,
+            fleet: crate::problem::Fleet::new(std::slice::from_ref(&self.plan), 0),
             neighbours: &self.neighbours,
         }
     }

@@ -4,7 +4,7 @@
 use crate::cost::merit;
 use crate::dynamics::rollout;
 use crate::params::MpcParams;
-use crate::problem::TickProblem;
+use crate::problem::{Fleet, TickProblem};
 use crate::reference::LocalReference;
 use fonav_shared_types::{Command, ObstacleForecast, Plan, Pose};
 use serde::{Deserialize, Serialize};
@@ -63,14 +63,13 @@ impl Instance {
                 fonav_shared_types::Polygon::new(&ring).ok()
             })
             .collect();
-        let fleet: Vec<&Plan> = self.fleet.iter().collect();
         f(&TickProblem {
             s0: self.s0,
             last: self.last,
             local: &self.local,
             forecast: &self.forecast,
             statics: &statics,
-            fleet: &fleet,
+            fleet: Fleet::new(&self.fleet, self.robot_id),
             neighbours: &self.neighbours,
         })
     }

@@ -32,6 +32,7 @@ mod problem;
 mod qp;
 mod reference;
 mod scp;
+mod slots;
 
 pub use constraints::fleet_at;
 pub use controller::{InstanceSolution, Mpc};

@@ -1,6 +1,7 @@
 //! Obstacles as half-planes around the previous iterate: the convex pieces each SCP iteration
 //! hands to Clarabel (ARCHITECTURE: "each obstacle as a half-plane around the previous iterate").
 
+use fonav_shared_types::geometry::closest_on_segment;
 use fonav_shared_types::{Ellipse, Polygon};
 use glam::DVec2;
 
@@ -78,10 +79,21 @@ pub fn disc(centre: DVec2, radius: f64, p_bar: DVec2, fallback_dir: DVec2) -> Ha
     HalfPlane::new(n, centre + radius * n, p_bar)
 }
 
+/// The closest point of a convex polygon's boundary to p: the nearest of its edges' closest
+/// points. (parry's projection, behind `Polygon::closest_boundary_point`, allocates in its EPA
+/// on every call from inside, and SCP's iterates often are inside the inflated polygons.)
+fn closest_boundary_point(poly: &Polygon, p: DVec2) -> DVec2 {
+    let v = poly.vertices();
+    (0..v.len())
+        .map(|i| closest_on_segment(p, v[i], v[(i + 1) % v.len()]))
+        .min_by(|a, b| a.distance_squared(p).total_cmp(&b.distance_squared(p)))
+        .unwrap_or(p)
+}
+
 /// Supporting half-plane of a convex polygon facing p̄: through the polygon's closest boundary
 /// point, normal towards p̄ (outwards through the nearest face when p̄ is inside).
 pub fn polygon(poly: &Polygon, p_bar: DVec2) -> HalfPlane {
-    let q = poly.closest_boundary_point(p_bar);
+    let q = closest_boundary_point(poly, p_bar);
     let inside = poly.contains(p_bar);
     let rel = if inside { q - p_bar } else { p_bar - q };
     let n = if rel.length_squared() > 1e-18 {
@@ -155,6 +167,16 @@ mod tests {
         let h = ellipse(&e, 0.3, DVec2::new(1.0, 6.0), DVec2::X);
         let g = ellipse_with_normal(&e, 0.3, h.n, DVec2::new(1.0, 6.0));
         assert!((h.d - g.d).abs() < 1e-12 && (h.gap - g.gap).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_closest_boundary_point_is_parrys() {
+        let sq = Polygon::rectangle(DVec2::new(-1.0, 0.0), DVec2::new(2.0, 1.5)).unwrap();
+        for p in [(0.3, 0.2), (1.9, 1.0), (-3.0, 4.0), (0.5, -0.7), (2.0, 0.7)] {
+            let p = DVec2::from(p);
+            let (ours, theirs) = (closest_boundary_point(&sq, p), sq.closest_boundary_point(p));
+            assert!((ours - theirs).length() < 1e-9, "{p}: {ours} vs {theirs}");
+        }
     }
 
     #[test]

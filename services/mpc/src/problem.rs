@@ -12,6 +12,7 @@ use crate::neighbours::Neighbours;
 use crate::params::MpcParams;
 use crate::qp::Qp;
 use crate::reference::LocalReference;
+use crate::slots::Slots;
 use fonav_shared_types::geometry::closest_on_segment;
 use fonav_shared_types::kinematics::wrap_angle_diff;
 use fonav_shared_types::{Command, ObstacleForecast, Plan, Polygon, Pose};
@@ -29,10 +30,29 @@ pub struct TickProblem<'a> {
     pub forecast: &'a ObstacleForecast,
     /// Inflated static polygons in play this tick.
     pub statics: &'a [Polygon],
-    /// Other robots' plans (own plan already removed).
-    pub fleet: &'a [&'a Plan],
+    /// Other robots' plans.
+    pub fleet: Fleet<'a>,
     /// People with velocities, parked robots, the side to pass people on.
     pub neighbours: &'a Neighbours,
+}
+
+/// The fleet's plans but our own, read in place (a filtered copy would allocate every tick).
+#[derive(Debug, Clone, Copy)]
+pub struct Fleet<'a> {
+    plans: &'a [Plan],
+    own: u32,
+}
+
+impl<'a> Fleet<'a> {
+    /// The plans in `plans` of robots other than `own`.
+    pub fn new(plans: &'a [Plan], own: u32) -> Self {
+        Self { plans, own }
+    }
+
+    /// The other robots' plans.
+    pub fn iter(self) -> impl Iterator<Item = &'a Plan> {
+        self.plans.iter().filter(move |p| p.robot_id != self.own)
+    }
 }
 
 /// Indices of x_k (k = 1..=N) and u_k (k = 0..N−1) in z.
@@ -64,12 +84,31 @@ impl Layout {
     }
 }
 
-/// Builds the convex model of the problem around the iterate (ū, x̄), x̄ = rollout(ū).
-pub fn build_qp(p: &MpcParams, tp: &TickProblem<'_>, ubar: &[Command], xbar: &[Pose], qp: &mut Qp) {
+/// The Jacobians' structural nonzeros (see [`jacobians`]): A_k = I plus the θ column of x and y.
+const A_PATTERN: [[bool; 3]; 3] = [
+    [true, false, true],
+    [false, true, true],
+    [false, false, true],
+];
+/// B_k: v and ω move x and y, ω alone moves θ.
+const B_PATTERN: [[bool; 2]; 3] = [[true, true], [true, true], [false, true]];
+
+/// Builds the convex model of the problem around the iterate (ū, x̄), x̄ = rollout(ū), its
+/// obstacle rows in `slots`.
+pub fn build_qp(
+    p: &MpcParams,
+    tp: &TickProblem<'_>,
+    ubar: &[Command],
+    xbar: &[Pose],
+    slots: &mut Slots,
+    qp: &mut Qp,
+) {
     let l = Layout::new(p.n);
     let ts = p.ts;
     qp.reset(l.base());
     // Linearised RK4: x_{k+1} = x̄_{k+1} + A_k (x_k − x̄_k) + B_k (u_k − ū_k); x_0 is fixed.
+    // Every structural nonzero of A_k and B_k is kept, zero or not (A_k's θ column at v = 0),
+    // so the pattern does not depend on the iterate.
     for k in 0..p.n {
         let (a, b) = jacobians(xbar[k], ubar[k], ts);
         let (xk, xk1) = (xbar[k].to_array(), xbar[k + 1].to_array());
@@ -81,7 +120,7 @@ pub fn build_qp(p: &MpcParams, tp: &TickProblem<'_>, ubar: &[Command], xbar: &[P
             let mut rhs = xk1[i] - b[i][0] * ubar[k].v - b[i][1] * ubar[k].omega;
             if k > 0 {
                 for j in 0..3 {
-                    if a[i][j] != 0.0 {
+                    if A_PATTERN[i][j] {
                         row[len] = (l.x(k) + j, -a[i][j]);
                         len += 1;
                         rhs -= a[i][j] * xk[j];
@@ -89,7 +128,7 @@ pub fn build_qp(p: &MpcParams, tp: &TickProblem<'_>, ubar: &[Command], xbar: &[P
                 }
             }
             for (j, idx) in [l.v(k), l.w(k)].into_iter().enumerate() {
-                if b[i][j] != 0.0 {
+                if B_PATTERN[i][j] {
                     row[len] = (idx, -b[i][j]);
                     len += 1;
                 }
@@ -115,13 +154,18 @@ pub fn build_qp(p: &MpcParams, tp: &TickProblem<'_>, ubar: &[Command], xbar: &[P
         } else {
             0.0
         };
-        if t > 0.0 && t < 1.0 {
+        // As w·(p − c)ᵀM(p − c): M = nnᵀ to the line, I to an endpoint (the same pattern).
+        let (m, at) = if t > 0.0 && t < 1.0 {
             let nrm = DVec2::new(-ab.y, ab.x).normalize();
-            qp.square(p.cfg.q_rpd, &[(xi, nrm.x), (yi, nrm.y)], nrm.dot(ra));
+            let m = [
+                [nrm.x * nrm.x, nrm.x * nrm.y],
+                [nrm.x * nrm.y, nrm.y * nrm.y],
+            ];
+            (m, ra)
         } else {
-            qp.square(p.cfg.q_rpd, &[(xi, 1.0)], c.x);
-            qp.square(p.cfg.q_rpd, &[(yi, 1.0)], c.y);
-        }
+            ([[1.0, 0.0], [0.0, 1.0]], c)
+        };
+        qp.quadratic2(p.cfg.q_rpd, (xi, yi), m, at);
         // Speed reference and acceleration penalties (eq. 4), Δ/ts as the authors.
         qp.square(p.cfg.q_vel, &[(l.v(k), 1.0)], tp.local.v_ref);
         // Reverse speed, priced on its slack r ≥ max(0, −v_k): a robot that turned round
@@ -171,13 +215,34 @@ pub fn build_qp(p: &MpcParams, tp: &TickProblem<'_>, ubar: &[Command], xbar: &[P
     let th = xbar[p.n].theta;
     let target = th + wrap_angle_diff(tp.local.final_heading - th);
     qp.square(p.cfg.q_terminal_heading, &[(xn + 2, 1.0)], target);
-    // Obstacles: n·p_k + s ≥ d, s ≥ 0, priced w_q·s² + w_l·s.
+    // Obstacles: n·p_k + s ≥ d, s ≥ 0, priced w_q·s² + w_l·s, in each step's slots: counted
+    // first, so that the slots fit before any row is laid out.
+    slots.new_qp();
+    for_each_constraint(p, tp, xbar, |k, _, _, _| slots.take(k));
+    slots.fit();
+    let mut open = 1;
+    let mut close_until = |qp: &mut Qp, k: usize| {
+        while open < k {
+            // An empty slot: 0·p_k + s ≥ −1 always holds, and s² keeps its slack at 0.
+            for _ in 0..slots.empty(open) {
+                obstacle_row(qp, l, open, DVec2::ZERO, -1.0, 1.0, 0.0);
+            }
+            open += 1;
+        }
+    };
     for_each_constraint(p, tp, xbar, |k, h, wq, wl| {
-        let s = qp.new_var();
-        let (xi, yi) = (l.x(k), l.x(k) + 1);
-        qp.at_most(&[(xi, -h.n.x), (yi, -h.n.y), (s, -1.0)], -h.d);
-        qp.at_most(&[(s, -1.0)], 0.0);
-        qp.square(wq, &[(s, 1.0)], 0.0);
-        qp.linear(s, wl);
+        close_until(qp, k);
+        obstacle_row(qp, l, k, h.n, h.d, wq, wl);
     });
+    close_until(qp, p.n + 1);
+}
+
+/// The row n·p_k + s ≥ d with its slack s ≥ 0, priced w_q·s² + w_l·s.
+fn obstacle_row(qp: &mut Qp, l: Layout, k: usize, n: DVec2, d: f64, wq: f64, wl: f64) {
+    let s = qp.new_var();
+    let (xi, yi) = (l.x(k), l.x(k) + 1);
+    qp.at_most(&[(xi, -n.x), (yi, -n.y), (s, -1.0)], -d);
+    qp.at_most(&[(s, -1.0)], 0.0);
+    qp.square(wq, &[(s, 1.0)], 0.0);
+    qp.linear(s, wl);
 }

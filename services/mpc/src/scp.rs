@@ -6,6 +6,7 @@ use crate::dynamics::rollout;
 use crate::params::MpcParams;
 use crate::problem::{Layout, TickProblem, build_qp};
 use crate::qp::Qp;
+use crate::slots::Slots;
 use clarabel::solver::SolverStatus;
 use fonav_shared_types::{Command, Outcome, Pose};
 use std::time::{Duration, Instant};
@@ -21,6 +22,7 @@ const STEP_TOLERANCE: f64 = 1e-3;
 #[derive(Debug, Default)]
 pub struct Workspace {
     qp: Qp,
+    slots: Slots,
     xbar: Vec<Pose>,
     trial_x: Vec<Pose>,
     /// The best inputs found.
@@ -31,6 +33,15 @@ pub struct Workspace {
     pub best_merit: f64,
     /// QPs solved in the last call.
     pub qps: usize,
+    /// Clarabel solvers built in the last call (a QP whose pattern is new builds one).
+    pub builds: usize,
+}
+
+impl Workspace {
+    /// Clarabel solvers built and QPs solved so far.
+    pub fn qp_counts(&self) -> (usize, usize) {
+        (self.qp.builds(), self.qp.solves())
+    }
 }
 
 /// Feasible inputs nearest to `u`: each step within the rate limits of the one before.
@@ -54,6 +65,8 @@ pub fn scp(
     w: &mut Workspace,
 ) -> Outcome {
     w.qps = 0;
+    let built = w.qp.builds();
+    w.slots.new_tick(p.n, p.n_crit);
     clamp_inputs(p, tp.last, ubar);
     rollout(tp.s0, ubar, p.ts, &mut w.xbar);
     w.best_merit = merit(p, tp, ubar, &w.xbar);
@@ -69,7 +82,7 @@ pub fn scp(
             out_of_time = true;
             break;
         };
-        build_qp(p, tp, ubar, &w.xbar, &mut w.qp);
+        build_qp(p, tp, ubar, &w.xbar, &mut w.slots, &mut w.qp);
         let Some(res) = w.qp.solve(left.as_secs_f64(), p.cfg.solver_tolerance) else {
             break;
         };
@@ -115,6 +128,7 @@ pub fn scp(
             break;
         }
     }
+    w.builds = w.qp.builds() - built;
     match (from_qp, converged, out_of_time) {
         (true, true, _) => Outcome::Solved,
         (true, false, true) => Outcome::DeadlineBestIterate,

@@ -6,7 +6,7 @@ use crate::cost::merit;
 use crate::decisions::{self, Candidate, Decision, Job, Scene};
 use crate::detour;
 use crate::neighbours::{Lean, Neighbours};
-use crate::problem::TickProblem;
+use crate::problem::{Fleet, TickProblem};
 use crate::reference::LocalReference;
 use fonav_shared_types::{ControlOutput, Observation, Outcome, Plan};
 use std::time::Instant;
@@ -18,7 +18,7 @@ impl Mpc {
         obs: &Observation<'_>,
         deadline: Instant,
         standing: &[detour::Standing],
-        fleet: &[&Plan],
+        fleet: Fleet<'_>,
     ) -> ControlOutput {
         let pos = obs.pose.position();
         let Some(free) = self.free.as_ref() else {
@@ -60,7 +60,7 @@ impl Mpc {
                 last: obs.last_command,
                 local: &c.local,
                 forecast: obs.obstacles,
-                statics: &self.statics,
+                statics: &self.statics[..self.near],
                 fleet,
                 neighbours: &c.neighbours,
             };
@@ -80,7 +80,7 @@ impl Mpc {
             f.local
                 .steer_along(obs.pose, obs.last_command, &self.p, &mut f.warm);
         }
-        let statics = &self.statics;
+        let statics = &self.statics[..self.near];
         let fresh = reseed.then_some(&mut self.fresh);
         let jobs: Vec<Job<'_>> = self
             .candidates
@@ -161,14 +161,14 @@ impl Mpc {
         obs: &'a Observation<'_>,
         local: &'a LocalReference,
         neighbours: &'a Neighbours,
-        fleet: &'a [&'a Plan],
+        fleet: Fleet<'a>,
     ) -> TickProblem<'a> {
         TickProblem {
             s0: obs.pose,
             last: obs.last_command,
             local,
             forecast: obs.obstacles,
-            statics: &self.statics,
+            statics: &self.statics[..self.near],
             fleet,
             neighbours,
         }
