@@ -246,3 +246,29 @@ fn obstacle_row(qp: &mut Qp, l: Layout, k: usize, n: DVec2, d: f64, wq: f64, wl:
     qp.square(wq, &[(s, 1.0)], 0.0);
     qp.linear(s, wl);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    #[allow(clippy::needless_range_loop)] // matrix indices read clearer than iterators here
+    fn the_jacobians_vanish_outside_their_pattern() {
+        for (s, u) in [
+            (Pose::new(1.0, -2.0, 0.7), Command::new(1.1, 0.4)),
+            (Pose::new(0.0, 0.0, -3.0), Command::new(-0.2, -1.0)),
+        ] {
+            let (a, b) = jacobians(s, u, 0.2);
+            for i in 0..3 {
+                assert!(
+                    (0..3).all(|j| A_PATTERN[i][j] || a[i][j] == 0.0),
+                    "A row {i}"
+                );
+                assert!(
+                    (0..2).all(|j| B_PATTERN[i][j] || b[i][j] == 0.0),
+                    "B row {i}"
+                );
+            }
+        }
+    }
+}

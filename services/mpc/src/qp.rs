@@ -151,11 +151,10 @@ impl Qp {
 
     /// Solves with Clarabel, stopping at `deadline` (checked once per interior-point iteration).
     fn solve_until(&mut self, deadline: Instant, tol: f64) -> Option<QpResult<'_>> {
-        if !self.solver.as_ref().is_some_and(|k| self.fits(k, tol)) {
+        let fits = self.solver.as_ref().is_some_and(|k| self.fits(k, tol));
+        if !(fits && self.update()) {
             self.solver = Some(self.build(tol)?);
             self.builds += 1;
-        } else {
-            self.update();
         }
         let k = self.solver.as_mut()?;
         let ns = deadline.saturating_duration_since(k.epoch).as_nanos();
@@ -196,10 +195,10 @@ impl Qp {
         self.eq.iter().copied().chain(ineq)
     }
 
-    /// Overwrites the kept solver's data with this QP's values.
-    fn update(&mut self) {
+    /// Overwrites the kept solver's data with this QP's values; false if Clarabel refused.
+    fn update(&mut self) -> bool {
         let Some(k) = self.solver.as_mut() else {
-            return;
+            return false;
         };
         k.p_val.fill(0.0);
         for (t, &s) in self.p.iter().zip(&k.p_slot) {
@@ -213,13 +212,12 @@ impl Qp {
         }
         k.b[..m_eq].copy_from_slice(&self.eq_b);
         k.b[m_eq..].copy_from_slice(&self.ineq_b);
-        // The pattern was checked, so Clarabel cannot refuse these (presolve is off).
+        // The pattern was checked and presolve is off, so Clarabel has no reason to refuse.
         let s = &mut k.solver;
-        let ok = s.update_P(&k.p_val).is_ok()
+        s.update_P(&k.p_val).is_ok()
             && s.update_q(&self.q).is_ok()
             && s.update_A(&k.a_val).is_ok()
-            && s.update_b(&k.b).is_ok();
-        debug_assert!(ok, "Clarabel refused a data update of an unchanged pattern");
+            && s.update_b(&k.b).is_ok()
     }
 
     /// A solver for this QP's pattern.
