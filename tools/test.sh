@@ -22,5 +22,5 @@ PYTHONPATH=tools/train .venv/bin/python -m fonav_train.train --dataset "$smoke/d
 rm -f "$smoke/enll.ckpt"
 # The MCAP recording of one short episode, read back with the PyPI reader (the debug fonav the
 # smoke run built).
-FONAV_BIN="$PWD/target/debug/fonav" .venv/bin/python -m pytest -q tools/fonav/tests/test_mcap.py
+FONAV_BIN="$(realpath "${CARGO_TARGET_DIR:-target}")/debug/fonav" .venv/bin/python -m pytest -q tools/fonav/tests/test_mcap.py
 FONAV_SMOKE_MODEL="$PWD/$smoke/enll.onnx" cargo test --workspace
