@@ -22,6 +22,14 @@ use std::time::Instant;
 /// Errors of the benchmark tools (I/O, configuration, JSON).
 pub type Error = Box<dyn std::error::Error + Send + Sync>;
 
+/// The shipped warehouse ENLL model that `[predictor]` picks, for the predictor benches: the
+/// teacher, since the warehouse student is only a candidate (run it with `--model
+/// services/predictor/models/candidates/warehouse-enll-student.onnx`).
+pub fn warehouse_enll_model(cfg: &fonav_rt_config::PredictorConfig) -> std::path::PathBuf {
+    let dir = fonav_predictor::energy::model_dir();
+    fonav_predictor::energy::shipped_model(&dir, "warehouse", "enll", cfg)
+}
+
 /// Median of a few timings, ms.
 fn median_ms(mut t: Vec<f64>) -> f64 {
     t.sort_by(f64::total_cmp);

@@ -13,11 +13,13 @@ for scene in warehouse hospital crossroad; do
     [[ -f runs/datasets/$scene/samples.csv ]] ||
         cargo run --release -q -p fonav -- dataset --scene "$scene" --seed 1 --out "runs/datasets/$scene"
 done
-train() { # scene loss samples epochs
-    local out=$models/$1-$2
+train() { # scene loss samples epochs [output path, then extra fonav_train.train arguments]
+    local scene=$1 loss=$2 samples=$3 epochs=$4 out=${5:-$models/$1-$2}
+    shift $(($# < 5 ? $# : 5))
     [[ -f $out.onnx ]] && return 0
-    PYTHONPATH=tools/train .venv/bin/python -m fonav_train.train --dataset "runs/datasets/$1" \
-        --loss "$2" --out "$out" --samples "$3" --epochs "$4" --seed 1 --threads 1 2>&1 |
+    mkdir -p "$(dirname "$out")"
+    PYTHONPATH=tools/train .venv/bin/python -m fonav_train.train --dataset "runs/datasets/$scene" \
+        --loss "$loss" --out "$out" --samples "$samples" --epochs "$epochs" --seed 1 --threads 1 "$@" 2>&1 |
         grep --line-buffered -v -e '^W[0-9]' -e 'torch.onnx'
     rm -f "$out.ckpt"
 }
@@ -33,13 +35,7 @@ train warehouse nll 3000 4
 # they passed the evaluation gate; each learns its teacher's maps beside the data, so it needs the
 # teacher above. The warehouse one did not pass (long-term success 83 → 67 %): a candidate.
 student() { # scene samples epochs [directory]
-    local out=${4:-$models}/$1-enll-student
-    [[ -f $out.onnx ]] && return 0
-    mkdir -p "${4:-$models}"
-    PYTHONPATH=tools/train .venv/bin/python -m fonav_train.train --dataset "runs/datasets/$1" \
-        --loss enll --out "$out" --samples "$2" --epochs "$3" --seed 1 --threads 1 \
-        --width 8 --teacher "$models/$1-enll.onnx" 2>&1 | grep --line-buffered -v -e '^W[0-9]' -e 'torch.onnx'
-    rm -f "$out.ckpt"
+    train "$1" enll "$2" "$3" "${4:-$models}/$1-enll-student" --width 8 --teacher "$models/$1-enll.onnx"
 }
 student hospital 4000 12
 student crossroad 3000 20

@@ -17,10 +17,11 @@ use std::time::Instant;
 #[derive(Debug, Parser)]
 #[command(about = "Predictor inference time per person at batch 1, 4, 8")]
 struct Args {
-    /// ONNX model (default: the shipped warehouse ENLL model that `--network` picks).
+    /// ONNX model (default: the shipped warehouse ENLL model that `[predictor]` picks).
     #[arg(long)]
     model: Option<PathBuf>,
-    /// Override `predictor.network`: `student` (the default) or `teacher`.
+    /// Override `predictor.network`: `student` (the default; the teacher where a map has no
+    /// shipped student, as the warehouse) or `teacher`.
     #[arg(long)]
     network: Option<String>,
     /// Timed calls per batch size (after 20 warm-up calls).
@@ -65,10 +66,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let config = b.build()?;
     let map = Map::builtin("warehouse")?.geometry;
-    let model = args.model.clone().unwrap_or_else(|| {
-        let dir = fonav_predictor::energy::model_dir();
-        fonav_predictor::energy::shipped_model(&dir, "warehouse", "enll", &config.predictor)
-    });
+    let model = args
+        .model
+        .clone()
+        .unwrap_or_else(|| fonav_benches::warehouse_enll_model(&config.predictor));
     let mut rows = Vec::new();
     for &k in &args.batches {
         let mut p = EnergyPredictor::load(&model, &config.predictor, 20, 0.2, map.clone(), 1)?;

@@ -2,9 +2,10 @@
 //! configuration) promise is refused at load, naming the model file, the tensor and both shapes.
 //! (Missing, truncated and contradicting-metadata models are in `onnx_model.rs`.)
 
+mod common;
+
 use fonav_predictor::{EnergyPredictor, Error};
 use fonav_rt_config::Config;
-use fonav_shared_types::{MapSpec, StaticMap};
 use std::path::PathBuf;
 
 /// The shipped warehouse ENLL model: 64×64 crops, 5 past positions, 20 maps.
@@ -12,15 +13,6 @@ fn model() -> PathBuf {
     let p = fonav_predictor::energy::model_dir().join("warehouse-enll.onnx");
     assert!(p.is_file(), "{} missing", p.display());
     p
-}
-
-fn map() -> StaticMap {
-    StaticMap::from_spec(&MapSpec {
-        name: "t".into(),
-        boundary: vec![[-15.0, -15.0], [15.0, -15.0], [15.0, 15.0], [-15.0, 15.0]],
-        obstacles: vec![],
-    })
-    .unwrap()
 }
 
 /// Copies the model with its metadata edited by `edit`; returns the copy's path.
@@ -46,7 +38,7 @@ fn a_graph_of_another_crop_size_is_refused_with_both_shapes() {
         .build()
         .unwrap()
         .predictor;
-    let err = EnergyPredictor::load(&p, &cfg, 20, 0.2, map(), 1).unwrap_err();
+    let err = EnergyPredictor::load(&p, &cfg, 20, 0.2, common::open_floor(), 1).unwrap_err();
     match &err {
         Error::Mismatch {
             path,
@@ -72,7 +64,7 @@ fn a_graph_of_another_crop_size_is_refused_with_both_shapes() {
 fn a_tensor_name_the_graph_lacks_is_refused() {
     let p = copy_with("name", |m| m["output_name"] = "maps".into());
     let cfg = Config::default_config().predictor;
-    let err = EnergyPredictor::load(&p, &cfg, 20, 0.2, map(), 1).unwrap_err();
+    let err = EnergyPredictor::load(&p, &cfg, 20, 0.2, common::open_floor(), 1).unwrap_err();
     assert!(
         matches!(&err, Error::Mismatch { field: "graph", found, .. } if found == "`maps` with shape None"),
         "{err:?}"

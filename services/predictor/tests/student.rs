@@ -2,20 +2,12 @@
 //! teachers' multiply-adds (from the metadata), and a walker forecast ahead along their line (the
 //! mean of each step's samples).
 
+mod common;
+
 use fonav_predictor::EnergyPredictor;
 use fonav_rt_config::Config;
-use fonav_shared_types::{MapSpec, Prediction, Predictor, StaticMap, Track};
+use fonav_shared_types::{Prediction, Predictor, Track};
 use glam::DVec2;
-
-/// 30 m of open floor.
-fn open_floor() -> StaticMap {
-    StaticMap::from_spec(&MapSpec {
-        name: "t".into(),
-        boundary: vec![[-15.0, -15.0], [15.0, -15.0], [15.0, 15.0], [-15.0, 15.0]],
-        obstacles: vec![],
-    })
-    .unwrap()
-}
 
 /// The students: shipped where they passed the evaluation gate, else among the candidates.
 const STUDENTS: [&str; 3] = [
@@ -34,7 +26,7 @@ fn metadata(name: &str) -> serde_json::Value {
 fn mean_path(name: &str, speed: f64) -> Vec<DVec2> {
     let cfg = Config::builder().build().unwrap().predictor;
     let path = fonav_predictor::energy::model_dir().join(format!("{name}.onnx"));
-    let mut p = EnergyPredictor::load(&path, &cfg, 20, 0.2, open_floor(), 3).unwrap();
+    let mut p = EnergyPredictor::load(&path, &cfg, 20, 0.2, common::open_floor(), 3).unwrap();
     let track = Track {
         id: 1,
         history: (0..5)
