@@ -7,8 +7,10 @@
 
 mod mpc;
 mod perception;
+mod ros2;
 
 pub use mpc::MpcConfig;
+pub use ros2::Ros2Config;
 
 pub use perception::{
     CgfConfig, CgfGrouping, CovarianceModel, PredictorConfig, PredictorInput, PredictorNetwork,
@@ -41,6 +43,8 @@ pub struct Config {
     pub deadlines: Deadlines,
     /// `[safety]`: the passive-safety filter between the MPC and the base.
     pub safety: SafetyConfig,
+    /// `[ros2]`: the ROS 2 bridge's topics, QoS and rates.
+    pub ros2: Ros2Config,
 }
 
 /// `[timing]`: control period and MPC horizon.

@@ -20,7 +20,8 @@ pub(crate) fn validate(cfg: &Config, origins: &Origins) -> Result<(), Error> {
     mpc(&c, cfg)?;
     perception(&c, cfg)?;
     eval_and_deadlines(&c, cfg)?;
-    safety(&c, cfg)
+    safety(&c, cfg)?;
+    ros2(&c, cfg)
 }
 
 fn safety(c: &Check, cfg: &Config) -> Result<(), Error> {
@@ -39,6 +40,30 @@ fn safety(c: &Check, cfg: &Config) -> Result<(), Error> {
     )?;
     c.count("safety.speed_levels", s.speed_levels, 2, 21)?;
     c.count("safety.turn_levels", s.turn_levels, 1, 21)
+}
+
+fn ros2(c: &Check, cfg: &Config) -> Result<(), Error> {
+    let r = &cfg.ros2;
+    c.count("ros2.domain_id", usize::from(r.domain_id), 0, 232)?;
+    for (key, name) in [
+        ("ros2.people_topic", &r.people_topic),
+        ("ros2.odom_topic", &r.odom_topic),
+        ("ros2.route_topic", &r.route_topic),
+        ("ros2.cmd_vel_topic", &r.cmd_vel_topic),
+        ("ros2.plan_topic", &r.plan_topic),
+        ("ros2.markers_topic", &r.markers_topic),
+    ] {
+        c.ros_name(key, name, true)?;
+    }
+    c.ros_name("ros2.frame_id", &r.frame_id, false)?;
+    c.count("ros2.history_depth", r.history_depth, 1, 100)?;
+    c.real(
+        "ros2.max_input_age_s",
+        r.max_input_age_s.get(),
+        Interval::oc(0.0, 10.0),
+        "s",
+    )?;
+    c.count("ros2.markers_every_ticks", r.markers_every_ticks, 1, 50)
 }
 
 fn timing(c: &Check, cfg: &Config) -> Result<(), Error> {

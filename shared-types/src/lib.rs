@@ -16,6 +16,7 @@ pub mod raster;
 pub mod reference;
 pub mod traits;
 pub mod units;
+pub mod watchdog;
 pub mod wire;
 
 pub use cpu_time::thread_cpu_ns;

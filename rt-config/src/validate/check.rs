@@ -241,6 +241,34 @@ impl Check<'_> {
             Err(self.fail(key, v, format!(">= {lo}")))
         }
     }
+
+    /// A ROS 2 name: ASCII letters, digits, `_` and `/`, not starting with a digit, no `//`, no
+    /// trailing `/`; `absolute` asks for a leading `/` (topics), otherwise none (frame ids).
+    pub(crate) fn ros_name(&self, key: &str, v: &str, absolute: bool) -> Result<(), Error> {
+        let body = if absolute {
+            v.strip_prefix('/')
+        } else {
+            Some(v)
+        };
+        let ok = body.is_some_and(|b| {
+            !b.is_empty()
+                && !b.starts_with(|c: char| c.is_ascii_digit() || c == '/')
+                && !b.ends_with('/')
+                && !b.contains("//")
+                && b.chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '/')
+        });
+        if ok {
+            Ok(())
+        } else {
+            let what = if absolute {
+                "an absolute ROS 2 topic name, e.g. \"/cmd_vel\""
+            } else {
+                "a frame id, e.g. \"map\""
+            };
+            Err(self.fail(key, format!("{v:?}"), what))
+        }
+    }
 }
 
 #[cfg(test)]

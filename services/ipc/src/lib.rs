@@ -3,6 +3,7 @@
 //! - [`ports`]: every topic's service with its QoS, opened the same way by everyone;
 //! - [`NodeContext`]: arguments, run directory, shutdown flag, pinning, heartbeats;
 //! - [`waitset`], [`wait_once`], [`drain`], [`attach`]: the wait loop;
+//! - [`wait_for_peers`]: the start barrier of whoever publishes tick 0;
 //! - [`ByTick`]: pairs inputs of the same tick that arrive on different topics.
 
 #![deny(missing_docs)]
@@ -11,6 +12,7 @@ mod by_tick;
 mod context;
 mod error;
 pub mod ports;
+mod ready;
 
 pub use by_tick::ByTick;
 pub use context::{
@@ -18,6 +20,7 @@ pub use context::{
 };
 pub use error::{Error, Result, ipc};
 pub use ports::Ipc;
+pub use ready::wait_for_peers;
 
 /// Logging for a service process: stderr, `RUST_LOG` (default `warn`), and iceoryx2's own log
 /// quietened to errors.

@@ -10,8 +10,8 @@
 use crate::error::{Error, Result, ipc};
 use fonav_shared_types::wire::services as names;
 use fonav_shared_types::wire::{
-    CommandMsg, EllipseSet, Heartbeat, PlanMsg, ProbMapStackHeader, RobotState, ServicePrefix,
-    Tracks,
+    CommandMsg, EllipseSet, Heartbeat, PlanMsg, ProbMapStackHeader, RobotState, RouteMsg,
+    ServicePrefix, Tracks,
 };
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
@@ -87,6 +87,13 @@ const COMMAND: Qos = Qos {
 const PLAN: Qos = Qos {
     publishers: 2,
     subscribers: 2 * MAX_ROBOTS,
+    history: 1,
+    buffer: 2,
+};
+// History 1: an MPC restarted after a route came still gets it.
+const ROUTE: Qos = Qos {
+    publishers: 2,
+    subscribers: 3,
     history: 1,
     buffer: 2,
 };
@@ -214,6 +221,11 @@ pub fn robot_plan(node: &Node<Ipc>, p: &ServicePrefix, id: u32) -> Result<Channe
     Channel::open(node, names::robot_plan(p, id), PLAN)
 }
 
+/// `robot/<id>/route`: a bridge → that robot's MPC (a route from outside replaces the mission's).
+pub fn robot_route(node: &Node<Ipc>, p: &ServicePrefix, id: u32) -> Result<Channel<RouteMsg>> {
+    Channel::open(node, names::robot_route(p, id), ROUTE)
+}
+
 /// `heartbeat`: every process → supervisor and world.
 pub fn heartbeat(node: &Node<Ipc>, p: &ServicePrefix) -> Result<Channel<Heartbeat>> {
     Channel::open(node, names::heartbeat(p), HEARTBEAT)
@@ -274,8 +286,16 @@ pub struct AllServices {
     _maps: Channel<[f32], ProbMapStackHeader>,
     _ellipses: Channel<EllipseSet>,
     _heartbeat: Channel<Heartbeat>,
-    _robots: Vec<(Channel<RobotState>, Channel<CommandMsg>, Channel<PlanMsg>)>,
+    _robots: Vec<RobotChannels>,
 }
+
+/// One robot's services: state, command, plan, route.
+type RobotChannels = (
+    Channel<RobotState>,
+    Channel<CommandMsg>,
+    Channel<PlanMsg>,
+    Channel<RouteMsg>,
+);
 
 impl AllServices {
     /// Opens or creates them all.
@@ -296,6 +316,7 @@ impl AllServices {
                         robot_state(node, p, id)?,
                         robot_command(node, p, id)?,
                         robot_plan(node, p, id)?,
+                        robot_route(node, p, id)?,
                     ))
                 })
                 .collect::<Result<_>>()?,

@@ -22,9 +22,10 @@
 mod error;
 mod journal;
 mod machine;
-mod ready;
 mod totals;
-pub mod watchdog;
+
+/// The base's command watchdog (in `shared-types`, since the ROS 2 bridge applies it too).
+pub use fonav_shared_types::watchdog;
 
 pub use error::WorldError;
 pub use journal::{JOURNAL_FILE, Journal, JournalTick, JournalTickRef};
@@ -32,7 +33,7 @@ pub use machine::{CommandIn, Poll, Received, RunPlan, WorldMachine};
 pub use totals::WorldTotals;
 
 use fonav_ipc::ports::{self, Channel, Ipc};
-use fonav_ipc::{NodeArgs, NodeContext, attach, drain, ipc, wait_once, waitset};
+use fonav_ipc::{NodeArgs, NodeContext, attach, drain, ipc, wait_for_peers, wait_once, waitset};
 use fonav_latency::{LatencyRecorder, StageId};
 use fonav_shared_types::wire::{
     CommandMsg, Heartbeat, ProcessKind, RobotState, Tracks, monotonic_ns,
@@ -157,7 +158,7 @@ pub fn run(args: &WorldArgs) -> Result<WorldTotals, WorldError> {
     }
     let ports = Ports::open(&ctx, n)?;
     let latency = Latency::spawn(&ctx)?;
-    ready::wait_for_peers(&mut ctx, &ports.heartbeats, n, args.ready_timeout_s)?;
+    wait_for_peers(&mut ctx, &ports.heartbeats, n, args.ready_timeout_s)?;
     let ws = waitset()?;
     let _guards = ports
         .commands

@@ -31,6 +31,7 @@ mod error;
 mod heartbeat;
 mod probmaps;
 mod robot;
+mod route;
 pub mod services;
 mod tracks;
 
@@ -46,6 +47,7 @@ pub use robot::{
     CommandMsg, PlanMsg, RobotState, WirePose, intervention_code, intervention_from_code,
     outcome_code, outcome_from_code,
 };
+pub use route::{MAX_ROUTE_NODES, RouteMsg};
 pub use services::ServicePrefix;
 pub use tracks::{TrackSlot, Tracks};
 
@@ -239,6 +241,7 @@ mod tests {
                 <PlanMsg as ZeroCopySend>::type_name(),
                 <CommandMsg as ZeroCopySend>::type_name(),
                 <Heartbeat as ZeroCopySend>::type_name(),
+                <RouteMsg as ZeroCopySend>::type_name(),
             ]
         };
         assert_eq!(
@@ -252,6 +255,7 @@ mod tests {
                 "fonav::wire::Plan",
                 "fonav::wire::Command",
                 "fonav::wire::Heartbeat",
+                "fonav::wire::Route",
             ]
         );
     }

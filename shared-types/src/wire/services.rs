@@ -115,6 +115,11 @@ pub fn robot_plan(prefix: &ServicePrefix, robot_id: u32) -> ServiceName {
     prefix.name(&format!("robot/{robot_id}/plan"))
 }
 
+/// `fonav/<prefix>/robot/<id>/route`: [`RouteMsg`](super::RouteMsg), a bridge → that MPC.
+pub fn robot_route(prefix: &ServicePrefix, robot_id: u32) -> ServiceName {
+    prefix.name(&format!("robot/{robot_id}/route"))
+}
+
 /// `fonav/<prefix>/heartbeat`: [`Heartbeat`](super::Heartbeat), every process → supervisor
 /// (many publishers on one service; the header's source tells them apart).
 pub fn heartbeat(prefix: &ServicePrefix) -> ServiceName {
@@ -135,6 +140,7 @@ mod tests {
         assert_eq!(robot_state(&p, 3).as_str(), "fonav/run-7/robot/3/state");
         assert_eq!(robot_command(&p, 3).as_str(), "fonav/run-7/robot/3/command");
         assert_eq!(robot_plan(&p, 12).as_str(), "fonav/run-7/robot/12/plan");
+        assert_eq!(robot_route(&p, 1).as_str(), "fonav/run-7/robot/1/route");
     }
 
     #[test]

@@ -237,6 +237,7 @@ pub fn run(args: &ChaosArgs) -> Result<(), CliError> {
         out: args.out.clone(),
         no_gif: true,
         record: None,
+        bridge: None,
         json: args.json,
         config: args.config.clone(),
     };

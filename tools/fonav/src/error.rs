@@ -25,6 +25,9 @@ pub enum CliError {
     /// The world service failed.
     #[error("{0}")]
     World(#[from] fonav_world::WorldError),
+    /// The ROS 2 bridge failed.
+    #[error("{0}")]
+    Ros2(#[from] fonav_ros2::Ros2Error),
     /// A file could not be written or read.
     #[error("{context}: {source}")]
     Io {
@@ -64,6 +67,7 @@ impl CliError {
             Self::Node(e) => e.exit_code(),
             Self::Ipc(e) => e.exit_code(),
             Self::World(e) => e.exit_code(),
+            Self::Ros2(e) => e.exit_code(),
             Self::Io { .. } | Self::Record(_) | Self::Run(_) => 1,
         }
     }

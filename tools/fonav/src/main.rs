@@ -12,6 +12,7 @@ macro_rules! say {
     }};
 }
 
+mod bridge;
 mod chaos;
 mod config;
 mod dataset;

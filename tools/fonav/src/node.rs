@@ -11,6 +11,8 @@ use fonav_node::{grouper, mpc, predictor};
 pub enum NodeCommand {
     /// The simulated world (tracker and robot bases).
     World(fonav_world::WorldArgs),
+    /// The ROS 2 bridge in the world's place: people and odometry in, cmd_vel out (`[ros2]`).
+    Ros2(fonav_ros2::Ros2Args),
     /// Tracks → probability-map stacks (ONNX Runtime).
     Predictor(predictor::PredictorArgs),
     /// Map stacks → ellipse sets.
@@ -31,6 +33,7 @@ pub fn run(cmd: &NodeCommand) -> Result<(), CliError> {
     iceoryx2::prelude::set_log_level(iceoryx2::prelude::LogLevel::Error);
     match cmd {
         NodeCommand::World(a) => fonav_world::run(a).map(|_| ()).map_err(CliError::from),
+        NodeCommand::Ros2(a) => fonav_ros2::run(a).map(|_| ()).map_err(CliError::from),
         NodeCommand::Predictor(a) => predictor::run(a).map_err(CliError::from),
         NodeCommand::Grouper(a) => grouper::run(a).map_err(CliError::from),
         NodeCommand::Mpc(a) => mpc::run(a).map_err(CliError::from),

@@ -61,9 +61,22 @@ pub struct RunArgs {
     /// `run_dir`) instead of the report.
     #[arg(long)]
     pub json: bool,
+    /// Drive a real robot through a bridge instead of the simulated world: `ros2` takes
+    /// people and odometry from ROS 2 and sends cmd_vel (topics in `[ros2]`, README). The
+    /// scenario then gives only the map and the route; the run lasts `--duration` (or until
+    /// Ctrl-C) and its report is the bridge's counts and the latency.
+    #[arg(long, value_enum)]
+    pub bridge: Option<Bridge>,
     #[command(flatten)]
     /// Configuration.
     pub config: ConfigLayers,
+}
+
+/// A bridge to a real robot, in the world's place.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Bridge {
+    /// ROS 2 over DDS (`fonav node ros2`).
+    Ros2,
 }
 
 /// Which shipped model runs.
@@ -294,6 +307,9 @@ pub(crate) fn status_bar(json: bool) -> ProgressBar {
 
 /// Runs the pipeline and prints its report.
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
+    if args.bridge.is_some() {
+        return crate::bridge::run(args);
+    }
     let p = prepare(args, "run")?;
     let (dir, mode) = (&p.dir, if args.lockstep { "lockstep" } else { "rt" });
     let stop = stop_flag();
@@ -451,8 +467,18 @@ fn launch_spec(
         world.push("--duration-s".into());
         world.push(d.to_string());
     }
+    let main = match args.bridge {
+        None => proc("world", world, core(0), true),
+        Some(Bridge::Ros2) => {
+            let mut a = s(&["node", "ros2"]);
+            if let Some(d) = args.duration {
+                a.extend(["--duration-s".into(), d.to_string()]);
+            }
+            proc("ros2", a, core(0), true)
+        }
+    };
     let mut processes = vec![
-        proc("world", world, core(0), true),
+        main,
         proc(
             "predictor",
             s(&["node", "predictor", "--model", &model.display().to_string()]),

@@ -6,10 +6,12 @@ use super::fallback::{Fallback, Freshness};
 use fonav_ipc::ByTick;
 use fonav_mpc::Mpc;
 use fonav_safety::Guarded;
+use fonav_shared_types::reference::{route_goal, sample_route};
 use fonav_shared_types::{
     Command, Controller, Intervention, Observation, ObstacleForecast, Outcome, Plan, Pose,
     Prediction, RobotTask, StaticMap, Track,
 };
+use glam::DVec2;
 
 /// A controller the MPC service can drive: the [`Controller`] contract, plus the route progress
 /// that the robot's base keeps so that a restarted service resumes where its predecessor was.
@@ -132,6 +134,8 @@ pub struct Machine<C> {
     // resumed the episode after its death.
     answered_stamp: u64,
     episode: Option<u32>,
+    // A route from a bridge and the episode from which it is the task.
+    next_route: Option<(u32, RobotTask)>,
     warned_degraded: bool,
 }
 
@@ -168,6 +172,7 @@ impl<C: Resumable> Machine<C> {
             answered: None,
             answered_stamp: 0,
             episode: None,
+            next_route: None,
             warned_degraded: false,
         }
     }
@@ -189,6 +194,9 @@ impl<C: Resumable> Machine<C> {
             // A new task, no plans from the last one, and the progress the base kept (0 at
             // the episode's start). A restarted world goes on from an earlier tick.
             self.episode = Some(s.episode);
+            if let Some((_, task)) = self.next_route.take_if(|(e, _)| *e <= s.episode) {
+                self.task = task;
+            }
             self.answered = None;
             self.controller.reset(&self.task, &self.map);
             self.controller.resume_at(s.docking as usize);
@@ -205,6 +213,21 @@ impl<C: Resumable> Machine<C> {
                 stamp_ns: s.stamp_ns,
             });
         }
+    }
+
+    /// A route from outside (the ROS 2 bridge) for the episode `episode` and later: the task
+    /// from that episode's first state on, its reference sampled `spacing` apart
+    /// (`robot.reference_spacing_m`, as the mission's).
+    pub fn on_route(&mut self, episode: u32, route: Vec<DVec2>, spacing: f64) {
+        self.next_route = Some((
+            episode,
+            RobotTask {
+                robot_id: self.task.robot_id,
+                reference: sample_route(&route, spacing),
+                goal: route_goal(&route),
+                route,
+            },
+        ));
     }
 
     /// The tracks of `tick`, decoded by `fill` into the machine's buffer (refused: not held).

@@ -19,7 +19,8 @@ use fonav_latency::{LatencyRecorder, StageId};
 use fonav_mpc::{Mpc, MpcParams};
 use fonav_safety::{Guarded, SafetyFilter};
 use fonav_shared_types::wire::{
-    CommandMsg, EllipseSet, PlanMsg, ProcessKind, RobotState, Tracks, WireError, monotonic_ns,
+    CommandMsg, EllipseSet, PlanMsg, ProcessKind, RobotState, RouteMsg, Tracks, WireError,
+    monotonic_ns,
 };
 use iceoryx2::port::{
     listener::Listener, notifier::Notifier, publisher::Publisher, subscriber::Subscriber,
@@ -57,6 +58,7 @@ pub fn run(args: &MpcArgs) -> Result<()> {
     let fallback = Fallback::from_config(&ctx.config);
     let (lockstep, wait_ms) = (args.node.lockstep, args.ellipse_wait_ms);
     let map = ctx.map.clone();
+    let spacing = ctx.config.robot.reference_spacing_m.get();
     let mut machine = Machine::new(mpc, task, map, robots, fallback, lockstep, wait_ms);
     let ports = Ports::open(&ctx, me, robots)?;
     let lat = Latency::spawn(&ctx, &args.node, &format!("mpc-{me}"))?;
@@ -68,7 +70,7 @@ pub fn run(args: &MpcArgs) -> Result<()> {
         wait_once(&ws, Duration::from_millis(20));
         drain(&ports.state_l);
         drain(&ports.ell_l);
-        ports.receive(&mut machine, &lat)?;
+        ports.receive(&mut machine, &lat, spacing)?;
         let t0 = Instant::now();
         match machine.step(monotonic_ns()) {
             Step::Idle(answered) => ctx.beat(answered),
@@ -136,6 +138,8 @@ struct Ports {
     plan_pub: Publisher<Ipc, PlanMsg, ()>,
     /// Every robot's plans, this one's included (the controller skips its own by id).
     plan_subs: Vec<Subscriber<Ipc, PlanMsg, ()>>,
+    /// Routes from a bridge (none in a simulated run).
+    route_sub: Subscriber<Ipc, RouteMsg, ()>,
 }
 
 impl Ports {
@@ -156,12 +160,25 @@ impl Ports {
             plan_subs: (0..robots)
                 .map(|j| ports::robot_plan(node, prefix, j).and_then(|c| c.subscriber()))
                 .collect::<fonav_ipc::Result<Vec<_>>>()?,
+            route_sub: ports::robot_route(node, prefix, me)?.subscriber()?,
         })
     }
 
-    /// Hands everything queued to the machine: states, tracks, ellipses, plans.
-    fn receive(&self, m: &mut Machine<Guarded<Mpc>>, lat: &Latency) -> Result<()> {
+    /// Hands everything queued to the machine: a route, states, tracks, ellipses, plans (the
+    /// route first: it was sent before the first state of its episode).
+    fn receive(&self, m: &mut Machine<Guarded<Mpc>>, lat: &Latency, spacing: f64) -> Result<()> {
         let now = monotonic_ns();
+        while let Some(s) = self
+            .route_sub
+            .receive()
+            .map_err(|e| ipc("receiving a route", &e))?
+        {
+            let mut route = Vec::new();
+            match s.to_route(&mut route) {
+                Ok(episode) => m.on_route(episode, route, spacing),
+                Err(e) => tracing::warn!("route refused: {e}"),
+            }
+        }
         while let Some(s) = self
             .state_sub
             .receive()

@@ -22,6 +22,8 @@ struct Seen {
 #[derive(Debug, Default)]
 struct Fake {
     resets: usize,
+    /// Each reset's goal and first reference sample.
+    tasks: Vec<(Pose, DVec2)>,
     resumed: Vec<usize>,
     docking: usize,
     seen: Vec<Seen>,
@@ -32,8 +34,9 @@ impl Controller for Fake {
         "fake"
     }
 
-    fn reset(&mut self, _: &RobotTask, _: &StaticMap) {
+    fn reset(&mut self, task: &RobotTask, _: &StaticMap) {
         self.resets += 1;
+        self.tasks.push((task.goal, task.reference[0].position));
         self.docking = 0;
     }
 
@@ -357,4 +360,22 @@ fn the_mpc_resumes_at_the_docking_index_within_its_reference() {
         T0,
     );
     assert_eq!(m.controller().docking(), 9);
+}
+
+#[test]
+fn a_route_from_a_bridge_is_the_task_from_its_episode_on() {
+    let mut m = machine(true);
+    m.on_state(&state(0, 0, 0), T0);
+    // From episode 1: 6 m north, sampled every 0.5 m.
+    m.on_route(1, vec![DVec2::ZERO, DVec2::new(0.0, 6.0)], 0.5);
+    m.on_state(&state(1, 0, 1), T0);
+    m.on_state(&state(2, 1, 0), T0);
+    let tasks = &m.controller().tasks;
+    // Built with the mission's task, reset at the first state, then the route's at episode 1.
+    assert_eq!(tasks.len(), 3);
+    assert_eq!(tasks[1].0.position(), DVec2::new(9.0, 0.0));
+    let (goal, first) = tasks[2];
+    assert_eq!(goal.position(), DVec2::new(0.0, 6.0));
+    assert!((goal.theta - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+    assert!(first.distance(DVec2::new(0.0, 0.5)) < 1e-9);
 }

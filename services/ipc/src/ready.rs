@@ -1,9 +1,7 @@
-//! The start barrier: the world publishes tick 0 only once every service has joined, so that no
+//! The start barrier: the world (or a bridge standing in for it) publishes tick 0 only once every service has joined, so that no
 //! one misses the first tick and a lockstep run starts from the same state as in-process.
 
-use fonav_ipc::Ipc;
-use fonav_ipc::ipc;
-use fonav_ipc::{Error as NodeError, NodeContext, Result};
+use crate::{Error as NodeError, Ipc, NodeContext, Result, ipc};
 use fonav_shared_types::wire::{Heartbeat, ProcessKind};
 use iceoryx2::port::subscriber::Subscriber;
 use std::collections::BTreeSet;

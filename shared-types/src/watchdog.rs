@@ -4,7 +4,7 @@
 //! can make. A dead or slow controller therefore never leaves a robot driving blind for longer
 //! than the timeout, and a short hiccup (one late tick) does not jerk it to a halt.
 
-use fonav_shared_types::Command;
+use crate::Command;
 
 /// What a base applies this tick.
 #[derive(Debug, Clone, Copy, PartialEq)]
