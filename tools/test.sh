@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Every test of fonav, from a fresh clone (CI runs exactly this via .ci/run): formatting, lints,
 # the docs (rustdoc warnings are errors), the Python training package's tests, a smoke training
-# run whose model the Rust tests load, the MCAP recording's test, then the whole workspace's
-# tests, sharing one target directory.
+# run whose model the Rust tests load, the MCAP recording's and the ROS 2 interop tests, then the
+# whole workspace's tests, sharing one target directory.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/python-env.sh
@@ -20,7 +20,8 @@ PYTHONPATH=tools/train .venv/bin/python -m fonav_train.train --dataset "$smoke/d
     --width 8 --teacher services/predictor/models/crossroad-enll.onnx \
     2>&1 | grep -v -e '^W[0-9]' -e 'torch.onnx'
 rm -f "$smoke/enll.ckpt"
-# The MCAP recording of one short episode, read back with the PyPI reader (the debug fonav the
-# smoke run built).
-FONAV_BIN="$(realpath "${CARGO_TARGET_DIR:-target}")/debug/fonav" .venv/bin/python -m pytest -q tools/fonav/tests/test_mcap.py
+# With the debug fonav the smoke run built: the MCAP recording of one short episode, read back
+# with the PyPI reader; the ROS 2 bridge in closed loop with Eclipse Cyclone DDS playing the robot.
+FONAV_BIN="$(realpath "${CARGO_TARGET_DIR:-target}")/debug/fonav" .venv/bin/python -m pytest -q \
+    tools/fonav/tests/test_mcap.py tools/fonav/tests/test_ros2.py
 FONAV_SMOKE_MODEL="$PWD/$smoke/enll.onnx" cargo test --workspace

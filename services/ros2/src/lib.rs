@@ -167,6 +167,9 @@ impl<A: PeopleAdapter> Bridge<'_, A> {
             while self.latest.odom_count == seen && self.ctx.running() {
                 self.wait(DDS_POLL, tick);
             }
+            if !self.ctx.running() {
+                return;
+            }
             seen = self.latest.odom_count;
             self.open_tick(tick);
             while !self.machine.answered() && self.ctx.running() {

@@ -236,8 +236,18 @@ def along(route, s):
     return route[-1]
 
 
-def test_cyclone_dds_drives_the_robot_round_a_standing_person(tmp_path):
-    proc, mission = start_fonav(tmp_path / "runs")
+def progress_along(route, x, y):
+    """How far (x, y) lies along the route's first leg from its start, m."""
+    (ax, ay), (bx, by) = route[0], route[1]
+    heading = math.atan2(by - ay, bx - ax)
+    return (x - ax) * math.cos(heading) + (y - ay) * math.sin(heading)
+
+
+def drive(out: Path, route_in=None):
+    """Plays the robot for TICKS ticks with a person standing 4 m along the mission's route;
+    `route_in(route)`, if given, is published on the route topic before tick 0."""
+    proc, mission = start_fonav(out)
+    r = {}
     try:
         route = mission["tasks"][0]["route"]
         (x, y), (nx, ny) = route[0], route[1]
@@ -246,20 +256,23 @@ def test_cyclone_dds_drives_the_robot_round_a_standing_person(tmp_path):
         dp = DomainParticipant(DOMAIN)
         people_w = DataWriter(dp, Topic(dp, "rt/people", People), qos=qos())
         odom_w = DataWriter(dp, Topic(dp, "rt/odom", Odometry), qos=qos())
+        route_w = DataWriter(dp, Topic(dp, "rt/route", Path_), qos=qos())
         cmd_r = DataReader(dp, Topic(dp, "rt/cmd_vel", Twist), qos=qos())
         plan_r = DataReader(dp, Topic(dp, "rt/fonav/plan", Path_), qos=qos())
         markers_r = DataReader(dp, Topic(dp, "rt/fonav/predictions", MarkerArray), qos=qos())
-        # The bridge's reader of each topic and its writer of cmd_vel, matched before tick 0:
-        # an odometry sent earlier would be lost, and every odometry opens a tick.
+        # The bridge's readers and its cmd_vel writer matched before tick 0: an odometry sent
+        # earlier would be lost, and every odometry opens a tick.
         deadline = time.time() + 120
-        while not (
-            people_w.get_matched_subscriptions()
-            and odom_w.get_matched_subscriptions()
-            and cmd_r.get_matched_publications()
-        ):
+        while not all(
+            w.get_matched_subscriptions() for w in (people_w, odom_w, route_w)
+        ) or not cmd_r.get_matched_publications():
             assert proc.poll() is None, proc.communicate()[1][-2000:]
             assert time.time() < deadline, "the bridge never appeared on DDS"
             time.sleep(0.05)
+        if route_in is not None:
+            poses = [PoseStamped(pose=Pose(position=Point(*p))) for p in route_in(route)]
+            route_w.write(Path_(poses=poses))
+            time.sleep(0.1)
 
         commands, closest, v, w = 0, math.inf, 0.0, 0.0
         for k in range(TICKS):
@@ -284,37 +297,50 @@ def test_cyclone_dds_drives_the_robot_round_a_standing_person(tmp_path):
             y += v * math.sin(theta) * TICK_S
             theta += w * TICK_S
             closest = min(closest, math.hypot(x - px, y - py))
-
-        plans, markers = plan_r.take(N=200), markers_r.take(N=200)
-        seen = {
+        r["plans"], r["markers"] = plan_r.take(N=200), markers_r.take(N=200)
+        r["seen"] = {
             (e.topic_name, e.type_name)
-            for r in (cmd_r, plan_r, markers_r)
-            for e in map(r.get_matched_publication_data, r.get_matched_publications())
+            for rd in (cmd_r, plan_r, markers_r)
+            for e in map(rd.get_matched_publication_data, rd.get_matched_publications())
             if e is not None
         }
     finally:
         proc.terminate()
-        out, err = proc.communicate(timeout=60)
-    print("topics published by the bridge, as Cyclone DDS saw them:")
-    for t in sorted(seen):
-        print("  ", *t)
-    (ex, ey) = route[0]
-    progress = (x - ex) * math.cos(math.atan2(ny - ey, nx - ex)) + (y - ey) * math.sin(
-        math.atan2(ny - ey, nx - ex)
-    )
-    print(f"closest centre distance to the person {closest:.2f} m; progress {progress:.1f} m")
+        out_text, err = proc.communicate(timeout=60)
     assert proc.returncode == 0, err[-2000:]
-    counts = json.loads(out)
-    assert commands == TICKS
-    assert counts["fresh_commands"] == TICKS, counts
-    assert closest > ROBOT_R + PERSON_R, closest
-    assert progress > 4.0 + 1.0, "the robot got past the person"
-    assert ("rt/cmd_vel", ros("geometry_msgs", "Twist")) in seen
-    assert ("rt/fonav/plan", ros("nav_msgs", "Path")) in seen
-    assert ("rt/fonav/predictions", ros("visualization_msgs", "MarkerArray")) in seen
+    r.update(
+        counts=json.loads(out_text), commands=commands, closest=closest, person=(px, py),
+        progress=progress_along(route, x, y), route=route,
+    )
+    return r
+
+
+def test_cyclone_dds_drives_the_robot_round_a_standing_person(tmp_path):
+    r = drive(tmp_path / "runs")
+    print("topics published by the bridge, as Cyclone DDS saw them:")
+    for t in sorted(r["seen"]):
+        print("  ", *t)
+    print(f"closest centre distance to the person {r['closest']:.2f} m; progress {r['progress']:.1f} m")
+    assert r["commands"] == TICKS
+    assert r["counts"]["fresh_commands"] == r["counts"]["ticks"] == TICKS, r["counts"]
+    assert r["closest"] > ROBOT_R + PERSON_R, r["closest"]
+    assert r["progress"] > 4.0 + 1.0, "the robot got past the person"
+    assert ("rt/cmd_vel", ros("geometry_msgs", "Twist")) in r["seen"]
+    assert ("rt/fonav/plan", ros("nav_msgs", "Path")) in r["seen"]
+    assert ("rt/fonav/predictions", ros("visualization_msgs", "MarkerArray")) in r["seen"]
     # The last ticks' plan (N + 1 = 21 poses from the robot) and the ellipses round the person.
+    plans, markers = r["plans"], r["markers"]
     assert plans and len(plans[-1].poses) == 21, [len(p.poses) for p in plans[-3:]]
     ellipses = [m for a in markers for m in a.markers if m.type == 3]
     assert ellipses and markers[0].markers[0].action == 3  # DELETEALL first
+    px, py = r["person"]
     near = min(math.hypot(m.pose.position.x - px, m.pose.position.y - py) for m in ellipses)
     assert near < 0.5, near
+
+
+def test_a_route_on_the_route_topic_replaces_the_missions(tmp_path):
+    # The mission's route, cut 2 m along (short of the person): the robot stops there.
+    r = drive(tmp_path / "runs", route_in=lambda route: [route[0], along(route, 2.0)])
+    print(f"route cut at 2.0 m: progress {r['progress']:.2f} m, counts {r['counts']}")
+    assert r["counts"]["routes"] == 1
+    assert 1.5 < r["progress"] < 2.5, r["progress"]
