@@ -192,11 +192,11 @@ impl<A: PeopleAdapter> Bridge<'_, A> {
         if let Some(c) = self.machine.close_tick() {
             self.dds
                 .send_cmd_vel(twist(c), monotonic_ns(), &self.ctx.config.ros2.frame_id);
+            self.send_plan_and_markers();
         }
     }
 
-    /// Opens `tick`: a new route first, then this tick's tracks and state to the pipeline, and
-    /// the plan and markers out to ROS 2.
+    /// Opens `tick`: a new route first, then this tick's tracks and state to the pipeline.
     fn open_tick(&mut self, tick: u64) {
         if let Some(path) = self.latest.route.take() {
             route_nodes(&path, ROUTE_SPACING_M, &mut self.route);
@@ -225,10 +225,6 @@ impl<A: PeopleAdapter> Bridge<'_, A> {
             tracing::warn!("tick {tick} not published: {e}");
         }
         self.opened_ns = monotonic_ns();
-        let every = self.ctx.config.ros2.markers_every_ticks as u64;
-        if tick.is_multiple_of(every) {
-            self.send_plan_and_markers();
-        }
     }
 
     /// Hands the thinned route to the MPC as a new episode's task.
@@ -251,7 +247,13 @@ impl<A: PeopleAdapter> Bridge<'_, A> {
         }
     }
 
+    /// Once the tick's command is out (a large MarkerArray takes milliseconds to publish, and
+    /// must not hold up the command), every `ros2.markers_every_ticks`.
     fn send_plan_and_markers(&mut self) {
+        let every = self.ctx.config.ros2.markers_every_ticks as u64;
+        if !self.machine.tick().is_multiple_of(every) {
+            return;
+        }
         self.ports.latest_plan(&mut self.plan);
         self.ports.latest_forecast(&mut self.forecast);
         let frame = &self.ctx.config.ros2.frame_id;
@@ -281,6 +283,7 @@ impl<A: PeopleAdapter> Bridge<'_, A> {
                     .send_cmd_vel(twist(c), now, &self.ctx.config.ros2.frame_id);
                 self.rec
                     .record_opt(self.stage[0], now.saturating_sub(self.opened_ns));
+                self.send_plan_and_markers();
             }
         }
     }

@@ -36,6 +36,8 @@ pub struct BridgeCounts {
     pub non_finite: u64,
     /// People left out beyond the wire's capacity (the farthest first).
     pub over_capacity: u64,
+    /// People left out for a key repeated within one message.
+    pub duplicate_people: u64,
     /// Routes taken from the route topic.
     pub routes: u64,
 }
@@ -179,6 +181,11 @@ impl BridgeMachine {
                     &mut self.counts.non_finite,
                     s.non_finite as u64,
                     "people with a non-finite value dropped",
+                );
+                count(
+                    &mut self.counts.duplicate_people,
+                    s.duplicate as u64,
+                    "people with a key repeated in one message dropped",
                 );
                 count(
                     &mut self.counts.over_capacity,

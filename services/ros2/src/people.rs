@@ -65,6 +65,8 @@ pub struct Sampled {
     pub non_finite: usize,
     /// People left out beyond [`MAX_PEOPLE`] (the farthest from the robot).
     pub over_capacity: usize,
+    /// People left out because their key came twice in one message (the first is kept).
+    pub duplicate: usize,
 }
 
 /// Per-person histories at tick spacing, keyed by the tracker's identity.
@@ -125,6 +127,10 @@ impl PeopleTracks {
                     id
                 }
             };
+            if self.tracks.iter().any(|t| t.id == id) {
+                out.duplicate += 1;
+                continue;
+            }
             let known = self.previous.iter_mut().find(|t| t.id == id);
             let history = match known.map(|t| std::mem::take(&mut t.history)) {
                 Some(mut h) if !h.is_empty() => {
@@ -199,7 +205,7 @@ mod tests {
     }
 
     #[test]
-    fn non_finite_people_are_left_out_and_the_farthest_beyond_capacity() {
+    fn non_finite_and_repeated_people_are_left_out_and_the_farthest_beyond_capacity() {
         let mut t = PeopleTracks::new();
         let keys: Vec<String> = (0..MAX_PEOPLE + 2).map(|i| format!("p{i}")).collect();
         let mut people: Vec<PersonIn> = keys
@@ -208,12 +214,14 @@ mod tests {
             .map(|(i, k)| person(k, i as f64, 0.0))
             .collect();
         people.push(person("bad", f64::NAN, 0.0));
+        people.push(person("p0", 0.5, 0.0));
         let s = t.sample(people, DVec2::ZERO, 0.2);
         assert_eq!(
             s,
             Sampled {
                 non_finite: 1,
-                over_capacity: 2
+                over_capacity: 2,
+                duplicate: 1,
             }
         );
         assert_eq!(t.tracks().len(), MAX_PEOPLE);

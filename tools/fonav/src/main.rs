@@ -24,6 +24,7 @@ mod fonts;
 mod gallery;
 mod node;
 mod paper;
+mod precision;
 mod prediction_figure;
 mod record;
 mod records;

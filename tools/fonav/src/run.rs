@@ -3,10 +3,10 @@
 //! the end: the metrics, the latency report and a GIF.
 
 use crate::error::CliError;
+pub use crate::precision::Precision;
 use crate::records::{read_json, read_records, summarise};
 use crate::{render, report};
 use fonav_harness::{ConfigLayers, PredictorKind};
-use fonav_rt_config::{PredictorConfig, PredictorNetwork};
 use fonav_shared_types::mission::Mission;
 use fonav_sim::metrics::Summary;
 use fonav_sim::{EpisodeRecord, Scenario, Stepper, run_seed};
@@ -77,39 +77,6 @@ pub struct RunArgs {
 pub enum Bridge {
     /// ROS 2 over DDS (`fonav node ros2`).
     Ros2,
-}
-
-/// Which shipped model runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Precision {
-    /// As `[predictor]` says (`network`, `quantized`): the distilled student by default, so a
-    /// lockstep run equals `fonav eval`.
-    Auto,
-    /// The distilled student (fp32), where one is shipped for the map and loss.
-    Student,
-    /// The authors' network, the teacher, in fp32.
-    #[value(alias = "fp32")]
-    Full,
-    /// The teacher's static int8 (QDQ) variant.
-    Int8,
-}
-
-impl Precision {
-    /// The shipped model this precision picks for `map`.
-    fn model(self, predictor: PredictorKind, map: &str, cfg: &PredictorConfig) -> PathBuf {
-        let pick = |network, quantized| PredictorConfig {
-            network,
-            quantized,
-            ..cfg.clone()
-        };
-        let cfg = match self {
-            Self::Auto => cfg.clone(),
-            Self::Student => pick(PredictorNetwork::Student, false),
-            Self::Full => pick(PredictorNetwork::Teacher, false),
-            Self::Int8 => pick(PredictorNetwork::Teacher, true),
-        };
-        predictor.shipped_model(map, &cfg)
-    }
 }
 
 /// `10m`, `90s`, `1.5h` or plain seconds.
