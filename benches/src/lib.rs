@@ -5,6 +5,7 @@
 //! - [`gradient`]: the tick cost, its rate and hard-constraint mappings and adjoint gradients.
 //! - [`panoc`]: the OpEn solve (PANOC inside the ALM/penalty loop, opengen's defaults).
 //! - [`report`]: time distributions, cost gaps, outcome counts.
+//! - [`scaling`]: how a tick's cost grows with people and robots (tables, PNG).
 
 #![deny(missing_docs)]
 
@@ -12,6 +13,7 @@ pub mod gradient;
 pub mod panoc;
 pub mod record;
 pub mod report;
+pub mod scaling;
 
 use fonav_mpc::{Instance, Mpc, MpcParams};
 use fonav_shared_types::thread_cpu_ns;

@@ -31,6 +31,8 @@
 //! - `crowd`: 6–12 people on shortest paths between random nodes that pass within 1 m of the
 //!   robot's route, each timed to its first close point.
 //!
+//! [`scaling`] builds load scenarios with a given number of robots and people instead.
+//!
 //! A candidate is kept only if it passes [`Scenario::from_file`] and [`check_solvable`]; its
 //! `time_limit_s` is [`required_time_limit`]. Each family is tried up to 200 times per scenario
 //! before [`generate`] gives up with an error.
@@ -38,8 +40,10 @@
 mod build;
 mod families;
 mod routes;
+mod scaling;
 mod solvable;
 
+pub use scaling::scaling;
 pub use solvable::{check_solvable, required_time_limit};
 
 use crate::episode::run_seed;

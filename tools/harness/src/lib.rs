@@ -18,13 +18,15 @@
 //! ```
 //!
 //! The `clap` feature derives the command-line parsers (`ValueEnum` on the kinds, `Args` on
-//! [`ConfigLayers`]).
+//! [`ConfigLayers`]); the `fonts` feature adds [`fonts`], the pictures' embedded typeface.
 
 #![deny(missing_docs)]
 
 mod agents;
 mod config;
 mod error;
+#[cfg(feature = "fonts")]
+pub mod fonts;
 mod kinds;
 
 pub use agents::AgentSpec;
