@@ -72,6 +72,8 @@ pub struct Report {
     pub duration_s: f64,
     /// Seconds at the start of each pipeline point left out of the CPU figures.
     pub warmup_s: f64,
+    /// The pipeline's `fonav run --rt-priority` (0: the normal scheduler).
+    pub rt_priority: u8,
     /// The tracks → command budget, ms (`deadlines.tracks_to_command_s`).
     pub budget_ms: f64,
     /// The people axis is swept at this many robots.
@@ -102,8 +104,8 @@ impl Report {
             s,
             "# Scaling: tracks → command and CPU per tick vs people and robots\n\n\
              CPU: {}. Seed {}; {} s per pipeline point, CPU figures after {} s of warm-up; \
-             tracks → command budget {} ms.\n",
-            self.cpu, self.seed, self.duration_s, self.warmup_s, self.budget_ms
+             `fonav run --rt-priority {}`; tracks → command budget {} ms.\n",
+            self.cpu, self.seed, self.duration_s, self.warmup_s, self.rt_priority, self.budget_ms
         );
         if !self.pipeline.is_empty() {
             self.pipeline_tables(&mut s);
@@ -113,7 +115,7 @@ impl Report {
                 s,
                 "## In-process episodes (lockstep, `fonav eval`'s code, one at a time)\n\n\
                  | people | robots | episodes | ticks/episode | CPU/episode ms | wall/episode ms \
-                 | CPU/tick ms | predict+group ms/tick | MPC ms/tick |\n\
+                 | CPU/tick ms | predict+group wall ms/tick | MPC wall ms/tick |\n\
                  |---:|---:|---:|---:|---:|---:|---:|---:|---:|"
             );
             for e in &self.eval {
@@ -252,6 +254,7 @@ mod tests {
             seed: 1,
             duration_s: 20.0,
             warmup_s: 4.0,
+            rt_priority: 10,
             budget_ms: 30.0,
             people_axis_robots: 1,
             robots_axis_people: 4,

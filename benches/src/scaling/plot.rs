@@ -120,7 +120,8 @@ where
         .chain(p.extra.iter().map(|e| e.1))
         .filter(|v| v.is_finite())
         .fold(budget, f64::max)
-        * 1.15;
+        // Headroom above the highest point for the legend.
+        * 1.5;
     let mut chart = ChartBuilder::on(area)
         .caption(format!("vs {x_desc}"), (SANS, 16))
         .margin(14)
@@ -132,10 +133,18 @@ where
         .configure_mesh()
         .x_desc(format!("number of {x_desc}"))
         .y_desc("ms per tick")
-        .x_label_formatter(&|x| format!("{x:.0}"))
+        .x_labels(x_hi as usize + 2)
+        // Whole numbers only: people and robots.
+        .x_label_formatter(&|x| {
+            if (x - x.round()).abs() < 1e-6 {
+                format!("{x:.0}")
+            } else {
+                String::new()
+            }
+        })
         .label_style((SANS, 13))
         .axis_desc_style((SANS, 14))
-        .light_line_style(RGBColor(235, 235, 235))
+        .light_line_style(WHITE)
         .draw()
         .map_err(err)?;
     let series: [(&Vec<(f64, f64)>, RGBColor, &str); 4] = [

@@ -35,6 +35,10 @@ pub struct NodeArgs {
     /// Pin this process (and the threads it starts) to this CPU core.
     #[arg(long)]
     pub core: Option<usize>,
+    /// Run this process (and the threads it starts) under SCHED_FIFO at this priority, 1..=99
+    /// (needs CAP_SYS_NICE or root; without it the process warns and runs normally).
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=99))]
+    pub rt_priority: Option<u8>,
     /// Seed of the run's random draws (the world's and the map sampler's).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -72,6 +76,11 @@ impl NodeContext {
                 Some(id) if core_affinity::set_for_current(id) => {}
                 _ => tracing::warn!("cannot pin to core {core}; running unpinned"),
             }
+        }
+        if let Some(prio) = args.rt_priority
+            && let Err(e) = set_realtime(prio)
+        {
+            tracing::warn!("cannot run at SCHED_FIFO priority {prio} ({e}); running normally");
         }
         let shutdown = Arc::new(AtomicBool::new(false));
         for sig in [signal_hook::consts::SIGTERM, signal_hook::consts::SIGINT] {
@@ -137,6 +146,23 @@ impl NodeContext {
         if let Err(e) = self.heartbeat.send_copy(hb) {
             tracing::warn!("heartbeat not sent: {e}");
         }
+    }
+}
+
+/// Puts the calling thread under SCHED_FIFO at `priority`; threads it starts later inherit it
+/// (the latency recorder's), a child it forks does not (`SCHED_RESET_ON_FORK`).
+fn set_realtime(priority: u8) -> std::io::Result<()> {
+    let param = libc::sched_param {
+        sched_priority: i32::from(priority),
+    };
+    // SAFETY: `param` is a valid sched_param for the call; pid 0 is the calling thread.
+    let rc = unsafe {
+        libc::sched_setscheduler(0, libc::SCHED_FIFO | libc::SCHED_RESET_ON_FORK, &param)
+    };
+    if rc == 0 {
+        Ok(())
+    } else {
+        Err(std::io::Error::last_os_error())
     }
 }
 

@@ -13,11 +13,16 @@
 //! program = "fonav-world"    # a path, or a name found next to the supervisor's executable
 //! args = ["--scenario", "long-term"]
 //! core = 1                   # optional: passed as `--core 1`
+//! rt_priority = 13           # optional: SCHED_FIFO priority 1..=99, passed as `--rt-priority 13`
 //! main = true                # the run ends when it exits (it is never restarted)
 //! ```
 
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+
+/// The lowest real-time priority `fonav run` gives a service (`--rt-priority`'s default): low
+/// among real-time priorities, under the kernel threads that use 50 and above.
+pub const DEFAULT_RT_PRIORITY: u8 = 10;
 
 /// A whole run's launch description.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -56,6 +61,10 @@ pub struct ProcessSpec {
     pub args: Vec<String>,
     /// CPU core to pin to (passed as `--core N`).
     pub core: Option<usize>,
+    /// Real-time (SCHED_FIFO) priority 1..=99, passed as `--rt-priority N`; none: the normal
+    /// scheduler. On a shared core a woken process then runs at once instead of waiting out
+    /// other processes' time slices (the hops' p99).
+    pub rt_priority: Option<u8>,
     /// The run ends when this process exits; it is never restarted.
     #[serde(default)]
     pub main: bool,
@@ -148,6 +157,16 @@ impl LaunchSpec {
                 )));
             }
         }
+        if let Some(p) = self
+            .processes
+            .iter()
+            .find(|p| p.rt_priority.is_some_and(|r| !(1..=99).contains(&r)))
+        {
+            return Err(bad(format!(
+                "process {}: rt_priority = {:?}: must be 1..=99 (SCHED_FIFO)",
+                p.name, p.rt_priority
+            )));
+        }
         if self.processes.iter().filter(|p| p.main).count() > 1 {
             return Err(bad("more than one process has main = true".into()));
         }
@@ -187,6 +206,7 @@ name = "mpc-0"
 program = "fonav-node"
 args = ["mpc", "--robot-id", "0"]
 core = 1
+rt_priority = 12
 "#;
 
     #[test]
@@ -196,6 +216,8 @@ core = 1
         assert_eq!(s.grace_s, 2.0);
         assert_eq!(s.backoff_s, [0.05, 0.2, 1.0]);
         assert_eq!(s.processes[1].core, Some(1));
+        assert_eq!(s.processes[1].rt_priority, Some(12));
+        assert_eq!(s.processes[0].rt_priority, None);
         assert!(s.processes[0].main && !s.processes[1].main);
         assert_eq!(LaunchSpec::from_toml("again", &s.to_toml()).unwrap(), s);
     }

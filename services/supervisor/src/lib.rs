@@ -16,6 +16,6 @@ pub mod systemd;
 pub use child::die_with_parent;
 pub use stale::{remove_dead_runs, remove_shm_leftovers, run_files};
 
-pub use launch::{LaunchError, LaunchSpec, ProcessSpec};
+pub use launch::{DEFAULT_RT_PRIORITY, LaunchError, LaunchSpec, ProcessSpec};
 pub use serve::{EVENT_LOG, serve};
 pub use supervise::{Event, ProcState, Supervisor};

@@ -140,6 +140,7 @@ mod tests {
                 program: "fonav".into(),
                 args: vec![],
                 core: None,
+                rt_priority: None,
                 main,
             },
             state: ProcState::Running,

@@ -115,6 +115,9 @@ impl Supervisor {
         if let Some(core) = p.spec.core {
             cmd.arg("--core").arg(core.to_string());
         }
+        if let Some(prio) = p.spec.rt_priority {
+            cmd.arg("--rt-priority").arg(prio.to_string());
+        }
         crate::child::die_with_parent(&mut cmd);
         let child = cmd.spawn().map_err(|e| {
             NodeError::Usage(format!(

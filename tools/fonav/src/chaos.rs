@@ -238,6 +238,7 @@ pub fn run(args: &ChaosArgs) -> Result<(), CliError> {
         no_gif: true,
         record: None,
         json: args.json,
+        rt_priority: fonav_supervisor::DEFAULT_RT_PRIORITY,
         config: args.config.clone(),
     };
     let p = run::prepare(&run_args, "chaos")?;

@@ -10,7 +10,9 @@ use fonav_rt_config::{PredictorConfig, PredictorNetwork};
 use fonav_shared_types::mission::Mission;
 use fonav_sim::metrics::Summary;
 use fonav_sim::{EpisodeRecord, Scenario, Stepper, run_seed};
-use fonav_supervisor::{Event, LaunchSpec, ProcState, ProcessSpec, Supervisor};
+use fonav_supervisor::{
+    DEFAULT_RT_PRIORITY, Event, LaunchSpec, ProcState, ProcessSpec, Supervisor,
+};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -57,6 +59,12 @@ pub struct RunArgs {
     /// histograms are `fonav report`'s).
     #[arg(long, value_name = "FILE.mcap")]
     pub record: Option<PathBuf>,
+    /// Real-time (SCHED_FIFO) priority of the services, 0 for the normal scheduler: the
+    /// predictor runs at this, the grouper at +1, each MPC at +2 and the world at +3, so that a
+    /// woken process runs at once instead of waiting out others' time slices on a shared core
+    /// (needs CAP_SYS_NICE or root; without it each service warns and runs normally).
+    #[arg(long, default_value_t = DEFAULT_RT_PRIORITY, value_parser = clap::value_parser!(u8).range(0..=96))]
+    pub rt_priority: u8,
     /// Print one JSON object (the eval summary keys plus `ticks`, `missed_commands`,
     /// `run_dir`) instead of the report.
     #[arg(long)]
@@ -410,6 +418,11 @@ pub(crate) fn status_line(sup: &Supervisor) -> String {
 /// on core 0; the MPCs alternate, starting on core 1. The MPCs all start when the ellipses
 /// arrive, so spreading them over both cores shortens tracks → command; the predictor and
 /// grouper have finished by then.
+///
+/// Real-time priorities (`--rt-priority` P > 0) rise downstream: predictor P, grouper P+1, MPCs
+/// P+2, world P+3. A process woken by a hop then preempts its sender's remaining work and
+/// anything else on the core (an MPC's state arrives while the predictor on its core infers),
+/// and the world's tick and the commands it collects come first of all.
 fn launch_spec(
     args: &RunArgs,
     dir: &Path,
@@ -434,13 +447,21 @@ fn launch_spec(
     if args.lockstep {
         common.push("--lockstep".into());
     }
+    let base = args.rt_priority;
     let proc = |name: &str, mut a: Vec<String>, c: Option<usize>, main: bool| {
         a.extend(common.iter().cloned());
+        let rise = match name {
+            "predictor" => 0,
+            "grouper" => 1,
+            "world" => 3,
+            _ => 2,
+        };
         ProcessSpec {
             name: name.into(),
             program: exe.clone(),
             args: a,
             core: c,
+            rt_priority: (base > 0).then_some(base + rise),
             main,
         }
     };

@@ -60,6 +60,9 @@ struct Args {
     /// Configuration overrides for both, e.g. `--set predictor.intra_threads=1`; repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
+    /// `fonav run --rt-priority` (0: the normal scheduler; default: fonav run's).
+    #[arg(long)]
+    rt_priority: Option<u8>,
     /// The fonav binary (default: `fonav` beside this one; `cargo build --release -p fonav`).
     #[arg(long)]
     fonav: Option<PathBuf>,
@@ -121,13 +124,18 @@ fn cpu_description() -> String {
             .map(|(_, v)| v.trim().to_string())
     };
     let model = field("model name").unwrap_or_else(|| "unknown CPU".into());
+    let family = field("cpu family").unwrap_or_default();
+    let number = field("model\t").unwrap_or_default();
     let flags = field("flags").unwrap_or_default();
     let has: Vec<&str> = ["avx2", "fma", "avx512f", "avx512_vnni", "avx_vnni"]
         .into_iter()
         .filter(|f| flags.split(' ').any(|x| x == *f))
         .collect();
     let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
-    format!("{model}, {cores} cores, {}", has.join(" "))
+    format!(
+        "{model} (family {family} model {number}), {cores} cores, {}",
+        has.join(" ")
+    )
 }
 
 fn main() {
@@ -149,6 +157,9 @@ fn run(a: &Args) -> BoxResult<()> {
         seed: a.seed,
         duration_s: a.duration,
         warmup_s: a.warmup,
+        rt_priority: a
+            .rt_priority
+            .unwrap_or(fonav_supervisor::DEFAULT_RT_PRIORITY),
         budget_ms: config.deadlines.tracks_to_command_s.get() * 1e3,
         people_axis_robots: a.people_axis_robots,
         robots_axis_people: a.robots_axis_people,
@@ -187,11 +198,14 @@ fn run(a: &Args) -> BoxResult<()> {
                 a.duration
             ));
             let p = pipeline::measure(a, &fonav, &path, people, robots)?;
-            bar.println(format!(
-                "{people:>2} people × {robots} robots, real time: tracks → command p50 {:.1} / \
+            say(
+                &bar,
+                format!(
+                    "{people:>2} people × {robots} robots, real time: tracks → command p50 {:.1} / \
                  p99 {:.1} ms, CPU {:.1} ms/tick, {} ticks, {} missed",
-                p.t2c_p50_ms, p.t2c_p99_ms, p.cpu_ms_per_tick, p.ticks, p.missed_commands
-            ));
+                    p.t2c_p50_ms, p.t2c_p99_ms, p.cpu_ms_per_tick, p.ticks, p.missed_commands
+                ),
+            );
             report.pipeline.push(p);
             bar.inc(1);
         }
@@ -201,11 +215,14 @@ fn run(a: &Args) -> BoxResult<()> {
                 a.eval_runs
             ));
             let e = eval::measure(a, &scenario, people, robots)?;
-            bar.println(format!(
-                "{people:>2} people × {robots} robots, in-process: CPU {:.0} ms/episode \
+            say(
+                &bar,
+                format!(
+                    "{people:>2} people × {robots} robots, in-process: CPU {:.0} ms/episode \
                  ({:.1} ticks), {:.2} ms/tick",
-                e.cpu_ms_per_episode, e.ticks_per_episode, e.cpu_ms_per_tick
-            ));
+                    e.cpu_ms_per_episode, e.ticks_per_episode, e.cpu_ms_per_tick
+                ),
+            );
             report.eval.push(e);
             bar.inc(1);
         }
@@ -219,6 +236,15 @@ fn run(a: &Args) -> BoxResult<()> {
         a.out.display()
     );
     Ok(())
+}
+
+/// A line above the progress bar, or on stdout where the bar is hidden (not a terminal).
+fn say(bar: &ProgressBar, line: String) {
+    if bar.is_hidden() {
+        println!("{line}");
+    } else {
+        bar.println(line);
+    }
 }
 
 fn write(a: &Args, r: &Report) -> BoxResult<()> {
