@@ -62,7 +62,8 @@ pub struct RunArgs {
     /// Real-time (SCHED_FIFO) priority of the services, 0 for the normal scheduler: the
     /// predictor runs at this, the grouper at +1, each MPC at +2 and the world at +3, so that a
     /// woken process runs at once instead of waiting out others' time slices on a shared core
-    /// (needs CAP_SYS_NICE or root; without it each service warns and runs normally).
+    /// (needs CAP_SYS_NICE or root; without it each service warns and runs normally). Real
+    /// time only: `--lockstep` runs every service normally.
     #[arg(long, default_value_t = DEFAULT_RT_PRIORITY, value_parser = clap::value_parser!(u8).range(0..=96))]
     pub rt_priority: u8,
     /// Print one JSON object (the eval summary keys plus `ticks`, `missed_commands`,
@@ -419,7 +420,7 @@ pub(crate) fn status_line(sup: &Supervisor) -> String {
 /// arrive, so spreading them over both cores shortens tracks → command; the predictor and
 /// grouper have finished by then.
 ///
-/// Real-time priorities (`--rt-priority` P > 0) rise downstream: predictor P, grouper P+1, MPCs
+/// Real-time priorities (`--rt-priority` P > 0, not in lockstep) rise downstream: predictor P, grouper P+1, MPCs
 /// P+2, world P+3. A process woken by a hop then preempts its sender's remaining work and
 /// anything else on the core (an MPC's state arrives while the predictor on its core infers),
 /// and the world's tick and the commands it collects come first of all.
@@ -447,7 +448,9 @@ fn launch_spec(
     if args.lockstep {
         common.push("--lockstep".into());
     }
-    let base = args.rt_priority;
+    // Lockstep waits on every peer whatever the latency, and a debug build's FIFO MPC would
+    // hold its core for seconds: real time only.
+    let base = if args.lockstep { 0 } else { args.rt_priority };
     let proc = |name: &str, mut a: Vec<String>, c: Option<usize>, main: bool| {
         a.extend(common.iter().cloned());
         let rise = match name {

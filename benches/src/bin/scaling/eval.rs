@@ -18,7 +18,8 @@ pub fn measure(
     robots: usize,
 ) -> BoxResult<EvalPoint> {
     let config = ConfigLayers::with_sets(&a.sets).build(Some(scenario))?;
-    let spec = AgentSpec::new(ControllerKind::Mpc, PredictorKind::Enll);
+    let mut spec = AgentSpec::new(ControllerKind::Mpc, PredictorKind::Enll);
+    spec.model = a.model.clone();
     let (mut cpu_s, mut wall_s, mut ticks) = (0.0, 0.0, 0u64);
     let (mut predict_s, mut solve_s) = (0.0, 0.0);
     for r in 0..a.eval_runs {

@@ -60,6 +60,9 @@ struct Args {
     /// Configuration overrides for both, e.g. `--set predictor.intra_threads=1`; repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
+    /// The ONNX model of both modes (default: the shipped model `[predictor]` picks).
+    #[arg(long, value_name = "FILE")]
+    model: Option<PathBuf>,
     /// `fonav run --rt-priority` (0: the normal scheduler; default: fonav run's).
     #[arg(long)]
     rt_priority: Option<u8>,

@@ -36,6 +36,9 @@ pub fn measure(
         .args(["--seed", &a.seed.to_string()])
         .args(["--no-gif", "--json", "--out"])
         .arg(&runs);
+    if let Some(m) = &a.model {
+        cmd.arg("--model").arg(m);
+    }
     if let Some(p) = a.rt_priority {
         cmd.args(["--rt-priority", &p.to_string()]);
     }
