@@ -2,8 +2,8 @@
 //! real-time pipeline and of in-process (lockstep) episodes, written as markdown tables, JSON
 //! and a PNG.
 //!
-//! - [`procs`]: CPU time of a process tree from `/proc` (the pipeline's processes).
-//! - [`plot`]: `scaling.png`.
+//! - CPU time of a process tree from `/proc` (the pipeline's processes): [`procs`];
+//! - `scaling.png`: [`plot`].
 
 pub mod plot;
 pub mod procs;

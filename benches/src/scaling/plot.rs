@@ -16,6 +16,9 @@ const GREEN: RGBColor = RGBColor(44, 160, 44);
 const PURPLE: RGBColor = RGBColor(148, 103, 189);
 const RED: RGBColor = RGBColor(214, 39, 40);
 
+/// A line of a panel: its points, colour and legend label.
+type Series<'a> = (&'a [(f64, f64)], RGBColor, &'a str);
+
 /// One panel's series: (x, value) points of each.
 #[derive(Debug, Default, PartialEq)]
 pub struct Panel {
@@ -147,11 +150,11 @@ where
         .light_line_style(WHITE)
         .draw()
         .map_err(err)?;
-    let series: [(&Vec<(f64, f64)>, RGBColor, &str); 4] = [
-        (&p.p50, BLUE, "tracks → command p50 (real time)"),
-        (&p.p99, ORANGE, "tracks → command p99 (real time)"),
-        (&p.cpu, GREEN, "CPU per tick, all processes (real time)"),
-        (&p.eval_cpu, PURPLE, "CPU per tick, in-process episode"),
+    let series: [Series<'_>; 4] = [
+        (&p.p50[..], BLUE, "tracks → command p50 (real time)"),
+        (&p.p99[..], ORANGE, "tracks → command p99 (real time)"),
+        (&p.cpu[..], GREEN, "CPU per tick, all processes (real time)"),
+        (&p.eval_cpu[..], PURPLE, "CPU per tick, in-process episode"),
     ];
     for (points, colour, label) in series {
         if points.is_empty() {

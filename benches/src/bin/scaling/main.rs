@@ -149,8 +149,9 @@ fn main() {
 }
 
 fn run(a: &Args) -> BoxResult<()> {
-    if !(a.duration > a.warmup + 2.0) {
-        return Err("--duration must exceed --warmup by more than 2 s".into());
+    let finite = a.duration.is_finite() && a.warmup.is_finite() && a.warmup >= 0.0;
+    if !finite || a.duration <= a.warmup + 2.0 {
+        return Err("--duration must exceed --warmup (>= 0) by more than 2 s".into());
     }
     let points = points(a)?;
     std::fs::create_dir_all(a.out.join("scenarios"))?;
