@@ -31,9 +31,18 @@ const MIN_PERSON_PATH_M: f64 = 8.0;
 /// A person's path passes this close to its robot's route, m.
 const NEAR_ROUTE_M: f64 = 1.0;
 
-/// A scenario with `robots` robots and `people` people on the built-in map `map_name`, seeded
-/// (see the [module docs](self)); named `scaling-{map}-p{people}-r{robots}`, with the time limit
-/// rule 5 asks for. Fails when the map has no room for that many (`robots` ≥ 1).
+/// A load scenario with `robots` robots and `people` people on the built-in map `map_name`,
+/// seeded, named `scaling-{map}-p{people}-r{robots}`, with the time limit rule 5 of
+/// [`check_solvable`] asks for (which it passes).
+///
+/// Robots are drawn as the generator's routes are (shortest paths of at least 15 m), one after
+/// another, each kept only if its ends keep clear of the others' routes and theirs of its route
+/// (rule 4). People walk shortest paths of at least 8 m between random nodes that pass within
+/// 1 m of a robot's route (robot i mod M's for person i where it can be), all from the first
+/// tick (no start delay), so every person is tracked, predicted and avoided from the start;
+/// each passes rules 2–3. Robots and people come from separate generators: the robots of a seed
+/// do not depend on the number of people, and fewer people are the first ones of more.
+/// Fails when the map has no room for that many, or for `robots` = 0.
 pub fn scaling(
     map_name: &str,
     people: usize,
