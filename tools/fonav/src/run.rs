@@ -10,15 +10,17 @@ use fonav_rt_config::{PredictorConfig, PredictorNetwork};
 use fonav_shared_types::mission::Mission;
 use fonav_sim::metrics::Summary;
 use fonav_sim::{EpisodeRecord, Scenario, Stepper, run_seed};
-use fonav_supervisor::{
-    DEFAULT_RT_PRIORITY, Event, LaunchSpec, ProcState, ProcessSpec, Supervisor,
-};
+use fonav_supervisor::{DEFAULT_RT_PRIORITY, Event, LaunchSpec, ProcState, Supervisor};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
+
+mod launch;
+
+use launch::launch_spec;
 
 /// Arguments of `fonav run`.
 #[derive(Debug, Clone, clap::Args)]
@@ -413,104 +415,4 @@ pub(crate) fn status_line(sup: &Supervisor) -> String {
         })
         .collect::<Vec<_>>()
         .join(" | ")
-}
-
-/// The processes of a run, on a machine with at least two cores: world, predictor and grouper
-/// on core 0; the MPCs alternate, starting on core 1. The MPCs all start when the ellipses
-/// arrive, so spreading them over both cores shortens tracks → command; the predictor and
-/// grouper have finished by then.
-///
-/// Real-time priorities (`--rt-priority` P > 0, not in lockstep) rise downstream: predictor P, grouper P+1, MPCs
-/// P+2, world P+3. A process woken by a hop then preempts its sender's remaining work and
-/// anything else on the core (an MPC's state arrives while the predictor on its core infers),
-/// and the world's tick and the commands it collects come first of all.
-fn launch_spec(
-    args: &RunArgs,
-    dir: &Path,
-    model: &Path,
-    robots: usize,
-) -> Result<LaunchSpec, CliError> {
-    static RUNS: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
-    let prefix = format!(
-        "run{}_{}",
-        std::process::id(),
-        RUNS.fetch_add(1, Ordering::Relaxed)
-    );
-    let exe = std::env::current_exe().map_err(CliError::io("finding the fonav executable"))?;
-    let two = std::thread::available_parallelism().is_ok_and(|n| n.get() >= 2);
-    let core = |c: usize| two.then_some(c);
-    let mut common = vec![
-        "--prefix".to_string(),
-        prefix.clone(),
-        "--run-dir".into(),
-        dir.display().to_string(),
-    ];
-    if args.lockstep {
-        common.push("--lockstep".into());
-    }
-    // Lockstep waits on every peer whatever the latency, and a debug build's FIFO MPC would
-    // hold its core for seconds: real time only.
-    let base = if args.lockstep { 0 } else { args.rt_priority };
-    let proc = |name: &str, mut a: Vec<String>, c: Option<usize>, main: bool| {
-        a.extend(common.iter().cloned());
-        let rise = match name {
-            "predictor" => 0,
-            "grouper" => 1,
-            "world" => 3,
-            _ => 2,
-        };
-        ProcessSpec {
-            name: name.into(),
-            program: exe.clone(),
-            args: a,
-            core: c,
-            rt_priority: (base > 0).then_some(base + rise),
-            main,
-        }
-    };
-    let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
-    let mut world = s(&["node", "world", "--scenario", &args.scenario, "--seed"]);
-    world.push(args.seed.to_string());
-    if let Some(d) = args.duration {
-        world.push("--duration-s".into());
-        world.push(d.to_string());
-    }
-    let mut processes = vec![
-        proc("world", world, core(0), true),
-        proc(
-            "predictor",
-            s(&["node", "predictor", "--model", &model.display().to_string()]),
-            core(0),
-            false,
-        ),
-        proc(
-            "grouper",
-            s(&[
-                "node",
-                "grouper",
-                "--seed",
-                &run_seed(args.seed, 0).to_string(),
-            ]),
-            core(0),
-            false,
-        ),
-    ];
-    for i in 0..robots {
-        processes.push(proc(
-            &format!("mpc-{i}"),
-            s(&["node", "mpc", "--robot-id", &i.to_string()]),
-            core((i + 1) % 2),
-            false,
-        ));
-    }
-    Ok(LaunchSpec {
-        prefix,
-        run_dir: dir.to_path_buf(),
-        robots,
-        grace_s: 2.0,
-        // Lockstep waits on the slowest peer by design (a debug build's MPC takes seconds).
-        hang_timeout_s: if args.lockstep { 60.0 } else { 2.0 },
-        backoff_s: vec![0.05, 0.2, 1.0],
-        processes,
-    })
 }
