@@ -210,6 +210,17 @@ rt_priority = 12
 "#;
 
     #[test]
+    fn a_priority_outside_fifo_range_is_refused() {
+        for bad in ["0", "100"] {
+            let text = GOOD.replace("rt_priority = 12", &format!("rt_priority = {bad}"));
+            let e = LaunchSpec::from_toml("f.toml", &text)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("mpc-0") && e.contains("1..=99"), "{e}");
+        }
+    }
+
+    #[test]
     fn parses_with_defaults() {
         let s = LaunchSpec::from_toml("good", GOOD).unwrap();
         assert_eq!(s.processes.len(), 2);

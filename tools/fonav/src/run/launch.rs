@@ -106,3 +106,44 @@ pub(super) fn launch_spec(
         processes,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        run: RunArgs,
+    }
+
+    /// Each process's real-time priority for these `fonav run` arguments, by name.
+    fn priorities(args: &[&str]) -> Vec<(String, Option<u8>)> {
+        let cli = Cli::try_parse_from(std::iter::once("run").chain(args.iter().copied()))
+            .expect("arguments parse");
+        let spec = launch_spec(&cli.run, Path::new("/tmp/run"), Path::new("m.onnx"), 2)
+            .expect("launch spec");
+        spec.processes
+            .into_iter()
+            .map(|p| (p.name, p.rt_priority))
+            .collect()
+    }
+
+    #[test]
+    fn priorities_rise_downstream_in_real_time_only() {
+        let named = |v: [Option<u8>; 5]| {
+            ["world", "predictor", "grouper", "mpc-0", "mpc-1"]
+                .into_iter()
+                .map(String::from)
+                .zip(v)
+                .collect::<Vec<_>>()
+        };
+        let p = priorities(&["--rt-priority", "20"]);
+        assert_eq!(p, named([Some(23), Some(20), Some(21), Some(22), Some(22)]));
+        let p = priorities(&[]);
+        assert_eq!(p, named([Some(13), Some(10), Some(11), Some(12), Some(12)]));
+        assert_eq!(priorities(&["--rt-priority", "0"]), named([None; 5]));
+        assert_eq!(priorities(&["--lockstep"]), named([None; 5]));
+    }
+}
