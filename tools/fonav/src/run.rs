@@ -10,13 +10,17 @@ use fonav_harness::{ConfigLayers, PredictorKind};
 use fonav_shared_types::mission::Mission;
 use fonav_sim::metrics::Summary;
 use fonav_sim::{EpisodeRecord, Scenario, Stepper, run_seed};
-use fonav_supervisor::{Event, LaunchSpec, ProcState, ProcessSpec, Supervisor};
+use fonav_supervisor::{DEFAULT_RT_PRIORITY, Event, LaunchSpec, ProcState, Supervisor};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
+
+mod launch;
+
+use launch::launch_spec;
 
 /// Arguments of `fonav run`.
 #[derive(Debug, Clone, clap::Args)]
@@ -57,6 +61,13 @@ pub struct RunArgs {
     /// histograms are `fonav report`'s).
     #[arg(long, value_name = "FILE.mcap")]
     pub record: Option<PathBuf>,
+    /// Real-time (SCHED_FIFO) priority of the services, 0 for the normal scheduler: the
+    /// predictor runs at this, the grouper at +1, each MPC at +2 and the world at +3, so that a
+    /// woken process runs at once instead of waiting out others' time slices on a shared core
+    /// (needs CAP_SYS_NICE or root; without it each service warns and runs normally). Real
+    /// time only: `--lockstep` runs every service normally.
+    #[arg(long, default_value_t = DEFAULT_RT_PRIORITY, value_parser = clap::value_parser!(u8).range(0..=96))]
+    pub rt_priority: u8,
     /// Print one JSON object (the eval summary keys plus `ticks`, `missed_commands`,
     /// `run_dir`) instead of the report.
     #[arg(long)]
@@ -387,99 +398,4 @@ pub(crate) fn status_line(sup: &Supervisor) -> String {
         })
         .collect::<Vec<_>>()
         .join(" | ")
-}
-
-/// The processes of a run, on a machine with at least two cores: world, predictor and grouper
-/// on core 0; the MPCs alternate, starting on core 1. The MPCs all start when the ellipses
-/// arrive, so spreading them over both cores shortens tracks → command; the predictor and
-/// grouper have finished by then.
-fn launch_spec(
-    args: &RunArgs,
-    dir: &Path,
-    model: &Path,
-    robots: usize,
-) -> Result<LaunchSpec, CliError> {
-    static RUNS: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
-    let prefix = format!(
-        "run{}_{}",
-        std::process::id(),
-        RUNS.fetch_add(1, Ordering::Relaxed)
-    );
-    let exe = std::env::current_exe().map_err(CliError::io("finding the fonav executable"))?;
-    let two = std::thread::available_parallelism().is_ok_and(|n| n.get() >= 2);
-    let core = |c: usize| two.then_some(c);
-    let mut common = vec![
-        "--prefix".to_string(),
-        prefix.clone(),
-        "--run-dir".into(),
-        dir.display().to_string(),
-    ];
-    if args.lockstep {
-        common.push("--lockstep".into());
-    }
-    let proc = |name: &str, mut a: Vec<String>, c: Option<usize>, main: bool| {
-        a.extend(common.iter().cloned());
-        ProcessSpec {
-            name: name.into(),
-            program: exe.clone(),
-            args: a,
-            core: c,
-            main,
-        }
-    };
-    let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
-    let mut world = s(&["node", "world", "--scenario", &args.scenario, "--seed"]);
-    world.push(args.seed.to_string());
-    if let Some(d) = args.duration {
-        world.push("--duration-s".into());
-        world.push(d.to_string());
-    }
-    let main = match args.bridge {
-        None => proc("world", world, core(0), true),
-        Some(Bridge::Ros2) => {
-            let mut a = s(&["node", "ros2"]);
-            if let Some(d) = args.duration {
-                a.extend(["--duration-s".into(), d.to_string()]);
-            }
-            proc("ros2", a, core(0), true)
-        }
-    };
-    let mut processes = vec![
-        main,
-        proc(
-            "predictor",
-            s(&["node", "predictor", "--model", &model.display().to_string()]),
-            core(0),
-            false,
-        ),
-        proc(
-            "grouper",
-            s(&[
-                "node",
-                "grouper",
-                "--seed",
-                &run_seed(args.seed, 0).to_string(),
-            ]),
-            core(0),
-            false,
-        ),
-    ];
-    for i in 0..robots {
-        processes.push(proc(
-            &format!("mpc-{i}"),
-            s(&["node", "mpc", "--robot-id", &i.to_string()]),
-            core((i + 1) % 2),
-            false,
-        ));
-    }
-    Ok(LaunchSpec {
-        prefix,
-        run_dir: dir.to_path_buf(),
-        robots,
-        grace_s: 2.0,
-        // Lockstep waits on the slowest peer by design (a debug build's MPC takes seconds).
-        hang_timeout_s: if args.lockstep { 60.0 } else { 2.0 },
-        backoff_s: vec![0.05, 0.2, 1.0],
-        processes,
-    })
 }
