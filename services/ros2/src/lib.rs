@@ -46,7 +46,8 @@ const ROUTE_SPACING_M: f64 = 0.25;
 /// Arguments of the bridge.
 #[derive(Debug, Clone, clap::Args)]
 pub struct Ros2Args {
-    /// Stop after this much wall-clock time, seconds (default: until SIGTERM).
+    /// Stop after this much wall-clock time (lockstep: simulated time, ticks × `timing.tick_s`),
+    /// seconds (default: until SIGTERM).
     #[arg(long)]
     pub duration_s: Option<f64>,
     /// How long to wait for every service's first heartbeat, seconds.
@@ -106,7 +107,7 @@ pub fn run_with<A: PeopleAdapter>(args: &Ros2Args, adapter: A) -> Result<BridgeC
         opened_ns: 0,
     };
     if args.node.lockstep {
-        b.lockstep();
+        b.lockstep(args.duration_s);
     } else {
         b.real_time(args.duration_s);
     }
@@ -160,10 +161,12 @@ impl<A: PeopleAdapter> Bridge<'_, A> {
         self.close_tick();
     }
 
-    fn lockstep(&mut self) {
+    /// Each odometry opens a tick; `duration_s` counts simulated time (ticks × `tick_s`).
+    fn lockstep(&mut self, duration_s: Option<f64>) {
+        let tick_s = self.ctx.config.timing.tick_s.get();
         let mut seen = 0;
         let mut tick = 0u64;
-        while self.ctx.running() {
+        while self.ctx.running() && duration_s.is_none_or(|d| (tick as f64) * tick_s < d - 1e-9) {
             while self.latest.odom_count == seen && self.ctx.running() {
                 self.wait(DDS_POLL, tick);
             }
