@@ -179,6 +179,7 @@ fn mpc(c: &Check, cfg: &Config) -> Result<(), Error> {
         ("mpc.q_fleet_crit", m.q_fleet_crit),
         ("mpc.q_fleet", m.q_fleet),
         ("mpc.q_static", m.q_static),
+        ("mpc.q_sweep", m.q_sweep),
     ] {
         c.weight(key, v)?;
     }
@@ -248,6 +249,7 @@ fn mpc(c: &Check, cfg: &Config) -> Result<(), Error> {
         Interval::cc(0.0, 10.0),
         "s",
     )?;
+    c.real("mpc.sweep_s", m.sweep_s.get(), Interval::cc(0.0, 10.0), "s")?;
     c.real(
         "mpc.yield_gap_m",
         m.yield_gap_m.get(),

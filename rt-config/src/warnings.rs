@@ -63,6 +63,9 @@ impl Config {
         if keep_aside > 0.0 && m.keep_aside_in_effect_m() == 0.0 {
             warn("mpc.keep_aside_m", keep_aside.to_string(), NEEDS_STATIC);
         }
+        if m.q_sweep > 0.0 && m.q_sweep_in_effect() == 0.0 {
+            warn("mpc.q_sweep", m.q_sweep.to_string(), NEEDS_STATIC);
+        }
         if m.keep_aside_meeting && m.keep_aside_in_effect_m() == 0.0 {
             warn(
                 "mpc.keep_aside_meeting",

@@ -109,6 +109,13 @@ pub struct MpcConfig {
     /// The robot's and a crossing walker's times at the crossing must be this far apart to go
     /// first, seconds, [0, 10].
     pub yield_margin_s: Seconds,
+    /// Weight of the sweep term (`q_sweep`): the plan's end, where the robot stands if it stops
+    /// there, priced by how far it lies within contact distance (+ `hard_margin_m`) of a
+    /// walker's constant-velocity path from the end of the critical horizon to `sweep_s` past
+    /// the horizon; 0 switches it off. Only with `static_constraints` (it pushes sideways).
+    pub q_sweep: f64,
+    /// How far past the horizon a walker's path is swept for `q_sweep`, seconds, [0, 10].
+    pub sweep_s: Seconds,
 }
 
 impl MpcConfig {
@@ -117,6 +124,16 @@ impl MpcConfig {
     /// hold it off (with those off, preset ral2025-table1, S1 fell from 94 % to 71 % success).
     pub fn cvm_critical_in_effect(&self) -> bool {
         self.cvm_critical && self.static_constraints
+    }
+
+    /// `q_sweep` as it acts: 0 without the static constraints (see
+    /// [`cvm_critical_in_effect`](Self::cvm_critical_in_effect)).
+    pub fn q_sweep_in_effect(&self) -> f64 {
+        if self.static_constraints {
+            self.q_sweep
+        } else {
+            0.0
+        }
     }
 
     /// `keep_aside_m` as it acts, metres: 0 without the static constraints (see

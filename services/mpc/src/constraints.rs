@@ -9,6 +9,7 @@ use crate::obstacles::{self, HalfPlane};
 use crate::params::MpcParams;
 use crate::passing;
 use crate::problem::TickProblem;
+use crate::sweep;
 use fonav_shared_types::{Plan, Pose};
 use glam::DVec2;
 
@@ -119,6 +120,14 @@ pub(crate) fn for_each_constraint(
                     ..h
                 };
                 f(k, hard, STATIC_PRICE, STATIC_PRICE);
+            }
+        }
+        if k == p.n {
+            for s in sweep::sweeps(p, &tp.neighbours.walkers) {
+                let h = s.half_plane(pb, heading);
+                if h.gap < near {
+                    f(k, h, p.q_sweep, 0.0);
+                }
             }
         }
         for plan in tp.fleet.iter() {

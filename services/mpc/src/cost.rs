@@ -6,6 +6,7 @@ use crate::constraints::{fleet_at, hard_discs};
 use crate::obstacles;
 use crate::params::MpcParams;
 use crate::problem::TickProblem;
+use crate::sweep;
 use fonav_shared_types::geometry::closest_on_segment;
 use fonav_shared_types::kinematics::wrap_angle_diff;
 use fonav_shared_types::{Command, Ellipse, Pose};
@@ -112,6 +113,10 @@ pub fn merit(p: &MpcParams, tp: &TickProblem<'_>, u: &[Command], x: &[Pose]) -> 
     // Eq. (6): terminal position and heading.
     let g = tp.local.points[tp.local.points.len() - 1];
     let xn = x[p.n];
+    // The plan's end off the walkers' paths (`mpc.q_sweep`, crate::sweep).
+    j += sweep::sweeps(p, &tp.neighbours.walkers)
+        .map(|s| s.cost(p.q_sweep, xn.position()))
+        .sum::<f64>();
     j += p.cfg.q_terminal_pos * xn.position().distance_squared(g);
     j + p.cfg.q_terminal_heading * wrap_angle_diff(tp.local.final_heading - xn.theta).powi(2)
 }

@@ -33,6 +33,7 @@ mod qp;
 mod reference;
 mod scp;
 mod slots;
+mod sweep;
 
 pub use constraints::fleet_at;
 pub use controller::{InstanceSolution, Mpc};

@@ -47,6 +47,9 @@ pub struct MpcParams {
     /// How far the local reference keeps off the route near people: `mpc.keep_aside_*`, the
     /// offset 0 without static constraints.
     pub keep_aside: LaneParams,
+    /// Weight of the plan's end on a walker's path (`mpc.q_sweep`, 0 without static
+    /// constraints; read this, not `cfg.q_sweep`).
+    pub q_sweep: f64,
 }
 
 impl MpcParams {
@@ -81,6 +84,7 @@ impl MpcParams {
                     0.0
                 },
             },
+            q_sweep: m.q_sweep_in_effect(),
         }
     }
 }
