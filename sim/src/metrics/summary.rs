@@ -3,7 +3,7 @@
 use super::{CollisionDetail, CollisionKind, RobotMetrics};
 use crate::episode::{EpisodeRecord, EpisodeTiming};
 use crate::world::EndReason;
-use fonav_shared_types::Intervention;
+use fonav_shared_types::{Intervention, Outcome};
 use serde::{Deserialize, Serialize};
 
 /// The Table I summary of an evaluation (keys as `fonav eval --json` prints them).
@@ -100,6 +100,13 @@ pub struct Summary {
     /// Share of them for which no admissible command was passively safe, %.
     #[serde(default)]
     pub safety_unavoidable_pct: Option<f64>,
+    /// Share of the controllers' ticks cut short by the solve deadline (the best iterate sent), %.
+    #[serde(default)]
+    pub deadline_pct: Option<f64>,
+    /// Share of runs with at least one such tick, %: how an episode goes on from a cut tick
+    /// depends on the machine's load, so these runs may end differently when replayed.
+    #[serde(default)]
+    pub deadline_runs_pct: Option<f64>,
 }
 
 /// Share (%) of all controller ticks in `records` whose safety filter answered `what`.
@@ -108,6 +115,23 @@ fn safety_pct(records: &[EpisodeRecord], what: Intervention) -> Option<f64> {
     let ticks: u64 = traces().flat_map(|t| t.outcomes.values()).sum();
     let hits: u64 = traces().filter_map(|t| t.safety.get(&what)).sum();
     (ticks > 0).then(|| 100.0 * hits as f64 / ticks as f64)
+}
+
+/// Share (%) of all controller ticks in `records` that ended with `what`.
+fn outcome_pct(records: &[EpisodeRecord], what: Outcome) -> Option<f64> {
+    let traces = || records.iter().flat_map(|r| &r.robots);
+    let ticks: u64 = traces().flat_map(|t| t.outcomes.values()).sum();
+    let hits: u64 = traces().filter_map(|t| t.outcomes.get(&what)).sum();
+    (ticks > 0).then(|| 100.0 * hits as f64 / ticks as f64)
+}
+
+/// Share (%) of `records` in which some robot had a tick that ended with `what`.
+fn runs_with_pct(records: &[EpisodeRecord], what: Outcome) -> Option<f64> {
+    let with = records
+        .iter()
+        .filter(|r| r.robots.iter().any(|t| t.outcomes.contains_key(&what)))
+        .count();
+    (!records.is_empty()).then(|| 100.0 * with as f64 / records.len() as f64)
 }
 
 fn mean(x: &[f64]) -> Option<f64> {
@@ -215,6 +239,8 @@ pub fn summarise(
         ),
         safety_replaced_pct: safety_pct(records, Intervention::Replaced),
         safety_unavoidable_pct: safety_pct(records, Intervention::Unavoidable),
+        deadline_pct: outcome_pct(records, Outcome::DeadlineBestIterate),
+        deadline_runs_pct: runs_with_pct(records, Outcome::DeadlineBestIterate),
         at_fault_collision_pct: blame_pct(details, runs, |d| d.at_fault),
         passive_collision_pct: blame_pct(details, runs, |d| !d.at_fault),
         person_at_fault_pct: kind_pct(CollisionKind::RobotPerson, true),
@@ -285,6 +311,30 @@ mod tests {
             (s.at_fault_collision_pct, s.passive_collision_pct),
             (None, None)
         );
+    }
+
+    #[test]
+    fn ticks_cut_by_the_deadline_are_counted_per_tick_and_per_run() {
+        // Two runs of 10 ticks each: the first has 3 ticks cut by the deadline, the second
+        // none. 3 of 20 ticks = 15 %, 1 of 2 runs = 50 %.
+        let (mut cut, _, _) = straight_run();
+        cut.robots[0].outcomes = [(Outcome::Solved, 7), (Outcome::DeadlineBestIterate, 3)].into();
+        let mut clean = cut.clone();
+        clean.robots[0].outcomes = [(Outcome::Solved, 10)].into();
+        let records = [cut, clean];
+        assert_eq!(
+            outcome_pct(&records, Outcome::DeadlineBestIterate),
+            Some(15.0)
+        );
+        assert_eq!(
+            runs_with_pct(&records, Outcome::DeadlineBestIterate),
+            Some(50.0)
+        );
+        assert_eq!(
+            runs_with_pct(&records[1..], Outcome::DeadlineBestIterate),
+            Some(0.0)
+        );
+        assert_eq!(runs_with_pct(&[], Outcome::DeadlineBestIterate), None);
     }
 
     /// The straight run ending four ways: success, the robot still at (2, 0.1) hit by the

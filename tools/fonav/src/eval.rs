@@ -201,6 +201,7 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
     } else {
         table::print_table(&scenario.file.name, args, &summary, &dir);
     }
+    table::warn_deadline(&summary);
     Ok(())
 }
 

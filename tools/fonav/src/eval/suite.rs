@@ -229,6 +229,7 @@ pub(super) fn run(args: &EvalArgs, runs: u32, suite_name: &str) -> Result<(), Cl
     } else {
         super::table::print_families(suite_name, args, &per_family, &total, &dir);
     }
+    super::table::warn_deadline(&total);
     Ok(())
 }
 

@@ -137,6 +137,21 @@ pub(super) fn print_families(
     );
 }
 
+/// Ticks cut by `mpc.deadline_s` make a run's outcome depend on this machine's load (a run
+/// replayed alone, or beside other work, can end differently): said on stderr, with the cure
+/// for comparisons between variants.
+pub(super) fn warn_deadline(s: &Summary) {
+    if let (Some(ticks), Some(runs)) = (s.deadline_pct, s.deadline_runs_pct)
+        && runs > 0.0
+    {
+        eprintln!(
+            "warning: {runs:.1} % of the runs had controller ticks cut by the solve deadline \
+             ({ticks:.2} % of ticks); their outcomes depend on this machine's load. To compare \
+             variants on a busy machine, lift it for both (--set mpc.deadline_s=1)"
+        );
+    }
+}
+
 fn print_row(label: &str, v: &[Option<f64>; 10]) {
     say!(
         "{:<16} {:>6} {:>6} {:>7} {:>6} {:>8} {:>7} {:>7} {:>10} {:>10} {:>7}%",
