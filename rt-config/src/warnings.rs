@@ -125,6 +125,28 @@ mod tests {
     }
 
     #[test]
+    fn the_sweep_warns_without_static_constraints_and_not_when_off() {
+        let on = [("mpc.static_constraints", "false"), ("mpc.q_sweep", "300")];
+        let w: Vec<_> = config(&on)
+            .warnings()
+            .into_iter()
+            .filter(|w| w.key == "mpc.q_sweep")
+            .collect();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert_eq!(
+            (w[0].value.as_str(), w[0].reason.as_str()),
+            ("300", NEEDS_STATIC)
+        );
+        let off = [("mpc.static_constraints", "false"), ("mpc.q_sweep", "0")];
+        assert!(
+            config(&off)
+                .warnings()
+                .iter()
+                .all(|w| w.key != "mpc.q_sweep")
+        );
+    }
+
+    #[test]
     fn the_int8_teacher_overrides_the_student() {
         let w = config(&[("predictor.quantized", "true")]).warnings();
         assert_eq!(w.len(), 1);
