@@ -63,6 +63,9 @@ impl Config {
         if keep_aside > 0.0 && m.keep_aside_in_effect_m() == 0.0 {
             warn("mpc.keep_aside_m", keep_aside.to_string(), NEEDS_STATIC);
         }
+        if m.q_sweep > 0.0 && m.q_sweep_in_effect() == 0.0 {
+            warn("mpc.q_sweep", m.q_sweep.to_string(), NEEDS_STATIC);
+        }
         if m.keep_aside_meeting && m.keep_aside_in_effect_m() == 0.0 {
             warn(
                 "mpc.keep_aside_meeting",
@@ -119,6 +122,28 @@ mod tests {
         assert_eq!((w[1].key, w[1].value.as_str()), ("mpc.keep_aside_m", "0.6"));
         assert_eq!(w[1].reason, NEEDS_STATIC);
         assert_eq!(w[2].key, "mpc.keep_aside_meeting");
+    }
+
+    #[test]
+    fn the_sweep_warns_without_static_constraints_and_not_when_off() {
+        let on = [("mpc.static_constraints", "false"), ("mpc.q_sweep", "300")];
+        let w: Vec<_> = config(&on)
+            .warnings()
+            .into_iter()
+            .filter(|w| w.key == "mpc.q_sweep")
+            .collect();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert_eq!(
+            (w[0].value.as_str(), w[0].reason.as_str()),
+            ("300", NEEDS_STATIC)
+        );
+        let off = [("mpc.static_constraints", "false"), ("mpc.q_sweep", "0")];
+        assert!(
+            config(&off)
+                .warnings()
+                .iter()
+                .all(|w| w.key != "mpc.q_sweep")
+        );
     }
 
     #[test]
