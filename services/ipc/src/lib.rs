@@ -4,16 +4,19 @@
 //! - [`NodeContext`]: arguments, run directory, shutdown flag, pinning, heartbeats;
 //! - [`waitset`], [`wait_once`], [`drain`], [`attach`]: the wait loop;
 //! - [`wait_for_peers`]: the start barrier of whoever publishes tick 0;
+//! - [`BaseLatency`]: the stages of the world or a bridge in its place;
 //! - [`ByTick`]: pairs inputs of the same tick that arrive on different topics.
 
 #![deny(missing_docs)]
 
+mod base_latency;
 mod by_tick;
 mod context;
 mod error;
 pub mod ports;
 mod ready;
 
+pub use base_latency::BaseLatency;
 pub use by_tick::ByTick;
 pub use context::{
     NodeArgs, NodeContext, attach, drain, kind_name, read_tracks, wait_once, waitset,

@@ -34,9 +34,3 @@ impl Ros2Error {
         }
     }
 }
-
-impl From<fonav_latency::LatencyError> for Ros2Error {
-    fn from(e: fonav_latency::LatencyError) -> Self {
-        Self::Ipc(e.into())
-    }
-}

@@ -28,9 +28,9 @@ pub use machine::{Arrived, BridgeCounts, BridgeMachine, PeopleSample};
 pub use people::{PeopleAdapter, PeopleMsgAdapter, PeopleTracks, PersonIn, Sampled};
 
 use dds::{Dds, Latest};
-use fonav_ipc::{NodeArgs, NodeContext, attach, drain, ipc, wait_for_peers, wait_once, waitset};
-use fonav_latency::{LatencyRecorder, StageId};
-use fonav_shared_types::reference::{route_goal, sample_route};
+use fonav_ipc::{
+    BaseLatency, NodeArgs, NodeContext, attach, drain, ipc, wait_for_peers, wait_once, waitset,
+};
 use fonav_shared_types::wire::{ProcessKind, monotonic_ns};
 use fonav_shared_types::{ObstacleForecast, Plan};
 use iceoryx2::prelude::WaitSet;
@@ -78,23 +78,13 @@ pub fn run_with<A: PeopleAdapter>(args: &Ros2Args, adapter: A) -> Result<BridgeC
     }
     let dds = Dds::<A>::open(&ctx.config.ros2)?;
     let ports = Ports::open(&ctx)?;
-    let d = &ctx.config.deadlines;
-    let rec = LatencyRecorder::builder()
-        .stage("tracks_to_command", d.tracks_to_command_s.ms())
-        .stage("hop_command", d.hop_s.ms())
-        .stage("tick_jitter", d.tick_jitter_s.ms())
-        .spawn(&args.node.run_dir, "ros2")?;
+    let latency = BaseLatency::spawn(&ctx, "ros2")?;
     wait_for_peers(&mut ctx, &ports.heartbeats, 1, args.ready_timeout_s)?;
     let ws = waitset()?;
     let _guard = attach(&ws, &ports.command_listener)?;
     let mut b = Bridge {
         machine: BridgeMachine::new(0, &ctx.config),
-        stage: [
-            rec.stage_id("tracks_to_command"),
-            rec.stage_id("hop_command"),
-            rec.stage_id("tick_jitter"),
-        ],
-        rec,
+        latency,
         ctx,
         ports: &ports,
         ws: &ws,
@@ -127,9 +117,7 @@ struct Bridge<'a, A: PeopleAdapter> {
     adapter: A,
     latest: Latest<A::Message>,
     machine: BridgeMachine,
-    rec: LatencyRecorder,
-    /// tracks → command, the command's hop, tick jitter.
-    stage: [Option<StageId>; 3],
+    latency: BaseLatency,
     plan: Plan,
     forecast: ObstacleForecast,
     route: Vec<glam::DVec2>,
@@ -153,7 +141,7 @@ impl<A: PeopleAdapter> Bridge<'_, A> {
                 self.wait(left.min(DDS_POLL), tick);
             }
             let late = monotonic_ns().saturating_sub(scheduled);
-            self.rec.record_opt(self.stage[2], late);
+            self.latency.rec.record_opt(self.latency.tick_jitter, late);
             self.close_tick();
             self.open_tick(tick);
             tick += 1;
@@ -236,16 +224,13 @@ impl<A: PeopleAdapter> Bridge<'_, A> {
             tracing::warn!("a route with fewer than two distinct points was ignored");
             return;
         }
+        // The MPC samples the reference itself (`robot.reference_spacing_m`), as for a mission.
         self.machine.new_route();
-        let spacing = self.ctx.config.robot.reference_spacing_m.get();
-        let task = fonav_shared_types::RobotTask {
-            robot_id: 0,
-            route: self.route.clone(),
-            reference: sample_route(&self.route, spacing),
-            goal: route_goal(&self.route),
-        };
         let header = self.ctx.header(self.machine.tick());
-        if let Err(e) = self.ports.send_route(header, self.machine.episode(), &task) {
+        if let Err(e) = self
+            .ports
+            .send_route(header, self.machine.episode(), &self.route)
+        {
             tracing::warn!("route not handed to the MPC: {e}");
         }
     }
@@ -280,12 +265,14 @@ impl<A: PeopleAdapter> Bridge<'_, A> {
                 }
             };
             let now = monotonic_ns();
-            self.rec.record_opt(self.stage[1], msg.header.age_ns(now));
+            let lat = &self.latency;
+            lat.rec.record_opt(lat.hop_command, msg.header.age_ns(now));
             if let Some(c) = self.machine.on_command(&msg) {
                 self.dds
                     .send_cmd_vel(twist(c), now, &self.ctx.config.ros2.frame_id);
-                self.rec
-                    .record_opt(self.stage[0], now.saturating_sub(self.opened_ns));
+                let lat = &self.latency;
+                lat.rec
+                    .record_opt(lat.tracks_to_command, now.saturating_sub(self.opened_ns));
                 self.send_plan_and_markers();
             }
         }

@@ -8,7 +8,8 @@ use fonav_ipc::{NodeContext, ipc};
 use fonav_shared_types::wire::{
     CommandMsg, EllipseSet, Header, Heartbeat, PlanMsg, RobotState, RouteMsg, Tracks,
 };
-use fonav_shared_types::{ObstacleForecast, Plan, RobotTask, Track};
+use fonav_shared_types::{ObstacleForecast, Plan, Track};
+use glam::DVec2;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
@@ -78,16 +79,16 @@ impl Ports {
         Ok(())
     }
 
-    /// Hands `task`'s route to the MPC for `episode`.
+    /// Hands `route` to the MPC for `episode`.
     pub fn send_route(
         &self,
         header: Header,
         episode: u32,
-        task: &RobotTask,
+        route: &[DVec2],
     ) -> Result<(), Ros2Error> {
         let mut msg = self.route.loan().map_err(|e| ipc("loaning a route", &e))?;
         msg.payload_mut()
-            .fill_from_route(header, 0, episode, &task.route)
+            .fill_from_route(header, 0, episode, route)
             .map_err(|e| Ros2Error::Usage(format!("route: {e}")))?;
         msg.send().map_err(|e| ipc("sending a route", &e))?;
         Ok(())

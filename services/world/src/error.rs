@@ -57,9 +57,3 @@ impl WorldError {
         }
     }
 }
-
-impl From<fonav_latency::LatencyError> for WorldError {
-    fn from(e: fonav_latency::LatencyError) -> Self {
-        Self::Ipc(e.into())
-    }
-}

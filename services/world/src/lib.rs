@@ -33,8 +33,9 @@ pub use machine::{CommandIn, Poll, Received, RunPlan, WorldMachine};
 pub use totals::WorldTotals;
 
 use fonav_ipc::ports::{self, Channel, Ipc};
-use fonav_ipc::{NodeArgs, NodeContext, attach, drain, ipc, wait_for_peers, wait_once, waitset};
-use fonav_latency::{LatencyRecorder, StageId};
+use fonav_ipc::{
+    BaseLatency, NodeArgs, NodeContext, attach, drain, ipc, wait_for_peers, wait_once, waitset,
+};
 use fonav_shared_types::wire::{
     CommandMsg, Heartbeat, ProcessKind, RobotState, Tracks, monotonic_ns,
 };
@@ -104,37 +105,12 @@ impl Ports {
     }
 }
 
-/// The world's latency stages (`latency-world.*`), budgets from `[deadlines]`.
-struct Latency {
-    rec: LatencyRecorder,
-    tracks_to_command: Option<StageId>,
-    hop_command: Option<StageId>,
-    tick_jitter: Option<StageId>,
-}
-
-impl Latency {
-    fn spawn(ctx: &NodeContext) -> Result<Self, WorldError> {
-        let d = &ctx.config.deadlines;
-        let rec = LatencyRecorder::builder()
-            .stage("tracks_to_command", d.tracks_to_command_s.ms())
-            .stage("hop_command", d.hop_s.ms())
-            .stage("tick_jitter", d.tick_jitter_s.ms())
-            .spawn(&ctx.args.run_dir, "world")?;
-        Ok(Self {
-            tracks_to_command: rec.stage_id("tracks_to_command"),
-            hop_command: rec.stage_id("hop_command"),
-            tick_jitter: rec.stage_id("tick_jitter"),
-            rec,
-        })
-    }
-}
-
 /// Everything the loop drives.
 struct Loop<'a> {
     ctx: NodeContext,
     ports: &'a Ports,
     ws: &'a WaitSet<Ipc>,
-    latency: Latency,
+    latency: BaseLatency,
     records: File,
     records_path: PathBuf,
     journal: Journal,
@@ -157,7 +133,7 @@ pub fn run(args: &WorldArgs) -> Result<WorldTotals, WorldError> {
         )));
     }
     let ports = Ports::open(&ctx, n)?;
-    let latency = Latency::spawn(&ctx)?;
+    let latency = BaseLatency::spawn(&ctx, "world")?;
     wait_for_peers(&mut ctx, &ports.heartbeats, n, args.ready_timeout_s)?;
     let ws = waitset()?;
     let _guards = ports

@@ -9,28 +9,16 @@ DWA (it returns plans) with the constant-velocity predictor (ellipses in every s
 
 import json
 import math
-import os
 import subprocess
 import tomllib
 from pathlib import Path
 
 import pytest
 from mcap.reader import make_reader
+from _common import ROOT, fonav_bin
 
-ROOT = Path(__file__).resolve().parents[3]
 SCENARIO = ROOT / "sim" / "scenarios" / "s3.toml"
 TICK_NS = 200_000_000  # timing.tick_s = 0.2 in s3's preset
-
-
-def fonav_bin() -> Path:
-    env = os.environ.get("FONAV_BIN")
-    if env:
-        return Path(env)
-    for profile in ("release", "debug"):
-        p = ROOT / "target" / profile / "fonav"
-        if p.exists():
-            return p
-    pytest.skip("no fonav binary: build it or set FONAV_BIN")
 
 
 def record(tmp: Path, name: str) -> tuple[Path, dict]:

@@ -13,7 +13,6 @@ discovered them. tools/test.sh runs it with FONAV_BIN=target/debug/fonav.
 
 import json
 import math
-import os
 import subprocess
 import time
 from dataclasses import dataclass, field
@@ -30,8 +29,8 @@ from cyclonedds.pub import DataWriter  # noqa: E402
 from cyclonedds.sub import DataReader  # noqa: E402
 from cyclonedds.topic import Topic  # noqa: E402
 from cyclonedds.util import duration  # noqa: E402
+from _common import ROOT, fonav_bin  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[3]
 TICK_S = 0.2
 TICKS = 90  # 18 s: S1's aisle start to well past the person
 ROBOT_R, PERSON_R = 0.3, 0.3  # [robot] radius_m and [pedestrian] radius_m of the default preset
@@ -189,17 +188,6 @@ class Marker(IdlStruct, typename=ros("visualization_msgs", "Marker")):
 @dataclass
 class MarkerArray(IdlStruct, typename=ros("visualization_msgs", "MarkerArray")):
     markers: sequence[Marker] = field(default_factory=list)
-
-
-def fonav_bin() -> Path:
-    env = os.environ.get("FONAV_BIN")
-    if env:
-        return Path(env)
-    for profile in ("release", "debug"):
-        p = ROOT / "target" / profile / "fonav"
-        if p.exists():
-            return p
-    pytest.skip("no fonav binary: build it or set FONAV_BIN")
 
 
 def start_fonav(out: Path) -> tuple[subprocess.Popen, dict]:
