@@ -67,7 +67,7 @@ fn unknown_scenario_exits_2_listing_the_known_ones() {
 }
 
 #[test]
-fn identical_json_evals_print_identical_output_with_every_key() {
+fn identical_json_evals_agree_on_every_result_key() {
     let dir = tmp("json");
     let args = [
         "eval",
@@ -91,7 +91,15 @@ fn identical_json_evals_print_identical_output_with_every_key() {
         "{}",
         String::from_utf8_lossy(&a.stderr)
     );
-    assert_eq!(a.stdout, b.stdout);
+    // Every result must repeat exactly; the measured timings (solver and predictor CPU time)
+    // are the only keys that may differ between two runs on a loaded machine.
+    let results = |stdout: &[u8]| {
+        let mut v: serde_json::Value = serde_json::from_slice(stdout).unwrap();
+        let map = v.as_object_mut().unwrap();
+        map.retain(|k, _| !k.starts_with("solve_") && !k.starts_with("predict_cpu_"));
+        v
+    };
+    assert_eq!(results(&a.stdout), results(&b.stdout));
     let v: serde_json::Value = serde_json::from_slice(&a.stdout).unwrap();
     for key in [
         "scenario",
