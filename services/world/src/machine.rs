@@ -70,6 +70,8 @@ pub struct CommandIn {
     pub degraded: u32,
     /// The MPC's docking index on its reference path.
     pub docking: u32,
+    /// The MPC sent its plan of the tick before this command.
+    pub planned: bool,
 }
 
 impl CommandIn {
@@ -81,6 +83,7 @@ impl CommandIn {
             parts: msg.to_parts(),
             degraded: msg.degraded,
             docking: msg.docking,
+            planned: msg.planned == 1,
         }
     }
 }
@@ -140,6 +143,10 @@ pub struct WorldMachine {
     cmd: Vec<Command>,
     outcome: Vec<Option<(Outcome, Intervention)>>,
     got: Vec<bool>,
+    /// Robots whose taken command of the open tick came after its plan.
+    planned: u32,
+    /// The same for the last stepped tick: the fleet of the next tick's states.
+    fleet: u32,
 }
 
 impl WorldMachine {
@@ -178,6 +185,8 @@ impl WorldMachine {
             cmd: vec![Command::default(); n],
             outcome: vec![None; n],
             got: vec![false; n],
+            planned: 0,
+            fleet: 0,
             config,
         }
     }
@@ -210,6 +219,7 @@ impl WorldMachine {
             self.stepper = Some(stepper);
             self.watchdog.reset();
             self.docking.iter_mut().for_each(|d| *d = 0);
+            self.fleet = 0;
         }
         Some(self.scheduled_ns())
     }
@@ -226,6 +236,7 @@ impl WorldMachine {
             self.cmd[i] = Command::default();
             self.outcome[i] = None;
         }
+        self.planned = 0;
         self.open = true;
         self.waited_since = None;
     }
@@ -249,7 +260,8 @@ impl WorldMachine {
         Some(
             state
                 .in_episode(self.episode, world.tick())
-                .with_docking(self.docking[i]),
+                .with_docking(self.docking[i])
+                .with_fleet(self.fleet),
         )
     }
 
@@ -267,6 +279,9 @@ impl WorldMachine {
                 self.totals.degraded_ticks += u64::from(c.degraded > 0);
                 self.totals.safety_ticks += u64::from(safety != Intervention::None);
                 self.docking[i] = c.docking;
+                if c.planned && i < 32 {
+                    self.planned |= 1 << i;
+                }
                 Received::Taken
             }
             Ok(_) => Received::Ignored,
@@ -312,6 +327,7 @@ impl WorldMachine {
             }
         }
         stepper.step(&self.cmd, &self.outcome);
+        self.fleet = self.planned;
         self.tick += 1;
         self.totals.ticks += 1;
         let at_limit = self.plan.limit_ticks.is_some_and(|l| self.tick >= l);

@@ -2,6 +2,7 @@
 
 use super::{Header, MAX_ELLIPSES, SLOTS, WireError, check_capacity, check_finite};
 use crate::domain::{Ellipse, ObstacleForecast};
+use bytemuck::{Pod, Zeroable};
 use glam::DVec2;
 use iceoryx2::prelude::ZeroCopySend;
 
@@ -9,7 +10,7 @@ const MESSAGE: &str = "EllipseSet";
 
 /// One weighted, rotated ellipse on the wire (the `#[repr(C)]` twin of [`Ellipse`]).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Pod, Zeroable)]
 #[type_name("fonav::wire::Ellipse")]
 pub struct WireEllipse {
     /// Centre `[x, y]`, world metres.
@@ -77,7 +78,7 @@ impl WireEllipse {
 /// Predicted obstacles over the horizon (grouper → every MPC): slot 0 holds the people now,
 /// slot k the ellipses k ticks ahead.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Pod, Zeroable)]
 #[type_name("fonav::wire::EllipseSet")]
 pub struct EllipseSet {
     /// Tick, stamp, schema, source.

@@ -2,6 +2,7 @@
 //! that also make up a header's source id.
 
 use super::{Header, WireError};
+use bytemuck::{Pod, Zeroable};
 use iceoryx2::prelude::ZeroCopySend;
 
 const MESSAGE: &str = "Heartbeat";
@@ -77,7 +78,7 @@ impl ProcessKind {
 
 /// A liveness beat (every process → supervisor), once per tick or faster.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend, Pod, Zeroable)]
 #[type_name("fonav::wire::Heartbeat")]
 pub struct Heartbeat {
     /// Tick, stamp, schema, source.

@@ -51,11 +51,12 @@ pub use route::{MAX_ROUTE_NODES, RouteMsg};
 pub use services::ServicePrefix;
 pub use tracks::{TrackSlot, Tracks};
 
+use bytemuck::{Pod, Zeroable};
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Version of the wire layout. Bump it whenever any message's fields, meaning or capacities
 /// change; receivers refuse messages whose [`Header::schema`] differs.
-pub const SCHEMA_VERSION: u32 = 4;
+pub const SCHEMA_VERSION: u32 = 5;
 
 /// Most people carried in one message (tracks, map stacks).
 pub const MAX_PEOPLE: usize = 16;
@@ -79,7 +80,7 @@ const _: () = assert!(
 
 /// The common prefix of every message.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend, Pod, Zeroable)]
 #[type_name("fonav::wire::Header")]
 pub struct Header {
     /// Tick the message belongs to (0.2 s ticks since the start of the run).

@@ -7,11 +7,12 @@
 use super::{Header, SLOTS, WireError, check_capacity, check_finite, decode_flag};
 use crate::domain::{Command, Plan, Pose};
 use crate::traits::{Intervention, Outcome};
+use bytemuck::{Pod, Zeroable};
 use iceoryx2::prelude::ZeroCopySend;
 
 /// A pose on the wire (the `#[repr(C)]` twin of [`Pose`]).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Pod, Zeroable)]
 #[type_name("fonav::wire::Pose")]
 pub struct WirePose {
     /// x, world metres.
@@ -46,7 +47,7 @@ impl WirePose {
 
 /// A robot's measured state at a tick (world → that robot's MPC).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Pod, Zeroable)]
 #[type_name("fonav::wire::RobotState")]
 pub struct RobotState {
     /// Tick, stamp, schema, source.
@@ -70,6 +71,12 @@ pub struct RobotState {
     pub docking: u32,
     /// Tick within the episode (what an in-process controller is told).
     pub episode_tick: u64,
+    /// Bit j set: robot j answered the previous tick with a plan, so that plan belongs in this
+    /// tick's fleet. An MPC in lockstep waits for exactly these (a plan from another host may
+    /// arrive after the state); in real time it plans with what it has.
+    pub fleet: u32,
+    /// Always zero.
+    pub _pad: u32,
 }
 
 impl RobotState {
@@ -87,7 +94,16 @@ impl RobotState {
             episode: 0,
             docking: 0,
             episode_tick: header.tick,
+            fleet: 0,
+            _pad: 0,
         }
+    }
+
+    /// The same state, naming the robots whose plans of the previous tick make this tick's
+    /// fleet (bit j = robot j).
+    pub fn with_fleet(mut self, fleet: u32) -> Self {
+        self.fleet = fleet;
+        self
     }
 
     /// The same state, carrying the docking index its MPC last reported.
@@ -124,7 +140,7 @@ impl RobotState {
 
 /// A robot's planned poses over the horizon (MPC → the other robots' MPCs).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Pod, Zeroable)]
 #[type_name("fonav::wire::Plan")]
 pub struct PlanMsg {
     /// Tick, stamp, schema, source.
@@ -241,7 +257,7 @@ pub const fn intervention_from_code(code: u32) -> Option<Intervention> {
 
 /// A robot's command for tick `header.tick` (MPC → world / base controller).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Pod, Zeroable)]
 #[type_name("fonav::wire::Command")]
 pub struct CommandMsg {
     /// Tick k the command answers (the tick of the state it was computed from), stamp, schema,
@@ -259,6 +275,8 @@ pub struct CommandMsg {
     pub docking: u32,
     /// What the safety filter did to the command: [`intervention_code`].
     pub safety: u32,
+    /// 1 when this robot's plan of the same tick went out before the command, else 0.
+    pub planned: u32,
     /// Linear speed, m/s.
     pub v: f64,
     /// Angular speed, rad/s.
@@ -277,6 +295,7 @@ impl CommandMsg {
             degraded: 0,
             docking: 0,
             safety: intervention_code(Intervention::None),
+            planned: 0,
             v: command.v,
             omega: command.omega,
         }
@@ -300,7 +319,13 @@ impl CommandMsg {
         self
     }
 
-    /// Checks schema, the outcome and safety codes and finiteness.
+    /// The same command, marked as sent after its tick's plan.
+    pub fn with_plan_sent(mut self, planned: bool) -> Self {
+        self.planned = u32::from(planned);
+        self
+    }
+
+    /// Checks schema, the outcome and safety codes, the planned flag and finiteness.
     pub fn validate(&self) -> Result<(), WireError> {
         self.to_parts().map(|_| ())
     }
@@ -316,6 +341,7 @@ impl CommandMsg {
         };
         let outcome = outcome_from_code(self.outcome).ok_or(unknown("outcome", self.outcome))?;
         let safety = intervention_from_code(self.safety).ok_or(unknown("safety", self.safety))?;
+        decode_flag(Self::MESSAGE, "planned", 0, self.planned)?;
         check_finite(Self::MESSAGE, "v/omega", 0, &[self.v, self.omega])?;
         Ok((Command::new(self.v, self.omega), outcome, safety))
     }

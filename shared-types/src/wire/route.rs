@@ -2,6 +2,7 @@
 //! that robot's MPC, which drives it as a new episode's task.
 
 use super::{Header, WireError, check_capacity, check_finite};
+use bytemuck::{Pod, Zeroable};
 use glam::DVec2;
 use iceoryx2::prelude::ZeroCopySend;
 
@@ -10,7 +11,7 @@ pub const MAX_ROUTE_NODES: usize = 256;
 
 /// A robot's route: its nodes in order, world metres.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend, Pod, Zeroable)]
 #[type_name("fonav::wire::Route")]
 pub struct RouteMsg {
     /// Tick, stamp, schema, source.

@@ -2,6 +2,7 @@
 
 use super::{HISTORY, Header, MAX_PEOPLE, WireError, check_capacity, decode_flag};
 use crate::domain::Track;
+use bytemuck::{Pod, Zeroable};
 use glam::DVec2;
 use iceoryx2::prelude::ZeroCopySend;
 
@@ -9,7 +10,7 @@ const MESSAGE: &str = "Tracks";
 
 /// One person slot of [`Tracks`].
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Pod, Zeroable)]
 #[type_name("fonav::wire::TrackSlot")]
 pub struct TrackSlot {
     /// Stable identity of the person.
@@ -42,7 +43,7 @@ impl TrackSlot {
 
 /// The tracked people of one tick (tracker/world → predictor, MPC).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Pod, Zeroable)]
 #[type_name("fonav::wire::Tracks")]
 pub struct Tracks {
     /// Tick, stamp, schema, source.

@@ -61,6 +61,9 @@ pub struct StateIn {
     pub docking: u32,
     /// When the world published it (a restarted world publishes its first tick again).
     pub stamp_ns: u64,
+    /// Bit j: robot j's plan of the previous tick is in this tick's fleet (lockstep waits
+    /// for those).
+    pub fleet: u32,
 }
 
 /// What is sent for a tick: the plan first (to the other robots), then the command (to the
@@ -105,6 +108,7 @@ struct Pending {
     last: Command,
     arrived_ns: u64,
     stamp_ns: u64,
+    fleet: u32,
 }
 
 /// One robot's MPC service logic (see the module docs).
@@ -211,6 +215,7 @@ impl<C: Resumable> Machine<C> {
                 last: s.last,
                 arrived_ns,
                 stamp_ns: s.stamp_ns,
+                fleet: s.fleet,
             });
         }
     }
@@ -264,11 +269,15 @@ impl<C: Resumable> Machine<C> {
     }
 
     /// Plans the pending state if it is due at `now_ns`: in lockstep only with the ellipses of
-    /// its tick; in real time also once `ellipse_wait_ms` have passed since it arrived.
+    /// its tick and every plan its state names; in real time also once `ellipse_wait_ms` have
+    /// passed since it arrived, with the plans it holds.
     pub fn step(&mut self, now_ns: u64) -> Step {
         let Some(p) = self.pending else {
             return Step::Idle(self.answered.unwrap_or(0));
         };
+        if self.lockstep && !self.fleet_complete(&p) {
+            return Step::Waiting;
+        }
         let fresh = self.forecast_tick == Some(p.tick);
         let waited_out =
             !self.lockstep && now_ns.saturating_sub(p.arrived_ns) >= self.ellipse_wait_ns;
@@ -335,6 +344,18 @@ impl<C: Resumable> Machine<C> {
             degraded,
             docking: self.controller.docking(),
         }
+    }
+
+    /// Whether every plan of the previous tick that the state names has arrived (plans from
+    /// another host may come after the state).
+    fn fleet_complete(&self, p: &Pending) -> bool {
+        p.tick <= p.start
+            || self
+                .plans
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| *j < 32 && p.fleet & (1 << j) != 0)
+                .all(|(_, slots)| slots.get(p.tick - 1).is_some())
     }
 
     /// The fleet as in-process: every plan made at the previous tick, by robot id, none before

@@ -235,7 +235,8 @@ impl Ports {
         let cmd = CommandMsg::new(header, me, a.command, a.outcome)
             .with_degraded(a.degraded)
             .with_docking(a.docking)
-            .with_safety(a.safety);
+            .with_safety(a.safety)
+            .with_plan_sent(a.plan.is_some());
         self.cmd_pub
             .send_copy(cmd)
             .map_err(|e| ipc("sending the command", &e))?;
@@ -258,5 +259,6 @@ fn decode_state(s: &RobotState) -> Result<StateIn, WireError> {
         done,
         docking: s.docking,
         stamp_ns: s.header.stamp_ns,
+        fleet: s.fleet,
     })
 }

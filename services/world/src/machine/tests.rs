@@ -133,6 +133,37 @@ fn lockstep_completes_a_tick_only_once_both_robots_answered() {
 }
 
 #[test]
+fn the_next_states_name_the_robots_that_planned_before_their_command() {
+    let mut m = machine(
+        Scenario::load("s3").unwrap(),
+        lockstep(1),
+        WorldTotals::default(),
+    );
+    open(&mut m);
+    assert_eq!((state(&m, 0).fleet, state(&m, 1).fleet), (0, 0));
+    // Robot 1 answered with a plan, robot 0 without one.
+    let mut planned = command(1, 0, 0.5, 0.0);
+    planned.planned = true;
+    m.on_command(command(0, 0, 0.5, 0.0));
+    m.on_command(planned);
+    m.step();
+    open(&mut m);
+    assert_eq!((state(&m, 0).fleet, state(&m, 1).fleet), (0b10, 0b10));
+    // No plan at all in tick 1: tick 2's fleet is empty.
+    lockstep_tick_at(&mut m);
+    assert_eq!(state(&m, 0).fleet, 0);
+}
+
+/// Hands both robots of the open tick a plan-less command, steps, and opens the next.
+fn lockstep_tick_at(m: &mut WorldMachine) {
+    for i in 0..2 {
+        m.on_command(command(i, m.tick(), 0.5, 0.0));
+    }
+    m.step();
+    open(m);
+}
+
+#[test]
 fn a_command_of_an_earlier_tick_is_late_and_the_first_of_a_robot_wins() {
     // a, b and c see the same ticks 0..=3; at tick 4, a also gets robot 0's command of tick 3
     // and a second one of tick 4, c gets that second one as its first.

@@ -5,12 +5,12 @@ use super::*;
 #[test]
 fn layouts_are_stable() {
     assert_eq!(size_of::<WirePose>(), 24);
-    // Header 24 + 2 u32 + pose 24 + 2 f64.
-    assert_eq!(size_of::<RobotState>(), 88);
+    // Header 24 + 2 u32 + pose 24 + 2 f64 + 2 u32 + u64 + 2 u32.
+    assert_eq!(size_of::<RobotState>(), 96);
     // Header 24 + 2 u32 + 21 poses × 24.
     assert_eq!(size_of::<PlanMsg>(), 32 + 21 * 24);
     assert_eq!(size_of::<PlanMsg>(), 536);
-    // Header 24 + 5 u32 (+ 4 padding) + 2 f64.
+    // Header 24 + 6 u32 + 2 f64: no padding (bytemuck's Pod derive refuses any).
     assert_eq!(size_of::<CommandMsg>(), 64);
     for align in [
         align_of::<RobotState>(),
@@ -179,6 +179,17 @@ fn command_round_trip() {
             ..
         })
     ));
+    assert_eq!((msg.planned, msg.with_plan_sent(true).planned), (0, 1));
+    let mut bad = msg;
+    bad.planned = 2;
+    assert!(matches!(
+        bad.validate(),
+        Err(WireError::UnknownCode {
+            field: "planned",
+            code: 2,
+            ..
+        })
+    ));
     let mut bad = msg;
     bad.v = f64::NAN;
     assert!(matches!(bad.validate(), Err(WireError::NonFinite { .. })));
@@ -188,4 +199,33 @@ fn command_round_trip() {
         bad.validate(),
         Err(WireError::SchemaMismatch { .. })
     ));
+}
+
+#[test]
+fn messages_cross_a_link_as_their_bytes() {
+    // A link between hosts sends `bytes_of` and rebuilds with `pod_read_unaligned`: every byte
+    // pattern is a valid message (no bool, no enum), and validation then decides.
+    let state = RobotState::new(
+        Header::at(7, 99, 3),
+        2,
+        Pose::new(1.0, 2.0, 0.5),
+        Command::new(0.4, 0.1),
+        false,
+    )
+    .with_fleet(0b101);
+    let bytes = bytemuck::bytes_of(&state);
+    assert_eq!(bytes.len(), 96);
+    let back: RobotState = bytemuck::pod_read_unaligned(bytes);
+    assert_eq!(back, state);
+    assert_eq!(back.fleet, 5);
+    let cmd = CommandMsg::new(
+        Header::at(7, 0, 1),
+        2,
+        Command::new(0.3, 0.0),
+        Outcome::Solved,
+    )
+    .with_plan_sent(true);
+    let back: CommandMsg = bytemuck::pod_read_unaligned(bytemuck::bytes_of(&cmd));
+    assert_eq!(back.to_parts(), cmd.to_parts());
+    assert_eq!(back.planned, 1);
 }

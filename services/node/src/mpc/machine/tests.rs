@@ -122,6 +122,7 @@ fn state(tick: u64, episode: u32, episode_tick: u64) -> StateIn {
         done: false,
         docking: 0,
         stamp_ns: 1_000 + tick,
+        fleet: 0,
     }
 }
 
@@ -252,6 +253,32 @@ fn the_fleet_holds_the_plans_of_the_previous_tick_and_none_at_an_episodes_start(
     m.on_state(&state(6, 1, 0), T0);
     send(m.step(T0));
     assert_eq!(m.controller().seen[1].fleet, vec![]);
+}
+
+#[test]
+fn lockstep_waits_for_every_plan_the_state_names_and_real_time_does_not() {
+    // Robot 1's plan of tick 4 comes from another host after the state of tick 5.
+    for lockstep in [true, false] {
+        let mut m = machine(lockstep);
+        give_plan(&mut m, 0, 4, 0.4);
+        ellipses(&mut m, 5, 0.0);
+        m.on_state(
+            &StateIn {
+                fleet: 0b11,
+                ..state(5, 0, 5)
+            },
+            T0,
+        );
+        if lockstep {
+            assert_eq!(m.step(T0 + 1_000 * MS), Step::Waiting);
+            give_plan(&mut m, 1, 4, 1.4);
+            send(m.step(T0 + 1_000 * MS));
+            assert_eq!(m.controller().seen[0].fleet, vec![(0, 0.4), (1, 1.4)]);
+        } else {
+            send(m.step(T0));
+            assert_eq!(m.controller().seen[0].fleet, vec![(0, 0.4)]);
+        }
+    }
 }
 
 #[test]
