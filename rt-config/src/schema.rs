@@ -159,6 +159,9 @@ pub struct Deadlines {
     pub grouping_s: Seconds,
     /// Budget of one shared-memory hop (stamp to receipt), seconds, > 0 (latency reports).
     pub hop_s: Seconds,
+    /// Budget of one hop between hosts over Zenoh (stamp on the sending host to publication on
+    /// the receiving one), seconds, > 0 (latency reports of `fonav-link`).
+    pub link_s: Seconds,
     /// Budget from the tracks of a tick to the last command of that tick, seconds, > 0
     /// (latency reports).
     pub tracks_to_command_s: Seconds,

@@ -399,6 +399,7 @@ fn eval_and_deadlines(c: &Check, cfg: &Config) -> Result<(), Error> {
         ("deadlines.predictor_stage_s", d.predictor_stage_s),
         ("deadlines.grouping_s", d.grouping_s),
         ("deadlines.hop_s", d.hop_s),
+        ("deadlines.link_s", d.link_s),
         ("deadlines.tracks_to_command_s", d.tracks_to_command_s),
         ("deadlines.tick_jitter_s", d.tick_jitter_s),
     ] {

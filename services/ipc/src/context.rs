@@ -175,6 +175,7 @@ pub fn kind_name(kind: ProcessKind) -> &'static str {
         ProcessKind::Mpc => "mpc",
         ProcessKind::Supervisor => "supervisor",
         ProcessKind::Tool => "tool",
+        ProcessKind::Link => "link",
     }
 }
 

@@ -23,17 +23,20 @@ pub enum ProcessKind {
     Supervisor,
     /// A CLI tool or a test.
     Tool,
+    /// A link between robot hosts (`fonav-link`).
+    Link,
 }
 
 impl ProcessKind {
     /// All kinds, in code order.
-    pub const ALL: [Self; 6] = [
+    pub const ALL: [Self; 7] = [
         Self::World,
         Self::Predictor,
         Self::Grouper,
         Self::Mpc,
         Self::Supervisor,
         Self::Tool,
+        Self::Link,
     ];
 
     /// The wire code (1-based).
@@ -45,6 +48,7 @@ impl ProcessKind {
             Self::Mpc => 4,
             Self::Supervisor => 5,
             Self::Tool => 6,
+            Self::Link => 7,
         }
     }
 
@@ -57,6 +61,7 @@ impl ProcessKind {
             4 => Self::Mpc,
             5 => Self::Supervisor,
             6 => Self::Tool,
+            7 => Self::Link,
             _ => return None,
         })
     }

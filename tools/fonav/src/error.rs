@@ -28,6 +28,9 @@ pub enum CliError {
     /// The ROS 2 bridge failed.
     #[error("{0}")]
     Ros2(#[from] fonav_ros2::Ros2Error),
+    /// A link between hosts failed.
+    #[error("link: {0}")]
+    Link(#[from] fonav_link::LinkError),
     /// A file could not be written or read.
     #[error("{context}: {source}")]
     Io {
@@ -68,6 +71,7 @@ impl CliError {
             Self::Ipc(e) => e.exit_code(),
             Self::World(e) => e.exit_code(),
             Self::Ros2(e) => e.exit_code(),
+            Self::Link(e) => e.exit_code(),
             Self::Io { .. } | Self::Record(_) | Self::Run(_) => 1,
         }
     }

@@ -13,6 +13,8 @@ pub enum NodeCommand {
     World(fonav_world::WorldArgs),
     /// The ROS 2 bridge in the world's place: people and odometry in, cmd_vel out (`[ros2]`).
     Ros2(fonav_ros2::Ros2Args),
+    /// One robot host's link to the others over Zenoh (`fonav run --hosts`).
+    Link(fonav_link::LinkArgs),
     /// Tracks → probability-map stacks (ONNX Runtime).
     Predictor(predictor::PredictorArgs),
     /// Map stacks → ellipse sets.
@@ -34,6 +36,7 @@ pub fn run(cmd: &NodeCommand) -> Result<(), CliError> {
     match cmd {
         NodeCommand::World(a) => fonav_world::run(a).map(|_| ()).map_err(CliError::from),
         NodeCommand::Ros2(a) => fonav_ros2::run(a).map(|_| ()).map_err(CliError::from),
+        NodeCommand::Link(a) => fonav_link::run(a).map(|_| ()).map_err(CliError::from),
         NodeCommand::Predictor(a) => predictor::run(a).map_err(CliError::from),
         NodeCommand::Grouper(a) => grouper::run(a).map_err(CliError::from),
         NodeCommand::Mpc(a) => mpc::run(a).map_err(CliError::from),

@@ -18,6 +18,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+mod hosts;
 mod launch;
 
 use launch::launch_spec;
@@ -78,6 +79,19 @@ pub struct RunArgs {
     /// Ctrl-C) and its report is the bridge's counts and the latency.
     #[arg(long, value_enum)]
     pub bridge: Option<Bridge>,
+    /// Split the run into this many robot hosts on this machine, each with its own iceoryx2
+    /// prefix and supervisor, joined only by Zenoh links on loopback: host 0 runs the world,
+    /// predictor and grouper, robot i's MPC runs on host i mod N (`launch-host<h>.toml` per
+    /// host in the run directory).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=8))]
+    pub hosts: u16,
+    /// With --hosts: delay added to every message a host takes in (e.g. `50ms`).
+    #[arg(long, value_parser = parse_millis)]
+    pub link_delay: Option<f64>,
+    /// With --hosts: share of the messages a host takes in that are lost (e.g. `5%`; not
+    /// with --lockstep).
+    #[arg(long, value_parser = parse_percent)]
+    pub link_loss: Option<f64>,
     #[command(flatten)]
     /// Configuration.
     pub config: ConfigLayers,
@@ -112,6 +126,29 @@ pub(crate) fn parse_duration(s: &str) -> Result<f64, String> {
     Ok(v * scale)
 }
 
+/// `50ms`, `0.5s` or plain milliseconds, in ms.
+pub(crate) fn parse_millis(s: &str) -> Result<f64, String> {
+    let ms = match s.strip_suffix("ms") {
+        Some(v) => v.trim().parse::<f64>().ok(),
+        None => match s.strip_suffix('s') {
+            Some(v) => v.trim().parse::<f64>().ok().map(|x| x * 1e3),
+            None => s.trim().parse::<f64>().ok(),
+        },
+    };
+    match ms {
+        Some(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("`{s}`: expected e.g. 50ms, 0.2s or 50 (ms), >= 0")),
+    }
+}
+
+/// `5%` or plain percent.
+pub(crate) fn parse_percent(s: &str) -> Result<f64, String> {
+    match s.strip_suffix('%').unwrap_or(s).trim().parse::<f64>() {
+        Ok(v) if (0.0..=100.0).contains(&v) => Ok(v),
+        _ => Err(format!("`{s}`: expected a share in [0, 100], e.g. 5%")),
+    }
+}
+
 #[derive(Debug, Serialize)]
 struct JsonReport {
     scenario: String,
@@ -139,8 +176,10 @@ pub(crate) struct Prepared {
     pub tasks: Vec<fonav_shared_types::RobotTask>,
     /// The ONNX model the predictor runs.
     pub model: PathBuf,
-    /// What the supervisor launches.
+    /// What the supervisor launches (with --hosts: host 0's group).
     pub spec: LaunchSpec,
+    /// With --hosts: the other hosts' groups, each under a supervisor of its own.
+    pub others: Vec<LaunchSpec>,
 }
 
 /// What a finished run left: its records and totals, read back from the run directory.
@@ -165,6 +204,7 @@ pub(crate) fn prepare(args: &RunArgs, kind: &str) -> Result<Prepared, CliError> 
             "--predictor: the pipeline runs a learned model (enll, nll, kld or bce)".into(),
         ));
     }
+    check_hosts(args)?;
     let scenario = Scenario::load(&args.scenario)?;
     let config = crate::config::build(&args.config, Some(&scenario))?;
     let mode = if args.lockstep { "lockstep" } else { "rt" };
@@ -194,7 +234,19 @@ pub(crate) fn prepare(args: &RunArgs, kind: &str) -> Result<Prepared, CliError> 
         args.precision
             .model(args.predictor, &scenario.file.map, &config.predictor)
     });
-    let spec = launch_spec(args, &dir, &model, tasks.len())?;
+    let mut spec = launch_spec(args, &dir, &model, tasks.len())?;
+    let mut others = Vec::new();
+    if args.hosts > 1 {
+        let faults = hosts::LinkFaults {
+            delay_ms: args.link_delay.unwrap_or(0.0),
+            loss_pct: args.link_loss.unwrap_or(0.0),
+        };
+        others = hosts::split(&spec, usize::from(args.hosts), faults, args.seed)?;
+        spec = others.remove(0);
+        for (h, g) in others.iter().enumerate() {
+            write(&format!("launch-host{}.toml", h + 1), &g.to_toml())?;
+        }
+    }
     write("launch.toml", &spec.to_toml())?;
     Ok(Prepared {
         dir,
@@ -203,7 +255,29 @@ pub(crate) fn prepare(args: &RunArgs, kind: &str) -> Result<Prepared, CliError> 
         tasks,
         model,
         spec,
+        others,
     })
+}
+
+/// Refuses link options that would have no effect, or could not work.
+fn check_hosts(args: &RunArgs) -> Result<(), CliError> {
+    let faults = args.link_delay.is_some() || args.link_loss.is_some();
+    if args.hosts == 1 && faults {
+        return Err(CliError::Usage(
+            "--link-delay/--link-loss act on the links between hosts: add --hosts 2 or more".into(),
+        ));
+    }
+    if args.hosts > 1 && args.bridge.is_some() {
+        return Err(CliError::Usage(
+            "--hosts: a bridge drives one robot; run it without --hosts".into(),
+        ));
+    }
+    if args.lockstep && args.link_loss.is_some_and(|l| l > 0.0) {
+        return Err(CliError::Usage(
+            "--link-loss: lockstep waits for every message, so nothing may be lost".into(),
+        ));
+    }
+    Ok(())
 }
 
 /// Stops everything, counts and removes the iceoryx2 leftovers, and reads the run back.
@@ -228,7 +302,10 @@ pub(crate) fn read_back(
     t0: Instant,
     restarts: u32,
 ) -> Result<Collected, CliError> {
-    let leftovers = fonav_supervisor::remove_shm_leftovers(&p.spec.prefix);
+    let leftovers = std::iter::once(&p.spec)
+        .chain(&p.others)
+        .map(|s| fonav_supervisor::remove_shm_leftovers(&s.prefix))
+        .sum::<usize>();
     if leftovers > 0 {
         tracing::warn!(
             "{leftovers} iceoryx2 files of run {} were left and removed",
@@ -293,6 +370,11 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let stop = stop_flag();
     let t0 = Instant::now();
     let mut sup = Supervisor::start(p.spec.clone()).map_err(|e| CliError::Run(e.to_string()))?;
+    let mut others = p
+        .others
+        .iter()
+        .map(|s| Supervisor::start(s.clone()).map_err(|e| CliError::Run(e.to_string())))
+        .collect::<Result<Vec<_>, _>>()?;
     let bar = status_bar(args.json);
     let mut main_code = None;
     let mut died = Vec::new();
@@ -305,6 +387,13 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
                 _ => {}
             }
         }
+        for o in &mut others {
+            for e in o.poll().map_err(|e| CliError::Run(e.to_string()))? {
+                if let Event::Died { name, code } = e {
+                    died.push(format!("{name} ({code:?})"));
+                }
+            }
+        }
         if main_code.is_some() {
             break;
         }
@@ -313,6 +402,14 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         std::thread::sleep(Duration::from_millis(50));
     }
     bar.finish_and_clear();
+    let other_restarts: u32 = others
+        .iter_mut()
+        .map(|o| {
+            o.stop_all();
+            o.procs.iter().map(|p| p.restarts).sum::<u32>()
+        })
+        .sum();
+    drop(others);
     let Collected {
         records,
         totals,
@@ -320,6 +417,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         restarts,
         ..
     } = collect(&p, sup, main_code, t0)?;
+    let restarts = restarts + other_restarts;
     let scenario = &p.scenario;
     if !args.no_gif
         && let Some(r) = records.first()

@@ -34,8 +34,13 @@ fn first_record(path: &Path) -> Value {
 }
 
 fn check(scenario: &str) {
+    check_named(scenario, scenario, &[]);
+}
+
+/// `scenario` (a name or a file) whose `name` is `name`, with `extra` arguments to `fonav run`.
+fn check_named(scenario: &str, name: &str, extra: &[&str]) {
     let dir: PathBuf =
-        std::env::temp_dir().join(format!("fonav-lockstep-{}-{scenario}", std::process::id()));
+        std::env::temp_dir().join(format!("fonav-lockstep-{}-{name}", std::process::id()));
     let out = dir.to_str().unwrap();
     let common = ["--seed", "3", "--set", "mpc.deadline_s=1.0"];
     let mut eval = vec![
@@ -66,11 +71,13 @@ fn check(scenario: &str) {
         out,
     ];
     run.extend(common);
+    run.extend(extra);
     let report: Value = serde_json::from_slice(&fonav(&run).stdout).unwrap();
     assert_eq!(report["missed_commands"], 0, "{report}");
 
-    let in_process = first_record(&dir.join(format!("{scenario}-mpc-enll-seed3-n1/records.jsonl")));
-    let pipeline = first_record(&dir.join(format!("run-{scenario}-lockstep-seed3/records.jsonl")));
+    assert_eq!(report["restarts"], 0, "{report}");
+    let in_process = first_record(&dir.join(format!("{name}-mpc-enll-seed3-n1/records.jsonl")));
+    let pipeline = first_record(&dir.join(format!("run-{name}-lockstep-seed3/records.jsonl")));
     assert!(
         in_process["ticks"].as_u64().unwrap() > 20,
         "{}",
@@ -81,7 +88,7 @@ fn check(scenario: &str) {
     if in_process != pipeline {
         let (a, b) = (&in_process["robots"], &pipeline["robots"]);
         panic!(
-            "{scenario}: records differ; in-process robots {}, pipeline robots {}",
+            "{name}: records differ; in-process robots {}, pipeline robots {}",
             &a.to_string()[..400.min(a.to_string().len())],
             &b.to_string()[..400.min(b.to_string().len())]
         );
@@ -109,4 +116,18 @@ fn lockstep_pipeline_equals_in_process_s3() {
 #[test]
 fn lockstep_pipeline_equals_in_process_s4() {
     check("s4");
+}
+
+/// Three robots on three hosts (issue 18): each MPC on its own iceoryx2 domain, the world,
+/// predictor and grouper on the edge host, plans, states, commands, tracks and ellipses only
+/// over the Zenoh links. The long-term scenario cut to 6 s (30 ticks) keeps it short.
+#[test]
+fn lockstep_across_three_hosts_equals_in_process_long_term() {
+    let full = include_str!("../../../sim/scenarios/long-term.toml");
+    assert!(full.contains("time_limit_s = 200.0"));
+    let short = full.replace("time_limit_s = 200.0", "time_limit_s = 6.0");
+    let file = std::env::temp_dir().join(format!("fonav-hosts-{}.toml", std::process::id()));
+    std::fs::write(&file, short).unwrap();
+    check_named(file.to_str().unwrap(), "long-term", &["--hosts", "3"]);
+    let _ = std::fs::remove_file(&file);
 }
