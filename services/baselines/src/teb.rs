@@ -9,8 +9,9 @@
 //!   acceleration within [a_min, a_max] (from the robot's current speed), the distance to the
 //!   reference path, the band's end at the reference's end;
 //! - obstacles, each a linearised half-plane with a slack priced w_q·s² + w_l·s: the map's
-//!   polygons, and every person at constant velocity *at the time the pose is reached*
-//!   (t_k = Σ_{i<k} ΔT_i, so a band may wait for a crossing person as well as swerve);
+//!   polygons at each pose, and every person at constant velocity at each pose and interval
+//!   midpoint *at the time the band gets there* (t_k = Σ_{i<k} ΔT_i, so a band may wait for a
+//!   crossing person as well as swerve);
 //! - hard: ‖p_{k+1} − p_k‖ ≤ v_lim·ΔT_k (a second-order cone, exact), ‖p_{k+1} − p_k‖ ≤
 //!   L_max (another: a step may not jump across an obstacle), |θ_{k+1} − θ_k| ≤ ω_max·ΔT_k
 //!   (linear, exact on the unwrapped headings) and ΔT_min ≤ ΔT_k ≤ ΔT_max.
@@ -21,6 +22,7 @@
 
 mod band;
 mod model;
+mod people;
 mod socp;
 #[cfg(test)]
 mod tests;
@@ -215,6 +217,11 @@ impl Teb {
     /// Counts of the last plan.
     pub fn stats(&self) -> TebStats {
         self.stats
+    }
+
+    /// The last band (empty before the first plan).
+    pub fn band(&self) -> &Band {
+        &self.band
     }
 
     /// Optimises the band for `input`, warm-started from the last band, and returns it.

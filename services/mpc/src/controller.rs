@@ -294,33 +294,12 @@ impl Controller for Mpc {
 
     fn control(&mut self, obs: &Observation<'_>) -> ControlOutput {
         let deadline = Instant::now() + Duration::from_secs_f64(self.p.cfg.deadline_s.get());
-        let pos = obs.pose.position();
-        if self.collision.as_ref().is_some_and(|m| m.in_obstacle(pos)) {
-            if !self.warned_inside {
-                tracing::warn!(
-                    robot = self.robot_id,
-                    x = pos.x,
-                    y = pos.y,
-                    "robot is inside a static obstacle; braking"
-                );
-                self.warned_inside = true;
-            }
-            self.previous = None;
-            return self.brake(obs.last_command);
+        if let Some(out) = self.inside_obstacle(obs) {
+            return out;
         }
-        self.progress.update(&self.reference, pos);
-        self.local.update(
-            &self.reference,
-            &self.progress,
-            self.route_len,
-            pos,
-            self.goal.position(),
-            &self.p,
-        );
-        let nb = &mut self.neighbours;
-        neighbours::from_tracks(obs.people, self.p.ts, &mut nb.walkers);
-        self.fleet_memory
-            .update(obs.fleet, self.robot_id, &mut nb.parked);
+        self.local_reference(obs.pose.position());
+        self.observe(obs);
+        let pos = obs.pose.position();
         let standing = self.standing(obs);
         self.select_statics(pos);
         let fleet = Fleet::new(obs.fleet, self.robot_id);
@@ -368,6 +347,83 @@ impl Controller for Mpc {
                 self.local.stop_at(at, c.horizon_s);
             }
         }
+        self.solve(obs, deadline, fleet)
+    }
+}
+
+impl Mpc {
+    /// The local reference [`Controller::control`] tracks from `position` this tick (the
+    /// docking point moves on first): N + 1 points v_ref·ts apart along the task's reference.
+    pub fn local_reference(&mut self, position: glam::DVec2) -> &LocalReference {
+        self.progress.update(&self.reference, position);
+        self.local.update(
+            &self.reference,
+            &self.progress,
+            self.route_len,
+            position,
+            self.goal.position(),
+            &self.p,
+        );
+        &self.local
+    }
+
+    /// [`Controller::control`], tracking `reference` (N + 1 points and a speed reference) as
+    /// given instead of its own: no decisions, keep-aside lane, standing detour or gap
+    /// acceptance rewrite it. TEB-MPC's MPC: the band is the reference.
+    pub fn control_along(
+        &mut self,
+        obs: &Observation<'_>,
+        reference: &LocalReference,
+    ) -> ControlOutput {
+        let deadline = Instant::now() + Duration::from_secs_f64(self.p.cfg.deadline_s.get());
+        if let Some(out) = self.inside_obstacle(obs) {
+            return out;
+        }
+        self.progress.update(&self.reference, obs.pose.position());
+        self.local.clone_from(reference);
+        self.observe(obs);
+        self.select_statics(obs.pose.position());
+        self.chosen = None;
+        self.neighbours.lean = Lean::None;
+        let fleet = Fleet::new(obs.fleet, self.robot_id);
+        self.solve(obs, deadline, fleet)
+    }
+
+    /// Brakes (and warns once) when the robot is inside an inflated static obstacle.
+    fn inside_obstacle(&mut self, obs: &Observation<'_>) -> Option<ControlOutput> {
+        let pos = obs.pose.position();
+        if !self.collision.as_ref().is_some_and(|m| m.in_obstacle(pos)) {
+            return None;
+        }
+        if !self.warned_inside {
+            tracing::warn!(
+                robot = self.robot_id,
+                x = pos.x,
+                y = pos.y,
+                "robot is inside a static obstacle; braking"
+            );
+            self.warned_inside = true;
+        }
+        self.previous = None;
+        Some(self.brake(obs.last_command))
+    }
+
+    /// This tick's people (with velocities) and parked robots.
+    fn observe(&mut self, obs: &Observation<'_>) {
+        let nb = &mut self.neighbours;
+        neighbours::from_tracks(obs.people, self.p.ts, &mut nb.walkers);
+        self.fleet_memory
+            .update(obs.fleet, self.robot_id, &mut nb.parked);
+    }
+
+    /// Solves this tick's problem around `self.local` from the shifted previous plan (and,
+    /// nearly standing, from a fresh start too), falling back to braking.
+    fn solve(
+        &mut self,
+        obs: &Observation<'_>,
+        deadline: Instant,
+        fleet: Fleet<'_>,
+    ) -> ControlOutput {
         let tp = TickProblem {
             s0: obs.pose,
             last: obs.last_command,

@@ -166,6 +166,7 @@ pub fn method_name(controller: &str, predictor: &str) -> String {
         ("rpp", _) => "RPP".into(),
         ("mpc", "ncvm") => "MPC-nCVM".into(),
         ("dwa", _) => "DWA-CVM".into(),
+        ("teb-mpc", _) => "TEB-MPC".into(),
         (c, p) => format!("{}-{}", c.to_uppercase(), p.to_uppercase()),
     }
 }

@@ -1,5 +1,6 @@
 //! The algorithms of one episode: a controller on every robot, a predictor and a grouper.
 
+use crate::teb_mpc::TebMpc;
 use crate::{ControllerKind, Error, PredictorKind};
 use fonav_baselines::{Dwa, DwaParams, Rpp, RppParams};
 use fonav_grouper::Cgf;
@@ -78,6 +79,10 @@ impl AgentSpec {
                 Box::new(Guarded::new(mpc, SafetyFilter::from_config(config)))
             }
             ControllerKind::Dwa => Box::new(Dwa::new(config, DwaParams::default())),
+            ControllerKind::TebMpc => Box::new(Guarded::new(
+                TebMpc::new(config),
+                SafetyFilter::from_config(config),
+            )),
         }
     }
 

@@ -13,6 +13,9 @@ pub enum ControllerKind {
     Mpc,
     /// The dynamic window approach (the paper's DWA-CVM baseline with `--predictor cvm`).
     Dwa,
+    /// A timed elastic band (people at constant velocity, the map, kinodynamic limits) as the
+    /// reference of fonav's MPC, which sees no people itself: the paper's TEB-MPC baseline.
+    TebMpc,
 }
 
 impl ControllerKind {
@@ -22,6 +25,7 @@ impl ControllerKind {
             Self::Rpp => "rpp",
             Self::Mpc => "mpc",
             Self::Dwa => "dwa",
+            Self::TebMpc => "teb-mpc",
         }
     }
 }

@@ -28,8 +28,10 @@ mod error;
 #[cfg(feature = "fonts")]
 pub mod fonts;
 mod kinds;
+pub mod teb_mpc;
 
 pub use agents::AgentSpec;
 pub use config::{ConfigLayers, preset_name};
 pub use error::Error;
 pub use kinds::{ControllerKind, PredictorKind};
+pub use teb_mpc::TebMpc;

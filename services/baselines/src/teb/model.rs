@@ -2,6 +2,7 @@
 //! row, the true merit of a band, and the Levenberg–Marquardt QP around one.
 
 use super::band::{Band, dt_var, theta_var, x_var, y_var};
+use super::people;
 use super::socp::Socp;
 use super::{TebInput, TebParams};
 use fonav_shared_types::Pose;
@@ -174,9 +175,7 @@ impl Model {
         mut sink: impl FnMut(&[(usize, f64)], f64, f64),
     ) {
         let m = band.intervals();
-        let mut t = 0.0;
         for k in 1..=m {
-            t += band.dt[k - 1];
             let q = band.poses[k].position();
             // The map: the nearest polygons, each a half-plane through its closest point.
             self.closest.clear();
@@ -198,39 +197,8 @@ impl Model {
                 let jp = [(3 * (k - 1), n.x), (3 * (k - 1) + 1, n.y)];
                 sink(&jp, sd, p.static_clearance_m);
             }
-            // People at constant velocity at t_k: ‖p_k − c_j − u_j·Σ_{i<k} ΔT_i‖ ≥ R.
-            let tangent = tangent_at(band, k);
-            for person in input.people {
-                let d = q - person.at(t);
-                let dist = d.length();
-                let r = p.person_clearance_m;
-                if dist >= r + p.cutoff_m {
-                    continue;
-                }
-                // Abreast of someone (|along| < R), the gap is lateral: |lat| ≥ √(R² − along²)
-                // (the same circle), pushed sideways; a radial normal there would push the pose
-                // along the band, into its neighbours, and never round the person. Exactly on
-                // the line they are passed on the right, as the MPC leans.
-                let (along, lat) = (d.dot(tangent), d.dot(tangent.perp()));
-                let (n, g, need) = if along.abs() < r {
-                    let side = if lat.abs() > 1e-3 { lat.signum() } else { -1.0 };
-                    (
-                        side * tangent.perp(),
-                        lat.abs(),
-                        (r * r - along * along).sqrt(),
-                    )
-                } else {
-                    (d / dist, dist, r)
-                };
-                let j = &mut self.jac2;
-                j.clear();
-                j.push((3 * (k - 1), n.x));
-                j.push((3 * (k - 1) + 1, n.y));
-                let dn = -n.dot(person.velocity);
-                j.extend((0..k).map(|i| (dt_var(m, i), dn)));
-                sink(j, g, need);
-            }
         }
+        people::rows(band, input.people, p, &mut self.jac2, &mut sink);
     }
 
     /// The true cost of `band`: soft residuals, obstacle penalties and any hard violation.
@@ -367,14 +335,4 @@ fn variables(band: &Band, z: &mut Vec<f64>) {
         z.extend([s.x, s.y, s.theta]);
     }
     z.extend_from_slice(&band.dt);
-}
-
-/// The band's unit direction at pose k (from pose k − 1 to k + 1; the heading where they meet).
-fn tangent_at(band: &Band, k: usize) -> DVec2 {
-    let a = band.poses[k.saturating_sub(1)].position();
-    let b = band.poses[(k + 1).min(band.intervals())].position();
-    let theta = band.poses[k].theta;
-    (b - a)
-        .try_normalize()
-        .unwrap_or(DVec2::new(theta.cos(), theta.sin()))
 }

@@ -116,6 +116,13 @@ fn a_crossing_person_is_kept_off_where_they_will_be_when_each_pose_is_reached() 
         let d = s.position().distance(person[0].at(t));
         assert!(d >= clearance - 0.02, "pose {k} at t = {t}: {d} m");
     }
+    // ... and at every interval's midpoint, half-way through it in time.
+    let times: Vec<f64> = band.times().collect();
+    for k in 0..band.intervals() {
+        let t = 0.5 * (times[k] + times[k + 1]);
+        let d = band.position_at(t).distance(person[0].at(t));
+        assert!(d >= clearance - 0.02, "midpoint {k} at t = {t}: {d} m");
+    }
     within_limits(&band, 1.2, &TebParams::default());
 }
 
