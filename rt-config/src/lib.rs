@@ -57,7 +57,7 @@ pub use layers::describe_toml_error;
 pub use schema::{
     CgfConfig, CgfGrouping, Config, CovarianceModel, Deadlines, EvalConfig, MpcConfig,
     PedestrianModel, PedestrianSpec, PredictorConfig, PredictorInput, PredictorNetwork, RobotSpec,
-    Ros2Config, SafetyConfig, SocialForceParams, Timing,
+    Ros2Config, SafetyConfig, SocialForceParams, TebConfig, Timing,
 };
 pub use warnings::ConfigWarning;
 

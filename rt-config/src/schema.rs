@@ -8,9 +8,11 @@
 mod mpc;
 mod perception;
 mod ros2;
+mod teb;
 
 pub use mpc::MpcConfig;
 pub use ros2::Ros2Config;
+pub use teb::TebConfig;
 
 pub use perception::{
     CgfConfig, CgfGrouping, CovarianceModel, PredictorConfig, PredictorInput, PredictorNetwork,
@@ -45,6 +47,8 @@ pub struct Config {
     pub safety: SafetyConfig,
     /// `[ros2]`: the ROS 2 bridge's topics, QoS and rates.
     pub ros2: Ros2Config,
+    /// `[teb]`: the timed elastic band of the TEB-MPC baseline.
+    pub teb: TebConfig,
 }
 
 /// `[timing]`: control period and MPC horizon.

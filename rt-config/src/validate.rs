@@ -21,7 +21,31 @@ pub(crate) fn validate(cfg: &Config, origins: &Origins) -> Result<(), Error> {
     perception(&c, cfg)?;
     eval_and_deadlines(&c, cfg)?;
     safety(&c, cfg)?;
+    teb(&c, cfg)?;
     ros2(&c, cfg)
+}
+
+fn teb(c: &Check, cfg: &Config) -> Result<(), Error> {
+    let t = &cfg.teb;
+    c.count("teb.iterations", t.iterations, 1, 50)?;
+    let margin = Interval::cc(0.0, 3.0);
+    c.real("teb.person_margin_m", t.person_margin_m.get(), margin, "m")?;
+    c.real("teb.static_margin_m", t.static_margin_m.get(), margin, "m")?;
+    c.real(
+        "teb.max_step_m",
+        t.max_step_m.get(),
+        Interval::oc(0.0, 5.0),
+        "m",
+    )?;
+    for (key, w) in [
+        ("teb.w_time", t.w_time),
+        ("teb.w_path", t.w_path),
+        ("teb.w_kinematics", t.w_kinematics),
+        ("teb.w_obstacle", t.w_obstacle),
+    ] {
+        c.weight(key, w)?;
+    }
+    Ok(())
 }
 
 fn safety(c: &Check, cfg: &Config) -> Result<(), Error> {

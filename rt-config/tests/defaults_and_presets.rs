@@ -158,3 +158,34 @@ fn embedded_preset_text_is_exposed() {
     assert!(text.contains("static_constraints = false"));
     assert!(fonav_rt_config::preset_toml("nope").is_none());
 }
+
+#[test]
+fn teb_has_the_documented_defaults_and_checks_its_ranges() {
+    let t = Config::default_config().teb;
+    assert_eq!(t.iterations, 4);
+    assert_eq!(
+        (
+            t.person_margin_m.get(),
+            t.static_margin_m.get(),
+            t.max_step_m.get()
+        ),
+        (0.3, 0.2, 0.5)
+    );
+    assert_eq!(
+        (t.w_time, t.w_path, t.w_kinematics, t.w_obstacle),
+        (1.0, 1.0, 1000.0, 1000.0)
+    );
+    for (key, bad, allowed) in [
+        ("teb.iterations", "0", "1..=50"),
+        ("teb.max_step_m", "0", "(0, 5] m"),
+        ("teb.person_margin_m", "-0.1", "[0, 3] m"),
+        ("teb.w_obstacle", "-1", "finite and >= 0"),
+    ] {
+        let err = Config::builder().set(key, bad).build().unwrap_err();
+        assert!(
+            matches!(&err, fonav_rt_config::Error::OutOfRange { key: k, allowed: a, .. }
+                if k == key && a.starts_with(allowed)),
+            "{key}: {err}"
+        );
+    }
+}

@@ -35,8 +35,8 @@ use glam::DVec2;
 use model::Model;
 use socp::Socp;
 
-/// Tuning of [`Teb`]; [`TebParams::from_config`] takes the limits and radii from the
-/// configuration and the weights from the defaults below.
+/// Tuning of [`Teb`]; [`TebParams::from_config`] takes the limits, radii and the `[teb]` keys
+/// from the configuration, the rest from the defaults below (those of `presets/default.toml`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct TebParams {
     /// Time intervals M (poses: M + 1).
@@ -116,20 +116,23 @@ impl Default for TebParams {
     }
 }
 
-/// Margin beyond the bodies' radii that the band keeps from people, m.
-const PERSON_MARGIN_M: f64 = 0.3;
-/// Margin beyond the robot's radius that the band keeps from the map's polygons, m.
-const STATIC_MARGIN_M: f64 = 0.2;
-
 impl TebParams {
-    /// The defaults with `config`'s horizon, turn-rate and acceleration limits and radii.
+    /// The defaults with `config`'s `[teb]` keys, horizon, turn-rate and acceleration limits
+    /// and radii.
     pub fn from_config(config: &Config) -> Self {
-        let r = &config.robot;
+        let (r, t) = (&config.robot, &config.teb);
         let radius = r.radius_m.get();
         Self {
             intervals: config.timing.horizon_steps,
-            static_clearance_m: radius + STATIC_MARGIN_M,
-            person_clearance_m: radius + config.pedestrian.radius_m.get() + PERSON_MARGIN_M,
+            iterations: t.iterations,
+            w_time: t.w_time,
+            w_path: t.w_path,
+            w_kinematics: t.w_kinematics,
+            w_obstacle: t.w_obstacle,
+            w_obstacle_linear: 0.1 * t.w_obstacle,
+            static_clearance_m: radius + t.static_margin_m.get(),
+            person_clearance_m: radius + config.pedestrian.radius_m.get() + t.person_margin_m.get(),
+            max_step_m: t.max_step_m.get(),
             omega_max: r.omega_max_rad_s.get(),
             acc_min: r.acc_min_m_s2.get(),
             acc_max: r.acc_max_m_s2.get(),

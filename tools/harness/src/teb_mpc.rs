@@ -85,11 +85,13 @@ impl Controller for TebMpc {
         self.base
             .clone_from(self.mpc.local_reference(obs.pose.position()));
         self.people.clear();
+        // A track with a non-finite position is left out (the band's QP would not solve).
         self.people.extend(obs.people.iter().filter_map(|t| {
-            Some(Person {
+            let person = Person {
                 position: t.current()?,
                 velocity: t.last_step() / self.ts,
-            })
+            };
+            (person.position.is_finite() && person.velocity.is_finite()).then_some(person)
         }));
         let input = TebInput {
             start: obs.pose,
@@ -207,5 +209,29 @@ mod tests {
             .map(|q| q.distance(DVec2::new(4.4, 5.0)));
         assert!(clearance.fold(f64::INFINITY, f64::min) > 0.6);
         assert_eq!(c.name(), "teb-mpc");
+    }
+
+    #[test]
+    fn a_track_with_a_non_finite_position_is_left_out() {
+        // A broken track (NaN) is not a person: the band and the command stay as on a free
+        // route.
+        let (mut c, _) = setup();
+        let broken = [Track {
+            id: 7,
+            history: vec![DVec2::new(f64::NAN, 5.0); 2],
+        }];
+        let (none, p) = (ObstacleForecast::default(), Prediction::default());
+        let out = c.control(&observe(&broken, &none, &p));
+        assert!(
+            out.command.v.is_finite() && out.command.v > 1.0,
+            "{:?}",
+            out.command
+        );
+        assert!(
+            c.reference()
+                .points
+                .iter()
+                .all(|q| (q.y - 5.0).abs() < 0.01)
+        );
     }
 }

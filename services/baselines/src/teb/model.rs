@@ -265,7 +265,7 @@ impl Model {
             let dx = diff(nx, ex);
             let dy = diff(ny, ey);
             qp.cone3([
-                (&[(dt, input.speed_limit)], 0.0),
+                (&[(dt, input.speed_limit.max(0.0))], 0.0),
                 (&dx.0[..dx.1], dx.2),
                 (&dy.0[..dy.1], dy.2),
             ]);
