@@ -136,6 +136,37 @@ fn identical_json_evals_agree_on_every_result_key() {
 }
 
 #[test]
+fn teb_mpc_evaluates_beside_the_papers_row() {
+    // `--controller teb-mpc` runs, and the table prints the paper's TEB-MPC row of S2 (56 %)
+    // beside fonav's.
+    let dir = tmp("teb");
+    let out = fonav(&[
+        "eval",
+        "--scenario",
+        "s2",
+        "--controller",
+        "teb-mpc",
+        "--runs",
+        "2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("fonav TEB-MPC"), "{text}");
+    let paper = text
+        .lines()
+        .find(|l| l.starts_with("paper TEB-MPC"))
+        .unwrap_or_else(|| panic!("no paper row: {text}"));
+    assert!(paper.trim_end().ends_with("56%"), "{paper}");
+}
+
+#[test]
 fn render_writes_a_gif() {
     let dir = tmp("gif");
     let gif = dir.join("s3.gif");
