@@ -175,6 +175,10 @@ pub struct Deadlines {
     pub command_timeout_s: Seconds,
     /// A prediction older than this many ticks is stale, >= 0.
     pub stale_prediction_ticks: usize,
+    /// Another robot's plan older than this many ticks is stale (real time; a plan from another
+    /// host that stopped coming): it is replaced by a constant-velocity stand-in that grows
+    /// like a stale person's (`fallback_*`), >= 0.
+    pub stale_plan_ticks: usize,
     /// Stale predictions: the constant-velocity fallback's ellipses grow by this per second of
     /// look-ahead and of track age, m/s, in [0, 5].
     pub fallback_growth_m_s: MetresPerSecond,

@@ -435,7 +435,7 @@ fn eval_and_deadlines(c: &Check, cfg: &Config) -> Result<(), Error> {
         Interval::gt(0.0),
         "s",
     )?;
-    // `stale_prediction_ticks` is a usize: every value is allowed.
+    // `stale_prediction_ticks` and `stale_plan_ticks` are usizes: every value is allowed.
     c.real(
         "deadlines.fallback_growth_m_s",
         d.fallback_growth_m_s.get(),

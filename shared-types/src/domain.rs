@@ -117,4 +117,8 @@ pub struct Plan {
     pub robot_id: u32,
     /// N + 1 planned poses.
     pub states: Vec<Pose>,
+    /// Extra clearance the others keep from it, metres: 0 for a robot's own plan; a stand-in
+    /// for a plan that stopped coming grows with its age.
+    #[serde(default)]
+    pub margin_m: f64,
 }

@@ -324,7 +324,7 @@ proptest! {
         h in header(), id in any::<u32>(), states in prop::collection::vec(pose(), 0..=SLOTS),
         schema in other_schema(), n in SLOTS as u32 + 1..,
     ) {
-        let plan = Plan { robot_id: id, states };
+        let plan = Plan { robot_id: id, states, margin_m: 0.0 };
         let msg = PlanMsg::from_plan(h, &plan).unwrap();
         let mut out = Plan::default();
         prop_assert_eq!(msg.to_plan(&mut out), Ok(()));

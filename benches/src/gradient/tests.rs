@@ -40,6 +40,7 @@ fn synthetic(p: &MpcParams) -> Instance {
         states: (0..=n)
             .map(|k| Pose::new(0.4 + 0.12 * k as f64, -0.45, 0.0))
             .collect(),
+        margin_m: 0.0,
     };
     let warm = (0..n)
         .map(|k| {

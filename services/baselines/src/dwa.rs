@@ -160,7 +160,11 @@ impl Dwa {
 
     fn output(&self, command: Command, states: Vec<Pose>, outcome: Outcome) -> ControlOutput {
         let robot_id = self.robot_id;
-        let plan = Some(Plan { robot_id, states });
+        let plan = Some(Plan {
+            robot_id,
+            states,
+            margin_m: 0.0,
+        });
         ControlOutput::new(command, plan, outcome)
     }
 }

@@ -133,7 +133,7 @@ pub(crate) fn for_each_constraint(
         for plan in tp.fleet.iter() {
             let Some(c) = fleet_at(plan, k) else { continue };
             let dir = passing::fleet_normal(c, pb, heading);
-            let h = obstacles::disc(c, fleet_safe, c + dir, dir);
+            let h = obstacles::disc(c, fleet_safe + plan.margin_m, c + dir, dir);
             let h = HalfPlane {
                 gap: h.n.dot(pb) - h.d,
                 ..h
@@ -142,7 +142,7 @@ pub(crate) fn for_each_constraint(
                 f(k, h, p.cfg.q_fleet, 0.0);
             }
             if k <= p.n_crit {
-                let h = obstacles::disc(c, fleet_crit, c + dir, dir);
+                let h = obstacles::disc(c, fleet_crit + plan.margin_m, c + dir, dir);
                 let h = HalfPlane {
                     gap: h.n.dot(pb) - h.d,
                     ..h

@@ -467,6 +467,7 @@ impl Mpc {
         let plan = Plan {
             robot_id: self.robot_id,
             states: self.work.best_x.clone(),
+            margin_m: 0.0,
         };
         // Kept in last tick's buffer: a fresh copy would allocate every tick.
         self.previous

@@ -103,7 +103,8 @@ pub fn merit(p: &MpcParams, tp: &TickProblem<'_>, u: &[Command], x: &[Pose]) -> 
             let Some(c) = fleet_at(plan, kk) else {
                 continue;
             };
-            let d = q.distance(c);
+            // A stand-in for a plan that stopped coming is kept further off by its margin.
+            let d = q.distance(c) - plan.margin_m;
             j += p.cfg.q_fleet * (fleet_safe - d).max(0.0).powi(2);
             if kk <= p.n_crit {
                 j += priced(p.cfg.q_fleet_crit, d - fleet_crit);

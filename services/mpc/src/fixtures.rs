@@ -49,6 +49,7 @@ impl FleetScene {
             plan: fonav_shared_types::Plan {
                 robot_id: 9,
                 states: vec![fonav_shared_types::Pose::new(0.0, 0.4, 0.0); n + 1],
+                margin_m: 0.0,
             },
             forecast: Default::default(),
             neighbours: Default::default(),

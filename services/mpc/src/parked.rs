@@ -52,6 +52,7 @@ mod tests {
         Plan {
             robot_id: id,
             states: vec![Pose::new(x, 0.0, 0.0), Pose::new(x + 0.1, 0.0, 0.0)],
+            margin_m: 0.0,
         }
     }
 

@@ -131,6 +131,7 @@ fn episode(mpc: &mut Mpc, p: &MpcParams) -> (Vec<Tick>, Pose) {
         states: (0..=p.n)
             .map(|k| Pose::new(20.0 - 0.1 * k as f64, -0.6, std::f64::consts::PI))
             .collect(),
+        margin_m: 0.0,
     }];
     let prediction = Prediction::default();
     let mut ticks = Vec::with_capacity(60);

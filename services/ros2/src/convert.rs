@@ -155,6 +155,7 @@ mod tests {
         let plan = Plan {
             robot_id: 0,
             states: vec![FPose::new(1.0, 2.0, 0.0), FPose::new(1.2, 2.0, 0.1)],
+            margin_m: 0.0,
         };
         let p = plan_path(&plan, &header(0, "map"));
         assert_eq!(p.poses.len(), 2);

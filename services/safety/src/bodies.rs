@@ -60,7 +60,7 @@ pub fn robots(p: &SafetyParams, fleet: &[Plan], me: Option<u32>, out: &mut Vec<B
                 Some(Body {
                     centre: now,
                     velocity: (next - now) / p.ts,
-                    radius,
+                    radius: radius + plan.margin_m,
                     growth: p.deviation,
                     age: 0.0,
                 })

@@ -181,6 +181,7 @@ fn another_robot_is_followed_along_its_plan() {
         states: (0..4)
             .map(|k| Pose::new(x - 0.2 * f64::from(k - 1), 0.0, std::f64::consts::PI))
             .collect(),
+        margin_m: 0.0,
     };
     let u = Command::new(1.0, 0.0);
     assert_eq!(

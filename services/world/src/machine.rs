@@ -261,8 +261,15 @@ impl WorldMachine {
             state
                 .in_episode(self.episode, world.tick())
                 .with_docking(self.docking[i])
-                .with_fleet(self.fleet),
+                .with_fleet(self.fleet, self.finished(world)),
         )
+    }
+
+    /// Bit i: robot i is done.
+    fn finished(&self, world: &fonav_sim::World) -> u32 {
+        (0..self.got.len().min(32))
+            .filter(|&i| world.is_done(i))
+            .fold(0, |m, i| m | 1 << i)
     }
 
     /// Books a command that arrived: the first for the open tick per robot is applied, one of

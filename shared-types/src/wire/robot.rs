@@ -75,8 +75,9 @@ pub struct RobotState {
     /// tick's fleet. An MPC in lockstep waits for exactly these (a plan from another host may
     /// arrive after the state); in real time it plans with what it has.
     pub fleet: u32,
-    /// Always zero.
-    pub _pad: u32,
+    /// Bit j: robot j is done with the episode, so no plan of it is coming (a robot that
+    /// stops sending plans otherwise gets a constant-velocity stand-in).
+    pub finished: u32,
 }
 
 impl RobotState {
@@ -95,14 +96,15 @@ impl RobotState {
             docking: 0,
             episode_tick: header.tick,
             fleet: 0,
-            _pad: 0,
+            finished: 0,
         }
     }
 
     /// The same state, naming the robots whose plans of the previous tick make this tick's
-    /// fleet (bit j = robot j).
-    pub fn with_fleet(mut self, fleet: u32) -> Self {
+    /// fleet and those done with the episode (bit j = robot j).
+    pub fn with_fleet(mut self, fleet: u32, finished: u32) -> Self {
         self.fleet = fleet;
+        self.finished = finished;
         self
     }
 
@@ -205,6 +207,7 @@ impl PlanMsg {
     pub fn to_plan(&self, out: &mut Plan) -> Result<(), WireError> {
         self.validate()?;
         out.robot_id = self.robot_id;
+        out.margin_m = 0.0;
         out.states.clear();
         out.states
             .extend(self.used_states().iter().copied().map(Pose::from));

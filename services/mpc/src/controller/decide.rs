@@ -152,6 +152,7 @@ impl Mpc {
         let plan = Plan {
             robot_id: self.robot_id,
             states: c.work.best_x.clone(),
+            margin_m: 0.0,
         };
         ControlOutput::new(c.work.best_u[0], Some(plan), outcome)
     }

@@ -22,6 +22,8 @@ pub struct Fallback {
     pub horizon: usize,
     /// Ticks after which a forecast is stale (`deadlines.stale_prediction_ticks`).
     pub stale_ticks: u64,
+    /// Ticks after which another robot's plan is stale (`deadlines.stale_plan_ticks`).
+    pub stale_plan_ticks: u64,
 }
 
 /// How a tick's obstacles were obtained.
@@ -45,6 +47,7 @@ impl Fallback {
             tick_s: cfg.timing.tick_s.get(),
             horizon: cfg.timing.horizon_steps,
             stale_ticks: cfg.deadlines.stale_prediction_ticks as u64,
+            stale_plan_ticks: cfg.deadlines.stale_plan_ticks as u64,
         }
     }
 
@@ -115,8 +118,8 @@ fn shift(forecast: &mut ObstacleForecast, age: usize) {
     stale.iter_mut().for_each(|s| s.clone_from(last));
 }
 
-/// The tests' fallback: stale after one tick; circles of 0.3 m growing 0.1 m per tick up to
-/// 0.25 m; horizon 3.
+/// The tests' fallback: stale after one tick (plans: two); circles of 0.3 m growing 0.1 m per
+/// tick up to 0.25 m; horizon 3.
 #[cfg(test)]
 pub(super) fn test_fallback() -> Fallback {
     Fallback {
@@ -126,6 +129,7 @@ pub(super) fn test_fallback() -> Fallback {
         tick_s: 0.2,
         horizon: 3,
         stale_ticks: 1,
+        stale_plan_ticks: 2,
     }
 }
 

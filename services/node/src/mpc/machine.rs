@@ -3,6 +3,7 @@
 //! argument (the pending state's arrival and `now`, monotonic ns), so tests need no sleeping.
 
 use super::fallback::{Fallback, Freshness};
+use super::fleet::FleetMemory;
 use fonav_ipc::ByTick;
 use fonav_mpc::Mpc;
 use fonav_safety::Guarded;
@@ -64,6 +65,8 @@ pub struct StateIn {
     /// Bit j: robot j's plan of the previous tick is in this tick's fleet (lockstep waits
     /// for those).
     pub fleet: u32,
+    /// Bit j: robot j is done with the episode (no stand-in for its missing plans).
+    pub finished: u32,
 }
 
 /// What is sent for a tick: the plan first (to the other robots), then the command (to the
@@ -109,6 +112,7 @@ struct Pending {
     arrived_ns: u64,
     stamp_ns: u64,
     fleet: u32,
+    finished: u32,
 }
 
 /// One robot's MPC service logic (see the module docs).
@@ -126,6 +130,9 @@ pub struct Machine<C> {
     // The two latest plans per robot: another robot may already have planned tick k when this
     // one reads the fleet of tick k−1.
     plans: Vec<ByTick<Plan>>,
+    // Each robot's latest plan, for a stand-in when its plans stop coming (real time).
+    memory: FleetMemory,
+    stand_ins: u64,
     fleet: Vec<Plan>,
     // The people of the last two ticks (the world publishes tick k's tracks before its states,
     // so they are here when the state is); the detour around standing people reads them.
@@ -168,6 +175,8 @@ impl<C: Resumable> Machine<C> {
             forecast_tick: None,
             planned: ObstacleForecast::default(),
             plans: (0..robots).map(|_| ByTick::default()).collect(),
+            memory: FleetMemory::new(robots as usize),
+            stand_ins: 0,
             fleet: Vec::with_capacity(robots as usize),
             tracks: ByTick::default(),
             no_people: Vec::new(),
@@ -216,6 +225,7 @@ impl<C: Resumable> Machine<C> {
                 arrived_ns,
                 stamp_ns: s.stamp_ns,
                 fleet: s.fleet,
+                finished: s.finished,
             });
         }
     }
@@ -262,10 +272,19 @@ impl<C: Resumable> Machine<C> {
         tick: u64,
         fill: impl FnOnce(&mut Plan) -> Result<(), E>,
     ) -> Result<(), E> {
-        match self.plans.get_mut(robot) {
-            Some(slots) => slots.fill(tick, fill),
-            None => Ok(()),
+        let Some(slots) = self.plans.get_mut(robot) else {
+            return Ok(());
+        };
+        slots.fill(tick, fill)?;
+        if let Some(p) = slots.get(tick) {
+            self.memory.remember(robot, tick, p);
         }
+        Ok(())
+    }
+
+    /// Fleet stand-ins planned around so far (ticks × robots whose plan was missing).
+    pub fn stand_ins(&self) -> u64 {
+        self.stand_ins
     }
 
     /// Plans the pending state if it is due at `now_ns`: in lockstep only with the ellipses of
@@ -293,7 +312,7 @@ impl<C: Resumable> Machine<C> {
 
     fn plan(&mut self, p: &Pending) -> Answer {
         let tick = p.tick;
-        self.fill_fleet(tick, p.start);
+        self.fill_fleet(tick, p.start, p.finished);
         let (people, tracks_tick) = match self.tracks.get(tick) {
             Some(t) => (t, tick),
             None => self
@@ -359,20 +378,29 @@ impl<C: Resumable> Machine<C> {
     }
 
     /// The fleet as in-process: every plan made at the previous tick, by robot id, none before
-    /// the episode's first tick. `clone_from` into last tick's entries keeps their allocations.
-    fn fill_fleet(&mut self, tick: u64, start: u64) {
+    /// the episode's first tick. In real time a robot whose plan of the previous tick is
+    /// missing, and that is not `finished`, gets its [`FleetMemory`] stand-in. `clone_from` into
+    /// last tick's entries keeps their allocations.
+    fn fill_fleet(&mut self, tick: u64, start: u64, finished: u32) {
         let mut used = 0;
-        let previous = self
-            .plans
-            .iter()
-            .filter(|_| tick > start)
-            .filter_map(|slots| slots.get(tick - 1));
-        for p in previous {
-            match self.fleet.get_mut(used) {
-                Some(f) => f.clone_from(p),
-                None => self.fleet.push(p.clone()),
+        for (j, slots) in self.plans.iter().enumerate() {
+            if tick <= start {
+                break;
             }
-            used += 1;
+            if used == self.fleet.len() {
+                self.fleet.push(Plan::default());
+            }
+            let f = &mut self.fleet[used];
+            if let Some(p) = slots.get(tick - 1) {
+                f.clone_from(p);
+                used += 1;
+            } else if !self.lockstep
+                && (j >= 32 || finished & (1 << j) == 0)
+                && self.memory.stand_in(&self.fallback, j, tick, start, f)
+            {
+                self.stand_ins += 1;
+                used += 1;
+            }
         }
         self.fleet.truncate(used);
     }

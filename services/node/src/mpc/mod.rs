@@ -6,6 +6,7 @@
 //! The decisions are the [`Machine`]'s; this module is the iceoryx2 loop around it.
 
 mod fallback;
+mod fleet;
 mod machine;
 
 pub use fallback::{Fallback, Freshness};
@@ -66,6 +67,7 @@ pub fn run(args: &MpcArgs) -> Result<()> {
     let _g1 = attach(&ws, &ports.state_l)?;
     let _g2 = attach(&ws, &ports.ell_l)?;
     ctx.beat(0);
+    let mut warned_stand_ins = 0;
     while ctx.running() {
         wait_once(&ws, Duration::from_millis(20));
         drain(&ports.state_l);
@@ -78,6 +80,14 @@ pub fn run(args: &MpcArgs) -> Result<()> {
             Step::Waiting => {}
             Step::Send(a) => {
                 ports.send(&ctx, me, &a)?;
+                let n = machine.stand_ins();
+                if n > warned_stand_ins && (n == 1 || n.is_power_of_two()) {
+                    tracing::warn!(
+                        tick = a.tick,
+                        "{n} fleet plans stood in for so far: another robot's plans stopped coming"
+                    );
+                    warned_stand_ins = n;
+                }
                 lat.rec.record_since_opt(lat.mpc, t0);
                 if filtered && let Some(stage) = lat.safety {
                     lat.rec
@@ -87,6 +97,7 @@ pub fn run(args: &MpcArgs) -> Result<()> {
             }
         }
     }
+    tracing::info!(stand_ins = machine.stand_ins(), "MPC stopped");
     Ok(())
 }
 
@@ -260,5 +271,6 @@ fn decode_state(s: &RobotState) -> Result<StateIn, WireError> {
         docking: s.docking,
         stamp_ns: s.header.stamp_ns,
         fleet: s.fleet,
+        finished: s.finished,
     })
 }

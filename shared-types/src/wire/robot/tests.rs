@@ -54,6 +54,7 @@ fn plan_round_trip() {
     let plan = Plan {
         robot_id: 2,
         states,
+        margin_m: 0.0,
     };
     let msg = PlanMsg::from_plan(Header::at(1, 0, 0), &plan).unwrap();
     assert_eq!(msg.n_states, 21);
@@ -68,6 +69,7 @@ fn plan_round_trip() {
     let mut out = Plan {
         robot_id: 0,
         states: vec![Pose::default(); 40],
+        margin_m: 0.0,
     };
     msg.to_plan(&mut out).unwrap();
     assert_eq!(out, plan);
@@ -76,6 +78,7 @@ fn plan_round_trip() {
     let short = Plan {
         robot_id: 5,
         states: vec![Pose::new(1.0, 2.0, 3.0)],
+        margin_m: 0.0,
     };
     let msg = PlanMsg::from_plan(Header::at(1, 0, 0), &short).unwrap();
     msg.to_plan(&mut out).unwrap();
@@ -87,6 +90,7 @@ fn bad_plans_are_refused() {
     let long = Plan {
         robot_id: 1,
         states: vec![Pose::default(); SLOTS + 1],
+        margin_m: 0.0,
     };
     assert!(matches!(
         PlanMsg::from_plan(Header::at(0, 0, 0), &long),
@@ -97,6 +101,7 @@ fn bad_plans_are_refused() {
         &Plan {
             robot_id: 1,
             states: vec![Pose::default(); 3],
+            margin_m: 0.0,
         },
     )
     .unwrap();
@@ -212,12 +217,12 @@ fn messages_cross_a_link_as_their_bytes() {
         Command::new(0.4, 0.1),
         false,
     )
-    .with_fleet(0b101);
+    .with_fleet(0b101, 0b010);
     let bytes = bytemuck::bytes_of(&state);
     assert_eq!(bytes.len(), 96);
     let back: RobotState = bytemuck::pod_read_unaligned(bytes);
     assert_eq!(back, state);
-    assert_eq!(back.fleet, 5);
+    assert_eq!((back.fleet, back.finished), (5, 2));
     let cmd = CommandMsg::new(
         Header::at(7, 0, 1),
         2,

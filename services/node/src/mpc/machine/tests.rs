@@ -123,6 +123,7 @@ fn state(tick: u64, episode: u32, episode_tick: u64) -> StateIn {
         docking: 0,
         stamp_ns: 1_000 + tick,
         fleet: 0,
+        finished: 0,
     }
 }
 
@@ -130,6 +131,7 @@ fn plan(robot_id: u32, x: f64) -> Plan {
     Plan {
         robot_id,
         states: vec![Pose::new(x, 0.0, 0.0)],
+        margin_m: 0.0,
     }
 }
 
@@ -277,6 +279,31 @@ fn lockstep_waits_for_every_plan_the_state_names_and_real_time_does_not() {
         } else {
             send(m.step(T0));
             assert_eq!(m.controller().seen[0].fleet, vec![(0, 0.4)]);
+        }
+    }
+}
+
+#[test]
+fn in_real_time_a_robot_whose_plans_stopped_gets_a_stand_in_unless_it_is_done() {
+    for finished in [0, 0b10] {
+        let mut m = machine(false);
+        give_plan(&mut m, 1, 3, 1.3);
+        give_plan(&mut m, 0, 6, 0.6);
+        ellipses(&mut m, 7, 0.0);
+        m.on_state(
+            &StateIn {
+                finished,
+                ..state(7, 0, 7)
+            },
+            T0,
+        );
+        send(m.step(T0));
+        let fleet = &m.controller().seen[0].fleet;
+        if finished == 0 {
+            // Robot 1's plan of tick 3 is 3 ticks late: a constant-velocity stand-in.
+            assert_eq!((fleet.len(), fleet[1].0, m.stand_ins()), (2, 1, 1));
+        } else {
+            assert_eq!((fleet.clone(), m.stand_ins()), (vec![(0, 0.6)], 0));
         }
     }
 }
