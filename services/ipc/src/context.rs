@@ -134,6 +134,17 @@ impl NodeContext {
         std::os::unix::process::parent_id() != self.parent
     }
 
+    /// Lets the threads this process starts from now on inherit its real-time priority (a
+    /// library's runtime whose threads carry the tick's messages, e.g. Zenoh's); no-op without
+    /// `--rt-priority`. Call it before starting them.
+    pub fn realtime_for_threads(&self) {
+        if let Some(prio) = self.args.rt_priority
+            && let Err(e) = set_fifo(prio, 0)
+        {
+            tracing::warn!("cannot let threads inherit SCHED_FIFO {prio}: {e}");
+        }
+    }
+
     /// Publishes a heartbeat (at most every 50 ms); `tick` is the last tick handled.
     pub fn beat(&mut self, tick: u64) {
         let now = monotonic_ns();
@@ -149,16 +160,19 @@ impl NodeContext {
     }
 }
 
-/// Puts the calling thread under SCHED_FIFO at `priority`; threads it starts later inherit it
-/// (the latency recorder's), a child it forks does not (`SCHED_RESET_ON_FORK`).
+/// Puts the calling thread under SCHED_FIFO at `priority`. With `SCHED_RESET_ON_FORK` neither
+/// a child it forks nor a thread it starts inherits it (the kernel resets both), so helper
+/// threads (the latency recorder's) run normally.
 fn set_realtime(priority: u8) -> std::io::Result<()> {
+    set_fifo(priority, libc::SCHED_RESET_ON_FORK)
+}
+
+fn set_fifo(priority: u8, flags: i32) -> std::io::Result<()> {
     let param = libc::sched_param {
         sched_priority: i32::from(priority),
     };
     // SAFETY: `param` is a valid sched_param for the call; pid 0 is the calling thread.
-    let rc = unsafe {
-        libc::sched_setscheduler(0, libc::SCHED_FIFO | libc::SCHED_RESET_ON_FORK, &param)
-    };
+    let rc = unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO | flags, &param) };
     if rc == 0 {
         Ok(())
     } else {

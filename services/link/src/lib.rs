@@ -105,6 +105,8 @@ pub fn run(args: &LinkArgs) -> Result<LinkCounts> {
     }
     let routes = layout.routes(args.host);
     let mut ctx = NodeContext::start(ProcessKind::Link, args.host as u16, &args.node)?;
+    // Zenoh's threads carry states and commands: they run at this process's priority.
+    ctx.realtime_for_threads();
     let session = open_session(args)?;
     let key = |t: Topic| match t {
         // One key per sending host under `heartbeat/`, so hosts never echo each other's.
@@ -133,7 +135,13 @@ pub fn run(args: &LinkArgs) -> Result<LinkCounts> {
         subscribers.push(sub);
     }
     let d = &ctx.config.deadlines;
-    let mut stages: Vec<String> = routes.import.iter().map(|&t| stage_name(t)).collect();
+    // The heartbeats' age is the export loop's timeout, not a latency: no stage.
+    let mut stages: Vec<String> = routes
+        .import
+        .iter()
+        .filter(|t| **t != Topic::Heartbeat)
+        .map(|&t| stage_name(t))
+        .collect();
     stages.sort();
     stages.dedup();
     let mut builder = LatencyRecorder::builder();
@@ -164,6 +172,14 @@ pub fn run(args: &LinkArgs) -> Result<LinkCounts> {
         let (out, listener) = ports::outbound(&ctx.node, &ctx.prefix, t)?;
         outs.push((out, publisher));
         listeners.push(listener);
+    }
+    // Plans and heartbeats come without a wake-up; a robot's plan goes out just before its
+    // command, so the command's wake-up sends the plan too (a heartbeat waits ≤ 50 ms).
+    for r in routes.export.iter().filter_map(|t| match t {
+        Topic::Plan(r) => Some(*r),
+        _ => None,
+    }) {
+        listeners.push(fonav_ipc::ports::robot_command(&ctx.node, &ctx.prefix, r)?.listener()?);
     }
     let ws = waitset()?;
     let guards = listeners

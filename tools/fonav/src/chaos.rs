@@ -27,10 +27,11 @@ pub struct ChaosArgs {
     /// How long the campaign runs (e.g. `5m`, `90s`).
     #[arg(long, default_value = "5m", value_parser = run::parse_duration)]
     pub duration: f64,
-    /// What to kill: `random` (predictor, grouper or any MPC), `all` (those and the world), a
-    /// comma list of names (`predictor`, `grouper`, `mpc` = every MPC, `mpc-1`, `world`), or
-    /// `supervisor` (the supervisor itself, run as a process; the campaign restarts it as
-    /// systemd would, and every service dies and restarts with it).
+    /// What to kill: `random` (predictor, grouper or any MPC), `all` (those, the world and the
+    /// links), a comma list of names (`predictor`, `grouper`, `mpc` = every MPC, `mpc-1`, `world`;
+    /// with --hosts `link` = every host's link, `link-2`: its host is cut off from the
+    /// others for `--down`), or `supervisor` (the supervisor itself, run as a process; the
+    /// campaign restarts it as systemd would, and every service dies and restarts with it).
     #[arg(long, default_value = "random")]
     pub kill: String,
     /// Kills per minute (`10/min`, `0.5/s`, or a plain number per minute).
@@ -59,6 +60,15 @@ pub struct ChaosArgs {
     /// Print one JSON object instead of the report.
     #[arg(long)]
     pub json: bool,
+    /// Split the run into this many robot hosts joined by Zenoh links (as `fonav run --hosts`).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=8))]
+    pub hosts: u16,
+    /// With --hosts: delay added to every message a host takes in (e.g. `50ms`).
+    #[arg(long, value_parser = run::parse_millis)]
+    pub link_delay: Option<f64>,
+    /// With --hosts: share of the messages a host takes in that are lost (e.g. `5%`).
+    #[arg(long, value_parser = run::parse_percent)]
+    pub link_loss: Option<f64>,
     #[command(flatten)]
     /// Configuration.
     pub config: ConfigLayers,
@@ -155,7 +165,7 @@ fn targets(kill: &str, names: &[String]) -> Result<Vec<String>, CliError> {
     let services = |world: bool| -> Vec<String> {
         names
             .iter()
-            .filter(|n| world || n.as_str() != "world")
+            .filter(|n| world || (n.as_str() != "world" && !n.starts_with("link-")))
             .cloned()
             .collect()
     };
@@ -176,7 +186,11 @@ fn targets(kill: &str, names: &[String]) -> Result<Vec<String>, CliError> {
             for want in list.split(',').map(str::trim).filter(|w| !w.is_empty()) {
                 let matched: Vec<String> = names
                     .iter()
-                    .filter(|n| *n == want || (want == "mpc" && n.starts_with("mpc-")))
+                    .filter(|n| {
+                        *n == want
+                            || (want == "mpc" && n.starts_with("mpc-"))
+                            || (want == "link" && n.starts_with("link-"))
+                    })
                     .cloned()
                     .collect();
                 if matched.is_empty() {
@@ -238,16 +252,24 @@ pub fn run(args: &ChaosArgs) -> Result<(), CliError> {
         no_gif: true,
         record: None,
         bridge: None,
-        hosts: 1,
-        link_delay: None,
-        link_loss: None,
+        hosts: args.hosts,
+        link_delay: args.link_delay,
+        link_loss: args.link_loss,
         json: args.json,
         rt_priority: fonav_supervisor::DEFAULT_RT_PRIORITY,
         config: args.config.clone(),
     };
     let p = run::prepare(&run_args, "chaos")?;
-    let names: Vec<String> = p.spec.processes.iter().map(|s| s.name.clone()).collect();
+    let names: Vec<String> = std::iter::once(&p.spec)
+        .chain(&p.others)
+        .flat_map(|g| g.processes.iter().map(|s| s.name.clone()))
+        .collect();
     let targets = targets(&args.kill, &names)?;
+    if targets == [SUPERVISOR] && args.hosts > 1 {
+        return Err(CliError::Usage(
+            "--kill supervisor: one host only (each host has its own supervisor)".into(),
+        ));
+    }
     let mut rng = ChaCha8Rng::seed_from_u64(args.seed ^ 0xC4A0_5EED);
     let times = schedule(args.duration, args.rate, args.down, &mut rng);
     let t0 = Instant::now();

@@ -23,7 +23,11 @@ pub(super) fn campaign(
     bar: &ProgressBar,
 ) -> Result<Campaign, CliError> {
     let stop = run::stop_flag();
-    let mut sup = Supervisor::start(p.spec.clone()).map_err(|e| CliError::Run(e.to_string()))?;
+    // With --hosts, one supervisor per host; a link's kill cuts its host off for `down_s`.
+    let mut sups = std::iter::once(&p.spec)
+        .chain(&p.others)
+        .map(|s| Supervisor::start(s.clone()).map_err(|e| CliError::Run(e.to_string())))
+        .collect::<Result<Vec<_>, _>>()?;
     let (mut main_code, mut hangs) = (None, 0usize);
     let mut kills: Vec<Kill> = Vec::new();
     // Service → index in `kills` of its kill still waiting for the new instance's heartbeat.
@@ -32,7 +36,11 @@ pub(super) fn campaign(
     // The pipeline's clock starts when the world is ready; kills count from the first tick.
     let mut started: Option<Instant> = None;
     while !stop.load(Ordering::Relaxed) {
-        for e in sup.poll().map_err(|e| CliError::Run(e.to_string()))? {
+        let mut events = Vec::new();
+        for sup in &mut sups {
+            events.extend(sup.poll().map_err(|e| CliError::Run(e.to_string()))?);
+        }
+        for e in events {
             match e {
                 Event::MainExited { code } => main_code = Some(code),
                 Event::Hung { name } => {
@@ -51,7 +59,7 @@ pub(super) fn campaign(
         if main_code.is_some() {
             break;
         }
-        let world_ticking = sup.procs.iter().any(|q| q.spec.main && q.tick > 0);
+        let world_ticking = sups[0].procs.iter().any(|q| q.spec.main && q.tick > 0);
         if started.is_none() && world_ticking {
             started = Some(Instant::now());
         }
@@ -64,15 +72,18 @@ pub(super) fn campaign(
                 .iter()
                 .filter(|n| !waiting.contains_key(*n))
                 .filter(|n| {
-                    sup.procs
-                        .iter()
+                    sups.iter()
+                        .flat_map(|s| &s.procs)
                         .any(|q| &q.spec.name == *n && q.state == ProcState::Running)
                 })
                 .collect();
             if !up.is_empty() {
                 let name = up[rng.random_range(0..up.len())].clone();
                 let down = Duration::from_secs_f64(down_s);
-                if sup.kill_for(&name, down) {
+                let owner = sups
+                    .iter_mut()
+                    .find(|s| s.procs.iter().any(|q| q.spec.name == name));
+                if owner.is_some_and(|s| s.kill_for(&name, down)) {
                     waiting.insert(name.clone(), (kills.len(), Instant::now() + down));
                     kills.push(Kill {
                         at_s: s.elapsed().as_secs_f64(),
@@ -86,13 +97,16 @@ pub(super) fn campaign(
             "kills {}/{} | {}",
             kills.len(),
             times.len(),
-            run::status_line(&sup)
+            run::status_line(&sups[0])
         ));
         bar.tick();
         std::thread::sleep(Duration::from_millis(10));
     }
-    sup.stop_all();
-    let restarts = sup.procs.iter().map(|q| q.restarts).sum();
+    let mut restarts = 0;
+    for sup in &mut sups {
+        sup.stop_all();
+        restarts += sup.procs.iter().map(|q| q.restarts).sum::<u32>();
+    }
     Ok(Campaign {
         kills,
         hangs,

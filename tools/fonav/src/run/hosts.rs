@@ -83,14 +83,14 @@ pub fn split(
         if world.is_some_and(|w| w.args.iter().any(|a| a == "--lockstep")) {
             args.push("--lockstep".into());
         }
-        // The link carries states and commands: it runs like the world, first on its core.
-        let like = world.or(g.processes.first());
+        // The link carries states and commands: it runs at the world's priority, unpinned (its
+        // Zenoh threads take whichever core is free).
         g.processes.push(ProcessSpec {
             name: format!("link-{h}"),
-            program: like.map_or_else(Default::default, |w| w.program.clone()),
+            program: world.map_or_else(Default::default, |w| w.program.clone()),
             args,
-            core: like.and_then(|w| w.core),
-            rt_priority: like.and_then(|w| w.rt_priority),
+            core: None,
+            rt_priority: world.and_then(|w| w.rt_priority),
             main: false,
         });
     }
