@@ -460,5 +460,12 @@ mod tests {
         assert_eq!(targets("supervisor", &names).unwrap(), vec!["supervisor"]);
         let e = targets("supervisor,mpc", &names).unwrap_err().to_string();
         assert!(e.contains("campaign of its own"), "{e}");
+        // Two hosts: `link` is every link; `random` leaves the links alone, `all` takes them.
+        let hosts: Vec<String> = ["world", "predictor", "mpc-0", "link-0", "mpc-1", "link-1"]
+            .map(String::from)
+            .to_vec();
+        assert_eq!(targets("link", &hosts).unwrap(), vec!["link-0", "link-1"]);
+        assert_eq!(targets("random", &hosts).unwrap().len(), 3);
+        assert_eq!(targets("all", &hosts).unwrap().len(), 6);
     }
 }
