@@ -34,7 +34,7 @@ use fonav_latency::{LatencyRecorder, StageId};
 use fonav_shared_types::wire::{ProcessKind, ServicePrefix, monotonic_ns};
 use std::collections::VecDeque;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::Duration;
 use zenoh::Wait;
 use zenoh::qos::{CongestionControl, Priority};
@@ -84,6 +84,8 @@ pub struct LinkCounts {
     pub lost: u64,
     /// Messages refused: not the size of their topic's type.
     pub refused: u64,
+    /// Messages dropped because the inbound queue was full (the local side stuck).
+    pub overflowed: u64,
 }
 
 /// Runs a link until SIGTERM (or its supervisor's death).
@@ -116,19 +118,22 @@ pub fn run(args: &LinkArgs) -> Result<LinkCounts> {
 
     // In: Zenoh callbacks → one queue → a thread with its own iceoryx2 node.
     let (tx, rx) = crossbeam_channel::bounded::<(usize, Sample)>(1024);
+    let overflowed = Arc::new(AtomicU64::new(0));
     let mut subscribers = Vec::new();
     for (i, &t) in routes.import.iter().enumerate() {
         let k = match t {
             Topic::Heartbeat => format!("fonav/{}/heartbeat/*", args.fleet),
             t => key(t),
         };
-        let tx = tx.clone();
+        let (tx, overflowed) = (tx.clone(), overflowed.clone());
         let sub = session
             .declare_subscriber(&k)
             .callback(move |s| {
                 // A full queue means the local side is stuck; blocking here would stall the
-                // whole session, so the sample is dropped and the plan goes stale instead.
-                let _ = tx.try_send((i, s));
+                // whole session, so the sample is dropped (counted) and goes stale instead.
+                if tx.try_send((i, s)).is_err() {
+                    overflowed.fetch_add(1, Ordering::Relaxed);
+                }
             })
             .wait()
             .map_err(|e| zenoh(&format!("subscribing to {k}"), &e))?;
@@ -211,11 +216,16 @@ pub fn run(args: &LinkArgs) -> Result<LinkCounts> {
     counts.received = taken.received;
     counts.lost = taken.lost;
     counts.refused = taken.refused;
+    counts.overflowed = overflowed.load(Ordering::Relaxed);
     drop(subscribers);
     if let Err(e) = session.close().wait() {
         tracing::warn!("closing the Zenoh session: {e}");
     }
-    tracing::info!(?counts, "link stopped");
+    if counts.lost + counts.refused + counts.overflowed > 0 {
+        tracing::warn!(?counts, "link stopped");
+    } else {
+        tracing::info!(?counts, "link stopped");
+    }
     match failed {
         Some(e) => Err(e),
         None => Ok(counts),

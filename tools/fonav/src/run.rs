@@ -21,6 +21,8 @@ use std::time::{Duration, Instant};
 mod hosts;
 mod launch;
 
+pub(crate) use hosts::{parse_millis, parse_percent};
+
 use launch::launch_spec;
 
 /// Arguments of `fonav run`.
@@ -86,11 +88,11 @@ pub struct RunArgs {
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=8))]
     pub hosts: u16,
     /// With --hosts: delay added to every message a host takes in (e.g. `50ms`).
-    #[arg(long, value_parser = parse_millis)]
+    #[arg(long, value_parser = hosts::parse_millis)]
     pub link_delay: Option<f64>,
     /// With --hosts: share of the messages a host takes in that are lost (e.g. `5%`; not
     /// with --lockstep).
-    #[arg(long, value_parser = parse_percent)]
+    #[arg(long, value_parser = hosts::parse_percent)]
     pub link_loss: Option<f64>,
     #[command(flatten)]
     /// Configuration.
@@ -124,29 +126,6 @@ pub(crate) fn parse_duration(s: &str) -> Result<f64, String> {
         return Err(format!("`{s}`: must be > 0"));
     }
     Ok(v * scale)
-}
-
-/// `50ms`, `0.5s` or plain milliseconds, in ms.
-pub(crate) fn parse_millis(s: &str) -> Result<f64, String> {
-    let ms = match s.strip_suffix("ms") {
-        Some(v) => v.trim().parse::<f64>().ok(),
-        None => match s.strip_suffix('s') {
-            Some(v) => v.trim().parse::<f64>().ok().map(|x| x * 1e3),
-            None => s.trim().parse::<f64>().ok(),
-        },
-    };
-    match ms {
-        Some(v) if v.is_finite() && v >= 0.0 => Ok(v),
-        _ => Err(format!("`{s}`: expected e.g. 50ms, 0.2s or 50 (ms), >= 0")),
-    }
-}
-
-/// `5%` or plain percent.
-pub(crate) fn parse_percent(s: &str) -> Result<f64, String> {
-    match s.strip_suffix('%').unwrap_or(s).trim().parse::<f64>() {
-        Ok(v) if (0.0..=100.0).contains(&v) => Ok(v),
-        _ => Err(format!("`{s}`: expected a share in [0, 100], e.g. 5%")),
-    }
 }
 
 #[derive(Debug, Serialize)]
@@ -204,7 +183,7 @@ pub(crate) fn prepare(args: &RunArgs, kind: &str) -> Result<Prepared, CliError> 
             "--predictor: the pipeline runs a learned model (enll, nll, kld or bce)".into(),
         ));
     }
-    check_hosts(args)?;
+    hosts::check(args)?;
     let scenario = Scenario::load(&args.scenario)?;
     let config = crate::config::build(&args.config, Some(&scenario))?;
     let mode = if args.lockstep { "lockstep" } else { "rt" };
@@ -257,27 +236,6 @@ pub(crate) fn prepare(args: &RunArgs, kind: &str) -> Result<Prepared, CliError> 
         spec,
         others,
     })
-}
-
-/// Refuses link options that would have no effect, or could not work.
-fn check_hosts(args: &RunArgs) -> Result<(), CliError> {
-    let faults = args.link_delay.is_some() || args.link_loss.is_some();
-    if args.hosts == 1 && faults {
-        return Err(CliError::Usage(
-            "--link-delay/--link-loss act on the links between hosts: add --hosts 2 or more".into(),
-        ));
-    }
-    if args.hosts > 1 && args.bridge.is_some() {
-        return Err(CliError::Usage(
-            "--hosts: a bridge drives one robot; run it without --hosts".into(),
-        ));
-    }
-    if args.lockstep && args.link_loss.is_some_and(|l| l > 0.0) {
-        return Err(CliError::Usage(
-            "--link-loss: lockstep waits for every message, so nothing may be lost".into(),
-        ));
-    }
-    Ok(())
 }
 
 /// Stops everything, counts and removes the iceoryx2 leftovers, and reads the run back.

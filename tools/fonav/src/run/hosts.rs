@@ -3,10 +3,55 @@
 //! loopback. Host 0 is the edge (world, predictor, grouper); robot i's MPC runs on host
 //! i mod N. Each group's launch file is what that host would run in a real deployment.
 
+use super::RunArgs;
 use crate::error::CliError;
 use fonav_link::Layout;
 use fonav_supervisor::{LaunchSpec, ProcessSpec};
 use std::net::TcpListener;
+
+/// `50ms`, `0.5s` or plain milliseconds, in ms.
+pub(crate) fn parse_millis(s: &str) -> Result<f64, String> {
+    let ms = match s.strip_suffix("ms") {
+        Some(v) => v.trim().parse::<f64>().ok(),
+        None => match s.strip_suffix('s') {
+            Some(v) => v.trim().parse::<f64>().ok().map(|x| x * 1e3),
+            None => s.trim().parse::<f64>().ok(),
+        },
+    };
+    match ms {
+        Some(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("`{s}`: expected e.g. 50ms, 0.2s or 50 (ms), >= 0")),
+    }
+}
+
+/// `5%` or plain percent.
+pub(crate) fn parse_percent(s: &str) -> Result<f64, String> {
+    match s.strip_suffix('%').unwrap_or(s).trim().parse::<f64>() {
+        Ok(v) if (0.0..=100.0).contains(&v) => Ok(v),
+        _ => Err(format!("`{s}`: expected a share in [0, 100], e.g. 5%")),
+    }
+}
+
+/// Refuses link options that would have no effect, or could not work.
+pub(crate) fn check(args: &RunArgs) -> Result<(), CliError> {
+    let faults = args.link_delay.is_some() || args.link_loss.is_some();
+    if args.hosts == 1 && faults {
+        return Err(CliError::Usage(
+            "--link-delay/--link-loss act on the links between hosts: add --hosts 2 or more".into(),
+        ));
+    }
+    if args.hosts > 1 && args.bridge.is_some() {
+        return Err(CliError::Usage(
+            "--hosts: a bridge drives one robot; run it without --hosts".into(),
+        ));
+    }
+    if args.lockstep && args.link_loss.is_some_and(|l| l > 0.0) {
+        return Err(CliError::Usage(
+            "--link-loss: lockstep waits for every message, so nothing may be lost".into(),
+        ));
+    }
+    Ok(())
+}
 
 /// Faults the links inject on what they take in.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -142,6 +187,17 @@ mod tests {
             rt_priority: None,
             main,
         }
+    }
+
+    #[test]
+    fn link_faults_parse_with_their_units() {
+        assert_eq!(parse_millis("50ms"), Ok(50.0));
+        assert_eq!(parse_millis("0.2s"), Ok(200.0));
+        assert_eq!(parse_millis("7"), Ok(7.0));
+        assert!(parse_millis("-1ms").is_err() && parse_millis("fast").is_err());
+        assert_eq!(parse_percent("5%"), Ok(5.0));
+        assert_eq!(parse_percent("0.5"), Ok(0.5));
+        assert!(parse_percent("101%").is_err());
     }
 
     #[test]
