@@ -72,6 +72,8 @@ pub struct CommandIn {
     pub docking: u32,
     /// The MPC sent its plan of the tick before this command.
     pub planned: bool,
+    /// Other robots the MPC planned around from a stand-in.
+    pub stand_ins: u32,
 }
 
 impl CommandIn {
@@ -84,6 +86,7 @@ impl CommandIn {
             degraded: msg.degraded,
             docking: msg.docking,
             planned: msg.planned == 1,
+            stand_ins: msg.stand_ins,
         }
     }
 }
@@ -284,6 +287,7 @@ impl WorldMachine {
                 let i = c.robot;
                 (self.cmd[i], self.outcome[i], self.got[i]) = (cmd, Some((outcome, safety)), true);
                 self.totals.degraded_ticks += u64::from(c.degraded > 0);
+                self.totals.fleet_stand_ins += u64::from(c.stand_ins);
                 self.totals.safety_ticks += u64::from(safety != Intervention::None);
                 self.docking[i] = c.docking;
                 if c.planned && i < 32 {

@@ -24,6 +24,11 @@ pub struct WorldTotals {
     /// Robot-ticks whose command was planned with some people on the constant-velocity
     /// fallback (their prediction stale or missing).
     pub degraded_ticks: u64,
+    /// Stand-ins planned around, summed over robot-ticks: another robot's plan that stopped
+    /// coming (a link cut between hosts, a lost plan) replaced by its shifted or
+    /// constant-velocity stand-in.
+    #[serde(default)]
+    pub fleet_stand_ins: u64,
     /// Robot-ticks whose command the safety filter replaced.
     #[serde(default)]
     pub safety_ticks: u64,

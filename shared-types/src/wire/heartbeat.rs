@@ -151,7 +151,7 @@ mod tests {
             assert_eq!(ProcessKind::from_code(kind.code()), Some(kind));
         }
         assert_eq!(ProcessKind::from_code(0), None);
-        assert_eq!(ProcessKind::from_code(7), None);
+        assert_eq!(ProcessKind::from_code(8), None);
     }
 
     #[test]

@@ -280,6 +280,10 @@ pub struct CommandMsg {
     pub safety: u32,
     /// 1 when this robot's plan of the same tick went out before the command, else 0.
     pub planned: u32,
+    /// Other robots planned around from a stand-in because their plans stopped coming.
+    pub stand_ins: u32,
+    /// Always zero.
+    pub _pad: u32,
     /// Linear speed, m/s.
     pub v: f64,
     /// Angular speed, rad/s.
@@ -299,6 +303,8 @@ impl CommandMsg {
             docking: 0,
             safety: intervention_code(Intervention::None),
             planned: 0,
+            stand_ins: 0,
+            _pad: 0,
             v: command.v,
             omega: command.omega,
         }
@@ -319,6 +325,12 @@ impl CommandMsg {
     /// The same command, marked with what the safety filter did to it.
     pub fn with_safety(mut self, safety: Intervention) -> Self {
         self.safety = intervention_code(safety);
+        self
+    }
+
+    /// The same command, marked as planned with `robots` stand-ins in its fleet.
+    pub fn with_stand_ins(mut self, robots: usize) -> Self {
+        self.stand_ins = u32::try_from(robots).unwrap_or(u32::MAX);
         self
     }
 

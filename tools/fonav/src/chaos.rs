@@ -131,6 +131,8 @@ struct ChaosReport {
     recovery_p99_s: f64,
     recovery_max_s: f64,
     degraded_ticks: u64,
+    /// Other robots' plans stood in for (links cut or plans lost), over robot-ticks.
+    fleet_stand_ins: u64,
     brake_events: u64,
     braked_ticks: u64,
     held_commands: u64,
@@ -301,6 +303,7 @@ pub fn run(args: &ChaosArgs) -> Result<(), CliError> {
         recovery_p99_s: s(0.99),
         recovery_max_s: h.max() as f64 / 1e6,
         degraded_ticks: t.degraded_ticks,
+        fleet_stand_ins: t.fleet_stand_ins,
         brake_events: t.brake_events,
         braked_ticks: t.braked_ticks,
         held_commands: t.held_commands,
@@ -378,8 +381,10 @@ fn print_report(r: &ChaosReport) {
         r.missed_commands
     );
     say!(
-        "  MPCs: {} degraded ticks (constant-velocity fallback); iceoryx2 files left: {}",
+        "  MPCs: {} degraded ticks (constant-velocity fallback), {} fleet stand-ins; iceoryx2 \
+         files left: {}",
         r.degraded_ticks,
+        r.fleet_stand_ins,
         r.leftover_shm_files
     );
     if r.supervisor_restarts > 0 || r.world_resumed > 0 {

@@ -87,6 +87,8 @@ pub struct Answer {
     pub docking: usize,
     /// What the safety filter did to the command.
     pub safety: Intervention,
+    /// Other robots planned around from a stand-in (their plans stopped coming).
+    pub stand_ins: usize,
 }
 
 /// What a [`Machine::step`] decided.
@@ -312,7 +314,7 @@ impl<C: Resumable> Machine<C> {
 
     fn plan(&mut self, p: &Pending) -> Answer {
         let tick = p.tick;
-        self.fill_fleet(tick, p.start, p.finished);
+        let stand_ins = self.fill_fleet(tick, p.start, p.finished);
         let (people, tracks_tick) = match self.tracks.get(tick) {
             Some(t) => (t, tick),
             None => self
@@ -362,6 +364,7 @@ impl<C: Resumable> Machine<C> {
             safety: out.safety,
             degraded,
             docking: self.controller.docking(),
+            stand_ins,
         }
     }
 
@@ -381,8 +384,9 @@ impl<C: Resumable> Machine<C> {
     /// the episode's first tick. In real time a robot whose plan of the previous tick is
     /// missing, and that is not `finished`, gets its [`FleetMemory`] stand-in. `clone_from` into
     /// last tick's entries keeps their allocations.
-    fn fill_fleet(&mut self, tick: u64, start: u64, finished: u32) {
-        let mut used = 0;
+    /// Returns the number of stand-ins.
+    fn fill_fleet(&mut self, tick: u64, start: u64, finished: u32) -> usize {
+        let (mut used, mut stood_in) = (0, 0);
         for (j, slots) in self.plans.iter().enumerate() {
             if tick <= start {
                 break;
@@ -398,11 +402,13 @@ impl<C: Resumable> Machine<C> {
                 && (j >= 32 || finished & (1 << j) == 0)
                 && self.memory.stand_in(&self.fallback, j, tick, start, f)
             {
-                self.stand_ins += 1;
+                stood_in += 1;
                 used += 1;
             }
         }
         self.fleet.truncate(used);
+        self.stand_ins += stood_in as u64;
+        stood_in
     }
 }
 

@@ -144,6 +144,7 @@ fn the_next_states_name_the_robots_that_planned_before_their_command() {
     // Robot 1 answered with a plan, robot 0 without one.
     let mut planned = command(1, 0, 0.5, 0.0);
     planned.planned = true;
+    planned.stand_ins = 2;
     m.on_command(command(0, 0, 0.5, 0.0));
     m.on_command(planned);
     m.step();
@@ -152,6 +153,7 @@ fn the_next_states_name_the_robots_that_planned_before_their_command() {
     // No plan at all in tick 1: tick 2's fleet is empty.
     lockstep_tick_at(&mut m);
     assert_eq!(state(&m, 0).fleet, 0);
+    assert_eq!(m.settle().fleet_stand_ins, 2);
 }
 
 /// Hands both robots of the open tick a plan-less command, steps, and opens the next.

@@ -10,8 +10,8 @@ fn layouts_are_stable() {
     // Header 24 + 2 u32 + 21 poses × 24.
     assert_eq!(size_of::<PlanMsg>(), 32 + 21 * 24);
     assert_eq!(size_of::<PlanMsg>(), 536);
-    // Header 24 + 6 u32 + 2 f64: no padding (bytemuck's Pod derive refuses any).
-    assert_eq!(size_of::<CommandMsg>(), 64);
+    // Header 24 + 8 u32 + 2 f64: no padding (bytemuck's Pod derive refuses any).
+    assert_eq!(size_of::<CommandMsg>(), 72);
     for align in [
         align_of::<RobotState>(),
         align_of::<PlanMsg>(),

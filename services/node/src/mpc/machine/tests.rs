@@ -297,7 +297,8 @@ fn in_real_time_a_robot_whose_plans_stopped_gets_a_stand_in_unless_it_is_done() 
             },
             T0,
         );
-        send(m.step(T0));
+        let a = send(m.step(T0));
+        assert_eq!(a.stand_ins, usize::from(finished == 0));
         let fleet = &m.controller().seen[0].fleet;
         if finished == 0 {
             // Robot 1's plan of tick 3 is 3 ticks late: a constant-velocity stand-in.
