@@ -40,7 +40,7 @@ pub struct ChaosArgs {
     /// Keep each killed service down this long before the supervisor restarts it (an outage
     /// rather than a crash; e.g. `2s`; with `--kill supervisor`, systemd's `RestartSec=`).
     /// Recovery is then timed from the end of the outage.
-    #[arg(long, default_value = "0s", value_parser = parse_down)]
+    #[arg(long, default_value = "0s", value_parser = run::parse_seconds)]
     pub down: f64,
     /// Seed of the scenario's episodes and of the kill schedule.
     #[arg(long, default_value_t = 1)]
@@ -91,19 +91,6 @@ fn parse_rate(s: &str) -> Result<f64, String> {
         return Err(format!("`{s}`: must be > 0"));
     }
     Ok(per_min)
-}
-
-/// `2s`, `500ms` or plain seconds, ≥ 0.
-fn parse_down(s: &str) -> Result<f64, String> {
-    let v = match s.strip_suffix("ms") {
-        Some(ms) => ms.trim().parse::<f64>().map(|v| v / 1e3),
-        None => s.trim_end_matches('s').trim().parse::<f64>(),
-    }
-    .map_err(|_| format!("`{s}`: expected e.g. 2s or 500ms"))?;
-    if !(v.is_finite() && v >= 0.0) {
-        return Err(format!("`{s}`: must be ≥ 0"));
-    }
-    Ok(v)
 }
 
 /// One kill of the campaign.
@@ -413,10 +400,10 @@ mod tests {
 
     #[test]
     fn outages_parse_to_seconds() {
-        assert_eq!(parse_down("2s"), Ok(2.0));
-        assert_eq!(parse_down("500ms"), Ok(0.5));
-        assert_eq!(parse_down("0"), Ok(0.0));
-        assert!(parse_down("-1s").is_err());
+        assert_eq!(run::parse_seconds("2s"), Ok(2.0));
+        assert_eq!(run::parse_seconds("500ms"), Ok(0.5));
+        assert_eq!(run::parse_seconds("0"), Ok(0.0));
+        assert!(run::parse_seconds("-1s").is_err());
     }
 
     #[test]

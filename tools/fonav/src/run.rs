@@ -128,6 +128,19 @@ pub(crate) fn parse_duration(s: &str) -> Result<f64, String> {
     Ok(v * scale)
 }
 
+/// `2s`, `500ms` or plain seconds, ≥ 0.
+pub(crate) fn parse_seconds(s: &str) -> Result<f64, String> {
+    let v = match s.strip_suffix("ms") {
+        Some(ms) => ms.trim().parse::<f64>().map(|v| v / 1e3),
+        None => s.trim_end_matches('s').trim().parse::<f64>(),
+    }
+    .map_err(|_| format!("`{s}`: expected e.g. 2s or 500ms"))?;
+    if !(v.is_finite() && v >= 0.0) {
+        return Err(format!("`{s}`: must be ≥ 0"));
+    }
+    Ok(v)
+}
+
 #[derive(Debug, Serialize)]
 struct JsonReport {
     scenario: String,

@@ -11,6 +11,8 @@ const T0: u64 = 1_000_000_000;
 /// One tick, ns.
 const TICK: u64 = 200_000_000;
 
+mod fleet;
+
 fn builtin(name: &str) -> &'static str {
     BUILTIN_SCENARIOS
         .iter()
@@ -130,39 +132,6 @@ fn lockstep_completes_a_tick_only_once_both_robots_answered() {
     assert_eq!(m.tick(), 1);
     let t = m.settle();
     assert_eq!((t.ticks, t.missed_commands, t.late_commands), (1, 0, 0));
-}
-
-#[test]
-fn the_next_states_name_the_robots_that_planned_before_their_command() {
-    let mut m = machine(
-        Scenario::load("s3").unwrap(),
-        lockstep(1),
-        WorldTotals::default(),
-    );
-    open(&mut m);
-    assert_eq!((state(&m, 0).fleet, state(&m, 1).fleet), (0, 0));
-    // Robot 1 answered with a plan, robot 0 without one.
-    let mut planned = command(1, 0, 0.5, 0.0);
-    planned.planned = true;
-    planned.stand_ins = 2;
-    m.on_command(command(0, 0, 0.5, 0.0));
-    m.on_command(planned);
-    m.step();
-    open(&mut m);
-    assert_eq!((state(&m, 0).fleet, state(&m, 1).fleet), (0b10, 0b10));
-    // No plan at all in tick 1: tick 2's fleet is empty.
-    lockstep_tick_at(&mut m);
-    assert_eq!(state(&m, 0).fleet, 0);
-    assert_eq!(m.settle().fleet_stand_ins, 2);
-}
-
-/// Hands both robots of the open tick a plan-less command, steps, and opens the next.
-fn lockstep_tick_at(m: &mut WorldMachine) {
-    for i in 0..2 {
-        m.on_command(command(i, m.tick(), 0.5, 0.0));
-    }
-    m.step();
-    open(m);
 }
 
 #[test]

@@ -11,15 +11,11 @@ use std::net::TcpListener;
 
 /// `50ms`, `0.5s` or plain milliseconds, in ms.
 pub(crate) fn parse_millis(s: &str) -> Result<f64, String> {
-    let ms = match s.strip_suffix("ms") {
-        Some(v) => v.trim().parse::<f64>().ok(),
-        None => match s.strip_suffix('s') {
-            Some(v) => v.trim().parse::<f64>().ok().map(|x| x * 1e3),
-            None => s.trim().parse::<f64>().ok(),
-        },
-    };
-    match ms {
-        Some(v) if v.is_finite() && v >= 0.0 => Ok(v),
+    if s.trim_end().ends_with('s') {
+        return super::parse_seconds(s).map(|v| v * 1e3);
+    }
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
         _ => Err(format!("`{s}`: expected e.g. 50ms, 0.2s or 50 (ms), >= 0")),
     }
 }
