@@ -56,3 +56,43 @@ def export(model: UNet, spec: InputSpec, steps: int, onnx_path: Path, metadata: 
         **metadata,
     }
     onnx_path.with_suffix(".json").write_text(json.dumps(meta, indent=2) + "\n")
+
+
+HYPOTHESES_SCHEMA = "fonav-hypotheses-model/1"
+HYPOTHESES_OUTPUT = "hypotheses"
+
+
+def export_hypotheses(model: torch.nn.Module, spec: InputSpec, steps: int, hypotheses: int, onnx_path: Path,
+                      metadata: dict) -> None:
+    """A multi-hypothesis predictor (MPC-WTA's): the U-Net's input crop in, `hypotheses`
+    world-metre offsets from the current position per step out (batch × steps × M × 2)."""
+    model = model.eval()
+    dummy = torch.zeros(2, spec.channels, spec.crop_px, spec.crop_px)
+    batch = torch.export.Dim("batch", min=1, max=1024)
+    torch.onnx.export(
+        model,
+        (dummy,),
+        str(onnx_path),
+        input_names=[INPUT_NAME],
+        output_names=[HYPOTHESES_OUTPUT],
+        opset_version=OPSET,
+        dynamic_shapes={"x": {0: batch}},
+        external_data=False,
+        dynamo=True,
+    )
+    meta = {
+        "schema": HYPOTHESES_SCHEMA,
+        "crop_px": spec.crop_px,
+        "resolution_m_px": spec.resolution,
+        "history": spec.history,
+        "horizon": steps,
+        "hypotheses": hypotheses,
+        "channels": [f"distance_p{i}" for i in range(spec.history)] + ["scene"],
+        "input_name": INPUT_NAME,
+        "output_name": HYPOTHESES_OUTPUT,
+        "output_units": "m, offset (east, north) from the current position",
+        "opset": OPSET,
+        "git_commit": git_commit(),
+        **metadata,
+    }
+    onnx_path.with_suffix(".json").write_text(json.dumps(meta, indent=2) + "\n")
