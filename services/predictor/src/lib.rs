@@ -1,14 +1,17 @@
 //! Motion predictors behind the `Predictor` trait: constant velocity (CVM), its noisy sampling
-//! variant (nCVM), and the paper's energy-based U-Net run in ONNX Runtime ([`energy`]).
+//! variant (nCVM), the paper's energy-based U-Net run in ONNX Runtime ([`energy`]), and MPC-WTA's
+//! multi-hypothesis network ([`wta`]).
 
 #![deny(missing_docs)]
 
+pub mod batch;
 pub mod cvm;
 pub mod energy;
 pub mod error;
 pub mod input;
 pub mod ncvm;
 pub mod none;
+pub mod wta;
 
 pub use cvm::ConstantVelocity;
 pub use energy::EnergyPredictor;
@@ -16,3 +19,4 @@ pub use error::{Error, Result};
 pub use input::InputSpec;
 pub use ncvm::NoisyConstantVelocity;
 pub use none::NoPrediction;
+pub use wta::WtaPredictor;

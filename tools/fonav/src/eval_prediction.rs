@@ -16,7 +16,7 @@
 use crate::error::CliError;
 use fonav_harness::{ConfigLayers, PredictorKind};
 use fonav_predictor::energy::maps;
-use fonav_predictor::{ConstantVelocity, EnergyPredictor, NoisyConstantVelocity};
+use fonav_predictor::{ConstantVelocity, EnergyPredictor, NoisyConstantVelocity, WtaPredictor};
 use fonav_shared_types::raster::Grid;
 use fonav_shared_types::{Prediction, Predictor, Track};
 use fonav_sim::Map;
@@ -238,14 +238,20 @@ pub fn run(args: &EvalPredictionArgs) -> Result<(), CliError> {
                     });
                 }
             }
-            PredictorKind::Cvm | PredictorKind::Ncvm => {
-                let mut p: Box<dyn Predictor> = if kind == PredictorKind::Cvm {
-                    Box::new(ConstantVelocity)
-                } else {
-                    Box::new(NoisyConstantVelocity::from_config(
+            PredictorKind::Cvm | PredictorKind::Ncvm | PredictorKind::Wta => {
+                let mut p: Box<dyn Predictor> = match kind {
+                    PredictorKind::Cvm => Box::new(ConstantVelocity),
+                    PredictorKind::Wta => Box::new(WtaPredictor::load(
+                        &dir.join("crossroad-wta.onnx"),
+                        &config.predictor,
+                        steps,
+                        config.timing.tick_s.get(),
+                        map.clone(),
+                    )?),
+                    _ => Box::new(NoisyConstantVelocity::from_config(
                         &config.predictor,
                         args.seed,
-                    ))
+                    )),
                 };
                 let mut out = Prediction::default();
                 for case in &cases {

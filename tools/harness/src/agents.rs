@@ -5,7 +5,9 @@ use crate::{ControllerKind, Error, PredictorKind};
 use fonav_baselines::{Dwa, DwaParams, Rpp, RppParams};
 use fonav_grouper::Cgf;
 use fonav_mpc::{Mpc, MpcParams, Recorder};
-use fonav_predictor::{ConstantVelocity, EnergyPredictor, NoPrediction, NoisyConstantVelocity};
+use fonav_predictor::{
+    ConstantVelocity, EnergyPredictor, NoPrediction, NoisyConstantVelocity, WtaPredictor,
+};
 use fonav_rt_config::Config;
 use fonav_safety::{Guarded, SafetyFilter};
 use fonav_shared_types::{Controller, Grouper, Predictor};
@@ -110,6 +112,19 @@ impl AgentSpec {
                     config.timing.tick_s.get(),
                     scenario.map.geometry.clone(),
                     seed,
+                )?)
+            }
+            PredictorKind::Wta => {
+                let path = self.model.clone().unwrap_or_else(|| {
+                    self.predictor
+                        .shipped_model(&scenario.file.map, &config.predictor)
+                });
+                Box::new(WtaPredictor::load(
+                    &path,
+                    &config.predictor,
+                    config.timing.horizon_steps,
+                    config.timing.tick_s.get(),
+                    scenario.map.geometry.clone(),
                 )?)
             }
         })

@@ -48,6 +48,8 @@ pub enum PredictorKind {
     Kld,
     /// The U-Net trained with binary cross-entropy.
     Bce,
+    /// MPC-WTA's multi-hypothesis network (20 hypotheses per step, evolving winner-takes-all).
+    Wta,
 }
 
 impl PredictorKind {
@@ -61,6 +63,7 @@ impl PredictorKind {
             Self::Nll => "nll",
             Self::Kld => "kld",
             Self::Bce => "bce",
+            Self::Wta => "wta",
         }
     }
 
@@ -70,9 +73,12 @@ impl PredictorKind {
     }
 
     /// The shipped model that `[predictor]` picks for `map` (see
-    /// [`fonav_predictor::energy::shipped_model`]).
+    /// [`fonav_predictor::energy::shipped_model`]); `<map>-wta.onnx` for MPC-WTA.
     pub fn shipped_model(self, map: &str, cfg: &PredictorConfig) -> PathBuf {
         let dir = fonav_predictor::energy::model_dir();
-        fonav_predictor::energy::shipped_model(&dir, map, self.name(), cfg)
+        match self {
+            Self::Wta => dir.join(format!("{map}-{}.onnx", self.name())),
+            _ => fonav_predictor::energy::shipped_model(&dir, map, self.name(), cfg),
+        }
     }
 }

@@ -259,7 +259,7 @@ impl MapInference {
 }
 
 /// True when the last `n` positions moved less than `step_m` per tick on average.
-fn standing(h: &[DVec2], n: usize, step_m: f64) -> bool {
+pub(crate) fn standing(h: &[DVec2], n: usize, step_m: f64) -> bool {
     let recent = &h[h.len().saturating_sub(n)..];
     recent.len() >= 2
         && recent[0].distance(recent[recent.len() - 1]) < step_m * (recent.len() - 1) as f64
@@ -267,6 +267,6 @@ fn standing(h: &[DVec2], n: usize, step_m: f64) -> bool {
 
 /// A person the network can be given: a non-empty, finite history whose current position lies
 /// on the map.
-fn usable(map: &StaticMap, h: &[DVec2]) -> bool {
+pub(crate) fn usable(map: &StaticMap, h: &[DVec2]) -> bool {
     h.last().is_some_and(|now| map.boundary.contains(*now)) && h.iter().all(|p| p.is_finite())
 }

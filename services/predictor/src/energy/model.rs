@@ -159,6 +159,37 @@ pub fn read_metadata(onnx: &Path, cfg: &PredictorConfig, horizon: usize) -> Resu
     Ok(meta)
 }
 
+/// Opens `onnx` in ONNX Runtime with fonav's session options; threads and spinning come from
+/// `[predictor]`. Every learned predictor's session is made here.
+pub(crate) fn open_session(onnx: &Path, cfg: &PredictorConfig) -> Result<Session> {
+    if !onnx.is_file() {
+        return Err(Error::Read {
+            path: onnx.to_path_buf(),
+            message: "model file not found".into(),
+        });
+    }
+    let env = runtime::environment()?;
+    let read_err = |e: ort::Error| Error::Read {
+        path: onnx.to_path_buf(),
+        message: format!("ONNX Runtime cannot load the model: {e}"),
+    };
+    // ORT_ENABLE_ALL (NCHWc layout) is 1.3–1.7× faster here than level 2; spinning threads
+    // steal the MPC's core (ARCHITECTURE, "How to make the predictor fast here").
+    let option = |e: ort::Error<ort::session::builder::SessionBuilder>| read_err(e.into());
+    Session::builder(env)
+        .map_err(read_err)?
+        .with_optimization_level(GraphOptimizationLevel::All)
+        .map_err(option)?
+        .with_intra_threads(cfg.intra_threads)
+        .map_err(option)?
+        .with_intra_op_spinning(cfg.spinning)
+        .map_err(option)?
+        .with_inter_threads(1)
+        .map_err(option)?
+        .commit_from_file(onnx)
+        .map_err(read_err)
+}
+
 impl Model {
     /// Loads `onnx` (and its metadata), checking both against the configuration and the graph's
     /// declared shapes. Threads and spinning come from `[predictor]`.
@@ -178,26 +209,7 @@ impl Model {
                 message: "model file not found".into(),
             });
         }
-        let env = runtime::environment()?;
-        let read_err = |e: ort::Error| Error::Read {
-            path: onnx.to_path_buf(),
-            message: format!("ONNX Runtime cannot load the model: {e}"),
-        };
-        // ORT_ENABLE_ALL (NCHWc layout) is 1.3–1.7× faster here than level 2; spinning threads
-        // steal the MPC's core (ARCHITECTURE, "How to make the predictor fast here").
-        let option = |e: ort::Error<ort::session::builder::SessionBuilder>| read_err(e.into());
-        let session = Session::builder(env)
-            .map_err(read_err)?
-            .with_optimization_level(GraphOptimizationLevel::All)
-            .map_err(option)?
-            .with_intra_threads(cfg.intra_threads)
-            .map_err(option)?
-            .with_intra_op_spinning(cfg.spinning)
-            .map_err(option)?
-            .with_inter_threads(1)
-            .map_err(option)?
-            .commit_from_file(onnx)
-            .map_err(read_err)?;
+        let session = open_session(onnx, cfg)?;
         let model = Self {
             path: onnx.to_path_buf(),
             meta,
