@@ -367,6 +367,7 @@ fn perception(c: &Check, cfg: &Config) -> Result<(), Error> {
     c.count("predictor.history", p.history, 2, 20)?;
     c.count("predictor.samples_per_map", p.samples_per_map, 1, 10_000)?;
     c.count("predictor.ncvm_samples", p.ncvm_samples, 1, 1000)?;
+    c.count("predictor.sgan_samples", p.sgan_samples, 1, 1000)?;
     c.real(
         "predictor.ncvm_sigma_deg",
         p.ncvm_sigma_deg,

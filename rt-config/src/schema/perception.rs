@@ -57,6 +57,9 @@ pub struct PredictorConfig {
     pub ncvm_samples: usize,
     /// Heading noise of the NCVM in degrees, [0, 90].
     pub ncvm_sigma_deg: f64,
+    /// Futures MPC-SGAN's generator draws per person and tick (one seeded noise vector each;
+    /// the authors draw 20), 1..=1000.
+    pub sgan_samples: usize,
     /// What the network sees.
     pub input: PredictorInput,
     /// Map cells below this fraction of the maximum are ignored, [0, 1).

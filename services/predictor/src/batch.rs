@@ -71,7 +71,10 @@ impl BatchedRun {
                 .find(|o| o.name() == port.name.as_str())
                 .and_then(|o| o.dtype().tensor_shape().map(|s| s.to_vec()));
             let ok = shape.as_ref().is_some_and(|s| {
-                s.len() == port.dims.len() + 1 && s[1..] == port.dims[..] && (s[0] == -1 || s[0] > 0)
+                // -1: a dimension the graph leaves free (the batch; SGAN's sample count).
+                s.len() == port.dims.len() + 1
+                    && s[1..].iter().zip(&port.dims).all(|(g, d)| *g == -1 || g == d)
+                    && (s[0] == -1 || s[0] > 0)
             });
             if !ok {
                 return Err(Error::Mismatch {

@@ -16,7 +16,9 @@
 use crate::error::CliError;
 use fonav_harness::{ConfigLayers, PredictorKind};
 use fonav_predictor::energy::maps;
-use fonav_predictor::{ConstantVelocity, EnergyPredictor, NoisyConstantVelocity, WtaPredictor};
+use fonav_predictor::{
+    ConstantVelocity, EnergyPredictor, NoisyConstantVelocity, SganPredictor, WtaPredictor,
+};
 use fonav_shared_types::raster::Grid;
 use fonav_shared_types::{Prediction, Predictor, Track};
 use fonav_sim::Map;
@@ -238,7 +240,7 @@ pub fn run(args: &EvalPredictionArgs) -> Result<(), CliError> {
                     });
                 }
             }
-            PredictorKind::Cvm | PredictorKind::Ncvm | PredictorKind::Wta => {
+            PredictorKind::Cvm | PredictorKind::Ncvm | PredictorKind::Wta | PredictorKind::Sgan => {
                 let mut p: Box<dyn Predictor> = match kind {
                     PredictorKind::Cvm => Box::new(ConstantVelocity),
                     PredictorKind::Wta => Box::new(WtaPredictor::load(
@@ -247,6 +249,14 @@ pub fn run(args: &EvalPredictionArgs) -> Result<(), CliError> {
                         steps,
                         config.timing.tick_s.get(),
                         map.clone(),
+                    )?),
+                    PredictorKind::Sgan => Box::new(SganPredictor::load(
+                        &dir.join("crossroad-sgan.onnx"),
+                        &config.predictor,
+                        steps,
+                        config.timing.tick_s.get(),
+                        map.clone(),
+                        args.seed,
                     )?),
                     _ => Box::new(NoisyConstantVelocity::from_config(
                         &config.predictor,

@@ -6,7 +6,8 @@ use fonav_baselines::{Dwa, DwaParams, Rpp, RppParams};
 use fonav_grouper::Cgf;
 use fonav_mpc::{Mpc, MpcParams, Recorder};
 use fonav_predictor::{
-    ConstantVelocity, EnergyPredictor, NoPrediction, NoisyConstantVelocity, WtaPredictor,
+    ConstantVelocity, EnergyPredictor, NoPrediction, NoisyConstantVelocity, SganPredictor,
+    WtaPredictor,
 };
 use fonav_rt_config::Config;
 use fonav_safety::{Guarded, SafetyFilter};
@@ -125,6 +126,20 @@ impl AgentSpec {
                     config.timing.horizon_steps,
                     config.timing.tick_s.get(),
                     scenario.map.geometry.clone(),
+                )?)
+            }
+            PredictorKind::Sgan => {
+                let path = self.model.clone().unwrap_or_else(|| {
+                    self.predictor
+                        .shipped_model(&scenario.file.map, &config.predictor)
+                });
+                Box::new(SganPredictor::load(
+                    &path,
+                    &config.predictor,
+                    config.timing.horizon_steps,
+                    config.timing.tick_s.get(),
+                    scenario.map.geometry.clone(),
+                    seed,
                 )?)
             }
         })

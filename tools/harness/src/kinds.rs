@@ -50,6 +50,8 @@ pub enum PredictorKind {
     Bce,
     /// MPC-WTA's multi-hypothesis network (20 hypotheses per step, evolving winner-takes-all).
     Wta,
+    /// MPC-SGAN's Social-GAN-style generator (`predictor.sgan_samples` seeded futures per person).
+    Sgan,
 }
 
 impl PredictorKind {
@@ -64,6 +66,7 @@ impl PredictorKind {
             Self::Kld => "kld",
             Self::Bce => "bce",
             Self::Wta => "wta",
+            Self::Sgan => "sgan",
         }
     }
 
@@ -73,11 +76,12 @@ impl PredictorKind {
     }
 
     /// The shipped model that `[predictor]` picks for `map` (see
-    /// [`fonav_predictor::energy::shipped_model`]); `<map>-wta.onnx` for MPC-WTA.
+    /// [`fonav_predictor::energy::shipped_model`]); `<map>-wta.onnx` and `<map>-sgan.onnx` for
+    /// MPC-WTA and MPC-SGAN.
     pub fn shipped_model(self, map: &str, cfg: &PredictorConfig) -> PathBuf {
         let dir = fonav_predictor::energy::model_dir();
         match self {
-            Self::Wta => dir.join(format!("{map}-{}.onnx", self.name())),
+            Self::Wta | Self::Sgan => dir.join(format!("{map}-{}.onnx", self.name())),
             _ => fonav_predictor::energy::shipped_model(&dir, map, self.name(), cfg),
         }
     }
