@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Trains fonav's shipped predictor models (eleven teachers, three distilled students) into
+# Trains fonav's shipped predictor models (eleven teachers, three distilled students, MPC-WTA's
+# and MPC-SGAN's networks) into
 # services/predictor/models/ (one thread, in the background: `nohup bash tools/train/train-all.sh &`). Resumable: a model whose .onnx
 # exists is skipped, and a stopped one resumes from its per-epoch checkpoint.
 # Sizes keep the whole set within ~1.5 h on one core of the 2-core development machine
@@ -40,4 +41,11 @@ student() { # scene samples epochs [directory]
 student hospital 4000 12
 student crossroad 3000 20
 student warehouse 6000 10 "$models/candidates"
+# The Table I baselines MPC-WTA and MPC-SGAN (warehouse only: S1–S3).
+[[ -f $models/warehouse-wta.onnx ]] ||
+    PYTHONPATH=tools/train .venv/bin/python -m fonav_train.train_wta --dataset runs/datasets/warehouse \
+        --out "$models/warehouse-wta" --samples 12000 --epochs 12 --seed 1 --threads 1
+[[ -f $models/warehouse-sgan.onnx ]] ||
+    PYTHONPATH=tools/train .venv/bin/python -m fonav_train.train_sgan --dataset runs/datasets/warehouse \
+        --out "$models/warehouse-sgan" --samples 20000 --epochs 8 --seed 1 --threads 1
 echo "train-all: done"

@@ -2,10 +2,11 @@
 //! max) against the 3 ms budget, and the process CPU time per call (spinning threads show up
 //! there, not in wall time).
 //!
-//! `cargo run --release -p fonav-benches --bin predictor-latency -- --calls 300`
+//! `cargo run --release -p fonav-benches --bin predictor-latency -- --calls 300
+//! [--predictor enll|wta|sgan]`
 
 use clap::Parser;
-use fonav_predictor::EnergyPredictor;
+use fonav_predictor::{EnergyPredictor, SganPredictor, WtaPredictor};
 use fonav_rt_config::Config;
 use fonav_shared_types::{Prediction, Predictor, Track};
 use fonav_sim::Map;
@@ -17,7 +18,11 @@ use std::time::Instant;
 #[derive(Debug, Parser)]
 #[command(about = "Predictor inference time per person at batch 1, 4, 8")]
 struct Args {
-    /// ONNX model (default: the shipped warehouse ENLL model that `[predictor]` picks).
+    /// Which learned predictor: `enll` (the U-Net), `wta` (MPC-WTA) or `sgan` (MPC-SGAN).
+    #[arg(long, default_value = "enll")]
+    predictor: String,
+    /// ONNX model (default: the shipped warehouse model of `--predictor`; for ENLL the one that
+    /// `[predictor]` picks).
     #[arg(long)]
     model: Option<PathBuf>,
     /// Override `predictor.network`: `student` (the default; the teacher where a map has no
@@ -52,6 +57,31 @@ fn process_cpu_s() -> f64 {
     (ticks(11) + ticks(12)) / 100.0
 }
 
+/// A learned predictor and its ONNX Runtime histogram.
+enum Subject {
+    Energy(EnergyPredictor),
+    Wta(WtaPredictor),
+    Sgan(SganPredictor),
+}
+
+impl Subject {
+    fn predictor(&mut self) -> &mut dyn Predictor {
+        match self {
+            Self::Energy(p) => p,
+            Self::Wta(p) => p,
+            Self::Sgan(p) => p,
+        }
+    }
+
+    fn histogram(&self) -> &hdrhistogram::Histogram<u64> {
+        match self {
+            Self::Energy(p) => p.inference_histogram(),
+            Self::Wta(p) => p.inference_histogram(),
+            Self::Sgan(p) => p.inference_histogram(),
+        }
+    }
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args = Args::parse();
     let mut b = Config::builder();
@@ -66,13 +96,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let config = b.build()?;
     let map = Map::builtin("warehouse")?.geometry;
-    let model = args
-        .model
-        .clone()
-        .unwrap_or_else(|| fonav_benches::warehouse_enll_model(&config.predictor));
+    let dir = fonav_predictor::energy::model_dir();
+    let model = match (&args.model, args.predictor.as_str()) {
+        (Some(m), _) => m.clone(),
+        (None, "enll") => fonav_benches::warehouse_enll_model(&config.predictor),
+        (None, "wta" | "sgan") => dir.join(format!("warehouse-{}.onnx", args.predictor)),
+        (None, other) => return Err(format!("--predictor {other}: enll, wta or sgan").into()),
+    };
+    let cfg = &config.predictor;
     let mut rows = Vec::new();
     for &k in &args.batches {
-        let mut p = EnergyPredictor::load(&model, &config.predictor, 20, 0.2, map.clone(), 1)?;
+        let mut p = match args.predictor.as_str() {
+            "wta" => Subject::Wta(WtaPredictor::load(&model, cfg, 20, 0.2, map.clone())?),
+            "sgan" => Subject::Sgan(SganPredictor::load(&model, cfg, 20, 0.2, map.clone(), 1)?),
+            _ => Subject::Energy(EnergyPredictor::load(&model, cfg, 20, 0.2, map.clone(), 1)?),
+        };
         // People walking through the open aisle around (8, 0), each in a different direction.
         let tracks: Vec<Track> = (0..k)
             .map(|i| {
@@ -86,19 +124,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .collect();
         let mut out = Prediction::default();
         for _ in 0..20 {
-            p.predict(&tracks, 20, &mut out);
+            p.predictor().predict(&tracks, 20, &mut out);
         }
-        let warm = p.inference_histogram().len();
+        let warm = p.histogram().len();
         let (cpu0, t0) = (process_cpu_s(), Instant::now());
         let mut whole = hdrhistogram::Histogram::<u64>::new(3)?;
         for _ in 0..args.calls {
             let t = Instant::now();
-            p.predict(&tracks, 20, &mut out);
+            p.predictor().predict(&tracks, 20, &mut out);
             whole.record((t.elapsed().as_micros() as u64 / k as u64).max(1))?;
         }
         let wall = t0.elapsed().as_secs_f64();
         let cpu = process_cpu_s() - cpu0;
-        let h = p.inference_histogram();
+        let h = p.histogram();
         assert_eq!(h.len() as usize - warm as usize, args.calls);
         // The histogram holds warm-up calls too; at 300 calls they barely move the quantiles.
         let ms = |us: u64| us as f64 / 1e3;

@@ -151,6 +151,9 @@ pub const ROWS: &[PaperRow] = &[
             0.027, 0.048, 0.733, 0.898, 1.262, 0.941, 2.201, 0.013, 0.103, 77.0,
         ],
     ),
+    // MPC-WTA: the paper copies these from the authors' RA-L 2023 (ze_2023).
+    success("s1", "MPC-WTA", 94.0),
+    success("s2", "MPC-WTA", 81.0),
     success("s3", "MPC-nCVM", 5.0),
     success("s3", "MPC-SGAN", 11.0),
     success("s3", "TEB-MPC", 6.0),
