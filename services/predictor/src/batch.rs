@@ -73,7 +73,10 @@ impl BatchedRun {
             let ok = shape.as_ref().is_some_and(|s| {
                 // -1: a dimension the graph leaves free (the batch; SGAN's sample count).
                 s.len() == port.dims.len() + 1
-                    && s[1..].iter().zip(&port.dims).all(|(g, d)| *g == -1 || g == d)
+                    && s[1..]
+                        .iter()
+                        .zip(&port.dims)
+                        .all(|(g, d)| *g == -1 || g == d)
                     && (s[0] == -1 || s[0] > 0)
             });
             if !ok {

@@ -78,7 +78,11 @@ fn the_sample_count_is_configured_and_the_noise_is_seeded() {
     let out = run(&mut a);
     assert_eq!(out.ids, vec![1, 2, 3, 4]);
     assert!(out.samples[0].iter().all(|s| s.len() == 7));
-    assert!(out.samples[1].iter().all(|s| s == &vec![DVec2::new(4.0, 2.0); 7]));
+    assert!(
+        out.samples[1]
+            .iter()
+            .all(|s| s == &vec![DVec2::new(4.0, 2.0); 7])
+    );
     assert!(out.samples[2].iter().all(Vec::is_empty));
     // Walking −y: predicted towards −y.
     let mean = out.samples[3][9].iter().sum::<DVec2>() / 7.0 - DVec2::new(0.0, 4.25);

@@ -153,12 +153,10 @@ impl Predictor for WtaPredictor {
     fn predict(&mut self, tracks: &[Track], horizon: usize, out: &mut Prediction) {
         let fed = self.prepare(tracks);
         self.output.resize(fed * self.run.output().len(), 0.0);
-        let ok = match self.run.run(
-            &mut self.session,
-            fed,
-            &[&self.input],
-            &mut self.output,
-        ) {
+        let ok = match self
+            .run
+            .run(&mut self.session, fed, &[&self.input], &mut self.output)
+        {
             Ok(()) => true,
             Err(e) => {
                 // A failed call must not leave the MPC blind: constant velocity for this tick.
@@ -180,15 +178,19 @@ impl Predictor for WtaPredictor {
                 Person::Dropped => {}
                 Person::Standing => {
                     let now = h[h.len() - 1];
-                    samples.iter_mut().for_each(|s| s.extend((0..m).map(|_| now)));
+                    samples
+                        .iter_mut()
+                        .for_each(|s| s.extend((0..m).map(|_| now)));
                 }
                 Person::Fed if ok => {
                     let now = h[h.len() - 1];
                     for (k, s) in samples.iter_mut().enumerate() {
                         let at = (slot * steps + k) * m * 2;
-                        s.extend(self.output[at..at + m * 2].chunks_exact(2).map(|xy| {
-                            now + DVec2::new(f64::from(xy[0]), f64::from(xy[1]))
-                        }));
+                        s.extend(
+                            self.output[at..at + m * 2]
+                                .chunks_exact(2)
+                                .map(|xy| now + DVec2::new(f64::from(xy[0]), f64::from(xy[1]))),
+                        );
                     }
                     slot += 1;
                 }

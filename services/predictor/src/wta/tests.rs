@@ -78,13 +78,21 @@ fn people_are_batched_standing_ones_stay_and_off_map_ones_are_dropped() {
     p.predict(&tracks, 10, &mut out);
     assert_eq!(out.ids, vec![1, 2, 3, 4]);
     assert!(out.samples.iter().all(|s| s.len() == 10));
-    assert!(out.samples[1].iter().all(|s| s == &vec![DVec2::new(4.0, 0.0); 20]));
+    assert!(
+        out.samples[1]
+            .iter()
+            .all(|s| s == &vec![DVec2::new(4.0, 0.0); 20])
+    );
     assert!(out.samples[2].iter().all(Vec::is_empty));
     // The walker heading −x is predicted towards −x: the batch keeps people apart.
     let now = tracks[3].history[7];
     let mean = out.samples[3][9].iter().sum::<DVec2>() / 20.0 - now;
     assert!(mean.x < -0.5, "{mean}");
-    assert_eq!(p.inference_histogram().len(), 1, "one call for both walkers");
+    assert_eq!(
+        p.inference_histogram().len(),
+        1,
+        "one call for both walkers"
+    );
     // No randomness: the same tracks give the same samples.
     let mut again = Prediction::default();
     load().predict(&tracks, 10, &mut again);
@@ -109,7 +117,10 @@ fn metadata_that_contradicts_the_config_is_refused_by_field() {
     };
     assert_eq!(field_of(edit("crop_px", 96.into())), "crop_px");
     assert_eq!(field_of(edit("horizon", 12.into())), "horizon");
-    assert_eq!(field_of(edit("schema", "fonav-predictor-model/1".into())), "schema");
+    assert_eq!(
+        field_of(edit("schema", "fonav-predictor-model/1".into())),
+        "schema"
+    );
     assert_eq!(field_of(edit("hypotheses", 0.into())), "hypotheses");
     std::fs::remove_dir_all(&dir).unwrap();
 }
