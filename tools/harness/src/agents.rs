@@ -197,4 +197,21 @@ mod tests {
             .with_model("/nonexistent/model.onnx");
         assert!(matches!(spec.build(&s, &c, 1), Err(Error::Predictor(_))));
     }
+
+    #[test]
+    fn wta_and_sgan_load_the_shipped_warehouse_models() {
+        let (s, c) = s2();
+        for (kind, file) in [
+            (PredictorKind::Wta, "warehouse-wta.onnx"),
+            (PredictorKind::Sgan, "warehouse-sgan.onnx"),
+        ] {
+            let path = kind.shipped_model(&s.file.map, &c.predictor);
+            assert_eq!(path.file_name().unwrap().to_string_lossy(), file);
+            let agents = AgentSpec::new(ControllerKind::Mpc, kind)
+                .build(&s, &c, 1)
+                .unwrap();
+            assert_eq!(agents.predictor.name(), kind.name());
+            assert!(agents.grouper.is_some());
+        }
+    }
 }
