@@ -369,3 +369,26 @@ fn passive_speed_is_checked_against_its_closed_range() {
         );
     }
 }
+
+#[test]
+fn sgan_samples_defaults_to_the_authors_20_and_is_range_checked() {
+    assert_eq!(
+        Config::builder().build().unwrap().predictor.sgan_samples,
+        20
+    );
+    for bad in ["0", "1001"] {
+        let err = Config::builder()
+            .set("predictor.sgan_samples", bad)
+            .build()
+            .unwrap_err();
+        assert!(
+            matches!(&err, Error::OutOfRange { key, value, .. }
+            if key == "predictor.sgan_samples" && value == bad),
+            "{err:?}"
+        );
+    }
+    let ok = Config::builder()
+        .set("predictor.sgan_samples", "1000")
+        .build();
+    assert_eq!(ok.unwrap().predictor.sgan_samples, 1000);
+}
