@@ -31,6 +31,11 @@ for loss in nll kld bce; do train crossroad "$loss" 3000 5; done
 for loss in bce kld; do train warehouse "$loss" 3000 4; done
 for loss in kld bce; do train hospital "$loss" 2000 4; done
 train warehouse nll 3000 4
+# The comparison teachers keep their weights as float16 (half the size, same float32 compute):
+# all shipped models must stay under 50 MB. The ENLL teachers behind fonav's own results stay
+# float32, so the evaluations that chose them still hold bit for bit.
+(cd tools/train && ../../.venv/bin/python -m fonav_train.compact \
+    ../../$models/{crossroad-{nll,kld,bce},warehouse-{bce,kld,nll},hospital-{kld,bce}}.onnx)
 # The distilled students (width 8: a quarter of the multiply-adds), the default networks where
 # they passed the evaluation gate; each learns its teacher's maps beside the data, so it needs the
 # teacher above. The warehouse one did not pass (long-term success 83 → 67 %): a candidate.

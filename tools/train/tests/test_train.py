@@ -82,3 +82,40 @@ def test_the_distillation_term_is_the_kl_divergence_of_the_normalised_maps():
     # The student's scale cancels, as in the ENLL: E' = 3·p_T is a perfect student.
     same = torch.tensor([[[[0.25, 0.75]]]])
     assert abs(distill.kd_loss(3 * same, same).item()) < 1e-6
+
+
+def test_compact_stores_weights_as_float16_and_outputs_barely_move(tmp_path):
+    import json
+
+    import numpy as np
+    import onnx
+    import onnxruntime as ort
+
+    from fonav_train import compact
+
+    # One 3×3 conv, 16 → 16 channels: 2304 weights (float16 after), 16 biases (too few: kept).
+    conv = torch.nn.Conv2d(16, 16, 3, padding=1)
+    path = tmp_path / "m.onnx"
+    torch.onnx.export(conv, torch.randn(1, 16, 8, 8), str(path), input_names=["input"], dynamo=False)
+    path.with_suffix(".json").write_text(json.dumps({"loss": "enll"}))
+    before = path.stat().st_size
+    x = np.random.default_rng(2).random((1, 16, 8, 8), dtype=np.float32)
+    want = ort.InferenceSession(str(path)).run(None, {"input": x})[0]
+    subprocess.run([sys.executable, "-m", "fonav_train.compact", str(path)], check=True, cwd=Path(__file__).parents[1])
+    dtypes = {i.name: i.data_type for i in onnx.load(path).graph.initializer}
+    assert sorted(dtypes.values()) == [onnx.TensorProto.FLOAT, onnx.TensorProto.FLOAT16]
+    # 2304 weights × 2 bytes saved, give or take the Cast node's few bytes.
+    assert abs((before - path.stat().st_size) - 2304 * 2) < 200
+    got = ort.InferenceSession(str(path)).run(None, {"input": x})[0]
+    assert np.max(np.abs(got - want)) <= 1e-3 * np.max(np.abs(want))
+    assert json.loads(path.with_suffix(".json").read_text())["weights"] == "float16"
+    # A second pass leaves the model as it is.
+    size = path.stat().st_size
+    subprocess.run([sys.executable, "-m", "fonav_train.compact", str(path)], check=True, cwd=Path(__file__).parents[1])
+    assert path.stat().st_size == size
+
+
+def test_every_shipped_model_together_stays_under_50_mb():
+    models = Path(__file__).parents[3] / "services" / "predictor" / "models"
+    total = sum(p.stat().st_size for p in models.rglob("*.onnx"))
+    assert 0 < total < 50_000_000, f"{total} B of ONNX under {models}"
