@@ -46,11 +46,20 @@ student() { # scene samples epochs [directory]
 student hospital 4000 12
 student crossroad 3000 20
 student warehouse 6000 10 "$models/candidates"
-# The Table I baselines MPC-WTA and MPC-SGAN (warehouse only: S1–S3).
-[[ -f $models/warehouse-wta.onnx ]] ||
-    PYTHONPATH=tools/train .venv/bin/python -m fonav_train.train_wta --dataset runs/datasets/warehouse \
-        --out "$models/warehouse-wta" --samples 12000 --epochs 12 --seed 1 --threads 1
-[[ -f $models/warehouse-sgan.onnx ]] ||
-    PYTHONPATH=tools/train .venv/bin/python -m fonav_train.train_sgan --dataset runs/datasets/warehouse \
-        --out "$models/warehouse-sgan" --samples 20000 --epochs 8 --seed 1 --threads 1
+# The Table I baselines MPC-WTA and MPC-SGAN: warehouse for S1–S3, crossroad for Table II,
+# hospital for the hospital suite.
+baseline() { # kind scene [extra fonav_train.train_<kind> arguments]
+    local kind=$1 scene=$2
+    shift 2
+    [[ -f $models/$scene-$kind.onnx ]] && return 0
+    PYTHONPATH=tools/train .venv/bin/python -m "fonav_train.train_$kind" --dataset "runs/datasets/$scene" \
+        --out "$models/$scene-$kind" --seed 1 --threads 1 "$@" 2>&1 |
+        grep --line-buffered -E '^train_' | tee "$models/$scene-$kind.train.log"
+}
+baseline wta warehouse --samples 12000 --epochs 12
+baseline sgan warehouse --samples 20000 --epochs 8
+baseline wta crossroad --samples 3900 --epochs 20
+baseline sgan crossroad --epochs 20
+baseline wta hospital --samples 8000 --epochs 10
+baseline sgan hospital --samples 16000 --epochs 8
 echo "train-all: done"
