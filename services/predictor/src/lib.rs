@@ -9,6 +9,7 @@ pub mod cvm;
 pub mod energy;
 pub mod error;
 pub mod input;
+mod metadata;
 pub mod ncvm;
 pub mod none;
 pub mod sgan;

@@ -4,6 +4,7 @@
 
 use super::runtime;
 use crate::error::{Error, Result};
+use crate::metadata;
 use fonav_rt_config::{PredictorConfig, PredictorInput};
 use ort::session::Session;
 use ort::session::builder::GraphOptimizationLevel;
@@ -89,28 +90,9 @@ impl std::fmt::Debug for Model {
 
 /// Reads and checks `<model>.json` against the configuration (`horizon` maps needed).
 pub fn read_metadata(onnx: &Path, cfg: &PredictorConfig, horizon: usize) -> Result<ModelMetadata> {
-    let path = onnx.with_extension("json");
-    let text = std::fs::read_to_string(&path).map_err(|e| Error::Read {
-        path: path.clone(),
-        message: format!("cannot read the model's metadata: {e}"),
-    })?;
-    let meta: ModelMetadata = serde_json::from_str(&text).map_err(|e| Error::Read {
-        path: path.clone(),
-        message: format!("bad model metadata: {e}"),
-    })?;
-    let mismatch = |field, found: String, expected: String| Error::Mismatch {
-        path: path.clone(),
-        field,
-        found,
-        expected,
-    };
-    if meta.schema != SCHEMA {
-        return Err(mismatch(
-            "schema",
-            meta.schema,
-            format!("this build reads `{SCHEMA}`"),
-        ));
-    }
+    let (path, meta): (_, ModelMetadata) = metadata::read(onnx)?;
+    metadata::check_schema(&path, &meta.schema, SCHEMA)?;
+    let mismatch = |field, found, expected| metadata::mismatch(&path, field, found, expected);
     if cfg.input != PredictorInput::Crop {
         return Err(mismatch(
             "crop_px",

@@ -1,7 +1,8 @@
 //! An SGAN generator on disk: `<name>.onnx` plus `<name>.json` written by `tools/train`
 //! (`fonav_train/train_sgan.py`), checked against the configuration before the first tick.
 
-use crate::error::{Error, Result};
+use crate::error::Result;
+use crate::metadata;
 use fonav_rt_config::PredictorConfig;
 use serde::Deserialize;
 use std::path::Path;
@@ -38,28 +39,9 @@ pub fn read_metadata(
     horizon: usize,
     tick_s: f64,
 ) -> Result<SganMetadata> {
-    let path = onnx.with_extension("json");
-    let text = std::fs::read_to_string(&path).map_err(|e| Error::Read {
-        path: path.clone(),
-        message: format!("cannot read the model's metadata: {e}"),
-    })?;
-    let meta: SganMetadata = serde_json::from_str(&text).map_err(|e| Error::Read {
-        path: path.clone(),
-        message: format!("bad model metadata: {e}"),
-    })?;
-    let mismatch = |field, found: String, expected: String| Error::Mismatch {
-        path: path.clone(),
-        field,
-        found,
-        expected,
-    };
-    if meta.schema != SCHEMA {
-        return Err(mismatch(
-            "schema",
-            meta.schema,
-            format!("this build reads `{SCHEMA}`"),
-        ));
-    }
+    let (path, meta): (_, SganMetadata) = metadata::read(onnx)?;
+    metadata::check_schema(&path, &meta.schema, SCHEMA)?;
+    let mismatch = |field, found, expected| metadata::mismatch(&path, field, found, expected);
     if meta.history != cfg.history {
         return Err(mismatch(
             "history",

@@ -2,7 +2,8 @@
 //! `tools/train` (`fonav_train/export.py`, `export_hypotheses`), checked against the
 //! configuration before the first tick.
 
-use crate::error::{Error, Result};
+use crate::error::Result;
+use crate::metadata;
 use fonav_rt_config::{PredictorConfig, PredictorInput};
 use serde::Deserialize;
 use std::path::Path;
@@ -44,28 +45,9 @@ pub fn read_metadata(
     cfg: &PredictorConfig,
     horizon: usize,
 ) -> Result<HypothesesMetadata> {
-    let path = onnx.with_extension("json");
-    let text = std::fs::read_to_string(&path).map_err(|e| Error::Read {
-        path: path.clone(),
-        message: format!("cannot read the model's metadata: {e}"),
-    })?;
-    let meta: HypothesesMetadata = serde_json::from_str(&text).map_err(|e| Error::Read {
-        path: path.clone(),
-        message: format!("bad model metadata: {e}"),
-    })?;
-    let mismatch = |field, found: String, expected: String| Error::Mismatch {
-        path: path.clone(),
-        field,
-        found,
-        expected,
-    };
-    if meta.schema != SCHEMA {
-        return Err(mismatch(
-            "schema",
-            meta.schema,
-            format!("this build reads `{SCHEMA}`"),
-        ));
-    }
+    let (path, meta): (_, HypothesesMetadata) = metadata::read(onnx)?;
+    metadata::check_schema(&path, &meta.schema, SCHEMA)?;
+    let mismatch = |field, found, expected| metadata::mismatch(&path, field, found, expected);
     if cfg.input != PredictorInput::Crop {
         return Err(mismatch(
             "crop_px",
