@@ -95,6 +95,13 @@ impl AgentSpec {
         config: &Config,
         seed: u64,
     ) -> Result<Box<dyn Predictor>, Error> {
+        // `--model`, else the shipped model of this kind for the map (learned kinds only).
+        let path = || {
+            self.model.clone().unwrap_or_else(|| {
+                self.predictor
+                    .shipped_model(&scenario.file.map, &config.predictor)
+            })
+        };
         Ok(match self.predictor {
             PredictorKind::None => Box::new(NoPrediction),
             PredictorKind::Cvm => Box::new(ConstantVelocity),
@@ -102,12 +109,8 @@ impl AgentSpec {
                 Box::new(NoisyConstantVelocity::from_config(&config.predictor, seed))
             }
             PredictorKind::Enll | PredictorKind::Nll | PredictorKind::Kld | PredictorKind::Bce => {
-                let path = self.model.clone().unwrap_or_else(|| {
-                    self.predictor
-                        .shipped_model(&scenario.file.map, &config.predictor)
-                });
                 Box::new(EnergyPredictor::load(
-                    &path,
+                    &path(),
                     &config.predictor,
                     config.timing.horizon_steps,
                     config.timing.tick_s.get(),
@@ -115,33 +118,21 @@ impl AgentSpec {
                     seed,
                 )?)
             }
-            PredictorKind::Wta => {
-                let path = self.model.clone().unwrap_or_else(|| {
-                    self.predictor
-                        .shipped_model(&scenario.file.map, &config.predictor)
-                });
-                Box::new(WtaPredictor::load(
-                    &path,
-                    &config.predictor,
-                    config.timing.horizon_steps,
-                    config.timing.tick_s.get(),
-                    scenario.map.geometry.clone(),
-                )?)
-            }
-            PredictorKind::Sgan => {
-                let path = self.model.clone().unwrap_or_else(|| {
-                    self.predictor
-                        .shipped_model(&scenario.file.map, &config.predictor)
-                });
-                Box::new(SganPredictor::load(
-                    &path,
-                    &config.predictor,
-                    config.timing.horizon_steps,
-                    config.timing.tick_s.get(),
-                    scenario.map.geometry.clone(),
-                    seed,
-                )?)
-            }
+            PredictorKind::Wta => Box::new(WtaPredictor::load(
+                &path(),
+                &config.predictor,
+                config.timing.horizon_steps,
+                config.timing.tick_s.get(),
+                scenario.map.geometry.clone(),
+            )?),
+            PredictorKind::Sgan => Box::new(SganPredictor::load(
+                &path(),
+                &config.predictor,
+                config.timing.horizon_steps,
+                config.timing.tick_s.get(),
+                scenario.map.geometry.clone(),
+                seed,
+            )?),
         })
     }
 

@@ -27,7 +27,8 @@ def git_commit() -> str:
         return "unknown"
 
 
-def export(model: UNet, spec: InputSpec, steps: int, onnx_path: Path, metadata: dict) -> None:
+def _export_crop_model(model: torch.nn.Module, spec: InputSpec, output_name: str, onnx_path: Path) -> None:
+    """ONNX export of a network that reads the U-Net's input crop, with a dynamic batch."""
     model = model.eval()
     dummy = torch.zeros(2, spec.channels, spec.crop_px, spec.crop_px)
     batch = torch.export.Dim("batch", min=1, max=1024)
@@ -36,19 +37,34 @@ def export(model: UNet, spec: InputSpec, steps: int, onnx_path: Path, metadata: 
         (dummy,),
         str(onnx_path),
         input_names=[INPUT_NAME],
-        output_names=[OUTPUT_NAME],
+        output_names=[output_name],
         opset_version=OPSET,
         dynamic_shapes={"x": {0: batch}},
         external_data=False,
         dynamo=True,
     )
-    meta = {
-        "schema": SCHEMA,
+
+
+def _crop_metadata(spec: InputSpec, steps: int) -> dict:
+    """The crop and history fields every crop model's metadata starts with, in this order."""
+    return {
         "crop_px": spec.crop_px,
         "resolution_m_px": spec.resolution,
         "history": spec.history,
         "horizon": steps,
-        "channels": [f"distance_p{i}" for i in range(spec.history)] + ["scene"],
+    }
+
+
+def _channels(spec: InputSpec) -> list[str]:
+    return [f"distance_p{i}" for i in range(spec.history)] + ["scene"]
+
+
+def export(model: UNet, spec: InputSpec, steps: int, onnx_path: Path, metadata: dict) -> None:
+    _export_crop_model(model, spec, OUTPUT_NAME, onnx_path)
+    meta = {
+        "schema": SCHEMA,
+        **_crop_metadata(spec, steps),
+        "channels": _channels(spec),
         "input_name": INPUT_NAME,
         "output_name": OUTPUT_NAME,
         "opset": OPSET,
@@ -66,28 +82,12 @@ def export_hypotheses(model: torch.nn.Module, spec: InputSpec, steps: int, hypot
                       metadata: dict) -> None:
     """A multi-hypothesis predictor (MPC-WTA's): the U-Net's input crop in, `hypotheses`
     world-metre offsets from the current position per step out (batch × steps × M × 2)."""
-    model = model.eval()
-    dummy = torch.zeros(2, spec.channels, spec.crop_px, spec.crop_px)
-    batch = torch.export.Dim("batch", min=1, max=1024)
-    torch.onnx.export(
-        model,
-        (dummy,),
-        str(onnx_path),
-        input_names=[INPUT_NAME],
-        output_names=[HYPOTHESES_OUTPUT],
-        opset_version=OPSET,
-        dynamic_shapes={"x": {0: batch}},
-        external_data=False,
-        dynamo=True,
-    )
+    _export_crop_model(model, spec, HYPOTHESES_OUTPUT, onnx_path)
     meta = {
         "schema": HYPOTHESES_SCHEMA,
-        "crop_px": spec.crop_px,
-        "resolution_m_px": spec.resolution,
-        "history": spec.history,
-        "horizon": steps,
+        **_crop_metadata(spec, steps),
         "hypotheses": hypotheses,
-        "channels": [f"distance_p{i}" for i in range(spec.history)] + ["scene"],
+        "channels": _channels(spec),
         "input_name": INPUT_NAME,
         "output_name": HYPOTHESES_OUTPUT,
         "output_units": "m, offset (east, north) from the current position",
