@@ -2,10 +2,9 @@
 //! recorded in-process from one S2 episode at start-up.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use fonav_benches::panoc::{self, PanocSettings};
 use fonav_benches::record::{record, subsample};
 use fonav_harness::ConfigLayers;
-use fonav_mpc::{Mpc, MpcParams};
+use fonav_mpc::{Mpc, MpcParams, PanocSettings};
 use fonav_sim::Scenario;
 use std::hint::black_box;
 
@@ -30,7 +29,7 @@ fn bench(c: &mut Criterion) {
     g.bench_function("panoc_open", |b| {
         b.iter(|| {
             for i in &inst {
-                black_box(panoc::solve(&p, black_box(i), &settings));
+                black_box(black_box(i).solve_panoc(&p, &settings));
             }
         })
     });

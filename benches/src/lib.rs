@@ -2,22 +2,17 @@
 //! solver) on the same problems, recorded from real S1–S3 episodes.
 //!
 //! - [`record`]: run episodes with recording controllers; instances as JSON lines.
-//! - [`gradient`]: the tick cost, its rate and hard-constraint mappings and adjoint gradients.
-//! - [`panoc`]: the OpEn solve (PANOC inside the ALM/penalty loop, opengen's defaults).
 //! - [`report`]: time distributions, cost gaps, outcome counts.
 //! - [`scaling`]: how a tick's cost grows with people and robots (tables, PNG).
 
 #![deny(missing_docs)]
 
-pub mod gradient;
-pub mod panoc;
 pub mod record;
 pub mod report;
 pub mod scaling;
 
-use fonav_mpc::{Instance, Mpc, MpcParams};
+use fonav_mpc::{Instance, Mpc, MpcParams, PanocSettings};
 use fonav_shared_types::thread_cpu_ns;
-use panoc::PanocSettings;
 use report::Row;
 use std::time::Instant;
 
@@ -60,7 +55,7 @@ pub fn compare(
             scp_t.push(t0.elapsed().as_secs_f64() * 1e3);
             let c1 = thread_cpu_ns();
             scp_c.push((c1 - c0) as f64 * 1e-6);
-            let pan = panoc::solve(p, inst, settings);
+            let pan = inst.solve_panoc(p, settings);
             pan_t.push(pan.time.as_secs_f64() * 1e3);
             pan_c.push((thread_cpu_ns() - c1) as f64 * 1e-6);
             last = Some((scp, pan));
@@ -75,9 +70,9 @@ pub fn compare(
             panoc_ms,
             scp_cpu_ms,
             panoc_cpu_ms,
-            scp_merit: panoc::merit_of(p, inst, &scp.u),
-            panoc_merit: panoc::merit_of(p, inst, &pan.u),
-            warm_merit: panoc::merit_of(p, inst, &warm),
+            scp_merit: inst.merit(p, &scp.u),
+            panoc_merit: inst.merit(p, &pan.u),
+            warm_merit: inst.merit(p, &warm),
             scp_outcome: scp.outcome,
             scp_qps: scp.qps,
             scp_builds: scp.builds,

@@ -1,7 +1,7 @@
 //! Per-instance results of both solvers and their summary: time distributions, cost gaps and
 //! outcome counts, as a printed table and as `summary.json`.
 
-use crate::panoc::PanocExit;
+use fonav_mpc::PanocExit;
 use fonav_shared_types::Outcome;
 use serde::Serialize;
 use std::collections::BTreeMap;

@@ -55,7 +55,7 @@ use std::path::Path;
 pub use error::Error;
 pub use layers::describe_toml_error;
 pub use schema::{
-    CgfConfig, CgfGrouping, Config, CovarianceModel, Deadlines, EvalConfig, MpcConfig,
+    CgfConfig, CgfGrouping, Config, CovarianceModel, Deadlines, EvalConfig, MpcConfig, MpcSolver,
     PedestrianModel, PedestrianSpec, PredictorConfig, PredictorInput, PredictorNetwork, RobotSpec,
     Ros2Config, SafetyConfig, SocialForceParams, TebConfig, Timing,
 };

@@ -10,7 +10,7 @@ mod perception;
 mod ros2;
 mod teb;
 
-pub use mpc::MpcConfig;
+pub use mpc::{MpcConfig, MpcSolver};
 pub use ros2::Ros2Config;
 pub use teb::TebConfig;
 

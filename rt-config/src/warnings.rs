@@ -1,7 +1,7 @@
 //! Keys whose value has no effect under the rest of the configuration: allowed, but warned
 //! about, so that a user who switches one on learns why nothing changes.
 
-use crate::{Config, PredictorNetwork};
+use crate::{Config, MpcSolver, PredictorNetwork};
 
 /// A key that is set (switched on) but has no effect, and why.
 ///
@@ -34,6 +34,9 @@ impl std::fmt::Display for ConfigWarning {
 /// robot off, so the MPC uses them only with those on.
 const NEEDS_STATIC: &str = "it acts only with mpc.static_constraints = true";
 
+/// The SCP loop's own settings.
+const ONLY_SCP: &str = "it acts only with mpc.solver = \"scp-clarabel\"";
+
 impl Config {
     /// The keys switched on that have no effect under the other keys, in schema order; empty
     /// for every built-in preset.
@@ -62,6 +65,23 @@ impl Config {
         let keep_aside = m.keep_aside_m.get();
         if keep_aside > 0.0 && m.keep_aside_in_effect_m() == 0.0 {
             warn("mpc.keep_aside_m", keep_aside.to_string(), NEEDS_STATIC);
+        }
+        if m.solver == MpcSolver::Panoc {
+            let scp = Config::default_config().mpc;
+            if m.max_sqp_iterations != scp.max_sqp_iterations {
+                warn(
+                    "mpc.max_sqp_iterations",
+                    m.max_sqp_iterations.to_string(),
+                    ONLY_SCP,
+                );
+            }
+            if m.solver_tolerance != scp.solver_tolerance {
+                warn(
+                    "mpc.solver_tolerance",
+                    m.solver_tolerance.to_string(),
+                    ONLY_SCP,
+                );
+            }
         }
         if m.q_sweep > 0.0 && m.q_sweep_in_effect() == 0.0 {
             warn("mpc.q_sweep", m.q_sweep.to_string(), NEEDS_STATIC);
@@ -122,6 +142,29 @@ mod tests {
         assert_eq!((w[1].key, w[1].value.as_str()), ("mpc.keep_aside_m", "0.6"));
         assert_eq!(w[1].reason, NEEDS_STATIC);
         assert_eq!(w[2].key, "mpc.keep_aside_meeting");
+    }
+
+    #[test]
+    fn the_scp_settings_warn_under_panoc_only_when_changed() {
+        // Under PANOC, QPs and Clarabel's tolerance do not exist; the defaults stay silent.
+        assert_eq!(config(&[("mpc.solver", "panoc")]).warnings(), []);
+        let w = config(&[
+            ("mpc.solver", "panoc"),
+            ("mpc.max_sqp_iterations", "5"),
+            ("mpc.solver_tolerance", "1e-5"),
+        ])
+        .warnings();
+        let keys: Vec<_> = w.iter().map(|w| (w.key, w.value.as_str())).collect();
+        assert_eq!(
+            keys,
+            [
+                ("mpc.max_sqp_iterations", "5"),
+                ("mpc.solver_tolerance", "0.00001")
+            ]
+        );
+        assert!(w.iter().all(|w| w.reason == ONLY_SCP));
+        let scp = [("mpc.max_sqp_iterations", "5")];
+        assert_eq!(config(&scp).warnings(), []);
     }
 
     #[test]

@@ -58,6 +58,9 @@ pub enum GeometryError {
     },
 }
 
+/// Points this close outside an edge count as on it (rounding of the edge normals), m.
+const ON_EDGE_M: f64 = 1e-12;
+
 /// A convex polygon in world metres (counter-clockwise once built).
 #[derive(Debug, Clone)]
 pub struct Polygon {
@@ -121,9 +124,15 @@ impl Polygon {
         }
     }
 
-    /// True when `p` lies inside or on the polygon.
+    /// True when `p` lies inside or on the polygon: behind every edge's outward normal (parry's
+    /// `contains_point` runs GJK, and the MPC's costs ask this for every step and polygon).
     pub fn contains(&self, p: DVec2) -> bool {
-        self.shape.contains_point(&Pose::IDENTITY, p)
+        let v = self.shape.points();
+        self.shape
+            .normals()
+            .iter()
+            .zip(v)
+            .all(|(n, a)| n.dot(p - *a) <= ON_EDGE_M)
     }
 
     /// Euclidean distance from `p` to the polygon; 0 inside.
@@ -286,6 +295,33 @@ mod tests {
         assert!((s.distance(DVec2::new(4.0, 5.0)) - 5.0).abs() < 1e-12);
         assert_eq!(s.distance(DVec2::new(0.5, 0.5)), 0.0);
         assert!((s.signed_distance(DVec2::new(0.5, 0.25)) + 0.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn containment_agrees_with_parry_inside_outside_and_on_the_boundary() {
+        // A hexagon of radius 1 about (2, −1), turned 0.3 rad; a 41 × 41 grid over ±1.5 m
+        // (points off the boundary decide alike) and each vertex and edge midpoint (on it).
+        let hex: Vec<DVec2> = (0..6)
+            .map(|i| {
+                let a = 0.3 + i as f64 * std::f64::consts::FRAC_PI_3;
+                DVec2::new(2.0 + a.cos(), -1.0 + a.sin())
+            })
+            .collect();
+        let poly = Polygon::new(&hex).unwrap();
+        let mut inside = 0;
+        for i in 0..41 {
+            for j in 0..41 {
+                let p = DVec2::new(0.5 + 0.075 * i as f64, -2.5 + 0.075 * j as f64);
+                let parry = poly.shape.contains_point(&Pose::IDENTITY, p);
+                assert_eq!(poly.contains(p), parry, "{p}");
+                inside += usize::from(parry);
+            }
+        }
+        // Area 2.6 m² of the 9.2 m² grid's 1681 points: about 470 inside.
+        assert!((400..550).contains(&inside), "{inside}");
+        for (a, b) in hex.iter().zip(hex.iter().cycle().skip(1)) {
+            assert!(poly.contains(*a) && poly.contains((*a + *b) / 2.0));
+        }
     }
 
     #[test]

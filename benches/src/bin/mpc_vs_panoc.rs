@@ -2,11 +2,11 @@
 //! Clarabel and with OpEn's PANOC, and reports time per tick and cost gaps.
 
 use clap::Parser;
-use fonav_benches::panoc::PanocSettings;
 use fonav_benches::record::{read_jsonl, record, subsample, write_jsonl};
 use fonav_benches::report::{Row, Summary, table};
 use fonav_benches::{Error, compare};
 use fonav_harness::ConfigLayers;
+use fonav_mpc::PanocSettings;
 use fonav_mpc::{Instance, MpcParams};
 use fonav_sim::Scenario;
 use std::io::Write;

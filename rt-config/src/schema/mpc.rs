@@ -3,6 +3,26 @@
 use fonav_shared_types::units::{Metres, Seconds};
 use serde::{Deserialize, Serialize};
 
+/// The solver of the MPC's tick problem (`mpc.solver`).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum MpcSolver {
+    /// Sequential convex programming, each QP on Clarabel (`"scp-clarabel"`).
+    ScpClarabel,
+    /// OpEn's PANOC inside its penalty loop on the true cost, the authors' solver (`"panoc"`).
+    Panoc,
+}
+
+impl MpcSolver {
+    /// The name as written in the configuration.
+    pub fn name(self) -> &'static str {
+        match self {
+            MpcSolver::ScpClarabel => "scp-clarabel",
+            MpcSolver::Panoc => "panoc",
+        }
+    }
+}
+
 /// `[mpc]`: weights, constraints and solver settings of the MPC.
 ///
 /// All weights (`q_*`, `beta`) are dimensionless, finite and >= 0.
@@ -58,9 +78,11 @@ pub struct MpcConfig {
     pub max_static_obstacles: usize,
     /// Solve deadline in seconds, (0, 1].
     pub deadline_s: Seconds,
-    /// Most SQP iterations per solve, 1..=50.
+    /// The tick's solver: SCP on Clarabel or OpEn's PANOC on the same cost.
+    pub solver: MpcSolver,
+    /// Most SQP iterations per solve, 1..=50 (`scp-clarabel` only).
     pub max_sqp_iterations: usize,
-    /// Convergence tolerance of the solver (dimensionless), (0, 1e-2].
+    /// Convergence tolerance of Clarabel (dimensionless), (0, 1e-2] (`scp-clarabel` only).
     pub solver_tolerance: f64,
     /// SQP trust-region radius in metres, (0, 10].
     pub trust_region_m: Metres,

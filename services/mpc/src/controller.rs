@@ -12,7 +12,7 @@ use crate::params::MpcParams;
 use crate::parked::ParkedFleet;
 use crate::problem::{Fleet, TickProblem};
 use crate::reference::LocalReference;
-use crate::scp::{Workspace, clamp_inputs, scp};
+use crate::scp::{Workspace, clamp_inputs, scp, solve};
 use fonav_shared_types::reference::Progress;
 use fonav_shared_types::{
     Command, ControlOutput, Controller, Observation, Outcome, Plan, Polygon, Pose, ReferenceSample,
@@ -439,7 +439,7 @@ impl Mpc {
         if let Some(rec) = &self.recorder {
             record(rec, self.robot_id, obs, &tp, &self.warm, had_previous);
         }
-        let mut outcome = scp(
+        let mut outcome = solve(
             &self.p,
             &tp,
             deadline,
@@ -452,7 +452,7 @@ impl Mpc {
         if had_previous && obs.last_command.v.abs() < RESEED_SPEED {
             let f = &mut self.fresh;
             tp.local.steer_along(tp.s0, tp.last, &self.p, &mut f.warm);
-            let o = scp(&self.p, &tp, deadline, false, &mut f.warm, &mut f.work);
+            let o = solve(&self.p, &tp, deadline, false, &mut f.warm, &mut f.work);
             if o != Outcome::Brake
                 && (outcome == Outcome::Brake || f.work.best_merit < self.work.best_merit)
             {

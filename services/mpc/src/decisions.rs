@@ -9,7 +9,7 @@ use crate::neighbours::{Lean, Neighbours, Walker};
 use crate::params::MpcParams;
 use crate::problem::TickProblem;
 use crate::reference::LocalReference;
-use crate::scp::{Workspace, scp};
+use crate::scp::{Workspace, solve};
 use fonav_shared_types::{Command, Outcome, StaticMap};
 use glam::DVec2;
 use std::time::Instant;
@@ -120,7 +120,7 @@ pub(crate) struct Job<'a> {
 /// Solves every job from its warm start, split over `threads` threads (the calling one too).
 pub(crate) fn solve_all(p: &MpcParams, jobs: Vec<Job<'_>>, deadline: Instant, threads: usize) {
     let solve = |j: Job<'_>| {
-        *j.outcome = Some(scp(p, &j.tp, deadline, j.had_previous, j.warm, j.work));
+        *j.outcome = Some(solve(p, &j.tp, deadline, j.had_previous, j.warm, j.work));
     };
     let per = jobs.len().div_ceil(threads.max(1)).max(1);
     let mut groups: Vec<Vec<Job<'_>>> = Vec::new();

@@ -52,6 +52,14 @@ impl Instance {
         self.with_problem(|tp| merit(p, tp, u, &xs))
     }
 
+    /// Solves the instance with PANOC from its warm start (`mpc.solver = "panoc"`'s solve, with
+    /// the settings `s` and the deadline `mpc.deadline_s` from now).
+    pub fn solve_panoc(&self, p: &MpcParams, s: &crate::PanocSettings) -> crate::PanocSolution {
+        let deadline =
+            std::time::Instant::now() + std::time::Duration::from_secs_f64(p.cfg.deadline_s.get());
+        self.with_problem(|tp| crate::panoc::solve(p, tp, &self.warm, s, deadline))
+    }
+
     /// Runs `f` on the instance viewed as the borrowed problem the solvers take.
     pub(crate) fn with_problem<R>(&self, f: impl FnOnce(&TickProblem<'_>) -> R) -> R {
         // The polygons were valid when recorded; a hand-edited bad one is skipped, not fatal.

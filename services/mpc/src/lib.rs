@@ -5,10 +5,13 @@
 //! one problem per [`Decision`] (go, pass right, pass left, yield; `mpc.decisions`) and lets
 //! crossing walkers go first (`mpc.gap_acceptance`).
 //!
+//! The tick's solver is `mpc.solver`: SCP on Clarabel, or OpEn's PANOC in its penalty loop on
+//! the same cost (the authors' solver).
+//!
 //! The crate's surface is [`Mpc`] (the `Controller`) built from [`MpcParams`], and the recorded
-//! [`Instance`]s that benchmarks re-solve; the rest is exported for the benchmarks' second
-//! solver (PANOC on the same cost): the roll-out and its Jacobians, the input clamp, the
-//! obstacle half-planes and the prices of the hard constraints.
+//! [`Instance`]s that benchmarks re-solve with either solver; the rest is exported for the
+//! benchmarks: the roll-out and its Jacobians, the input clamp, the obstacle half-planes and the
+//! prices of the hard constraints.
 
 #![deny(missing_docs)]
 
@@ -25,6 +28,7 @@ mod instance;
 mod lane;
 mod neighbours;
 mod obstacles;
+mod panoc;
 mod params;
 mod parked;
 mod passing;
@@ -44,6 +48,7 @@ pub use instance::{Instance, Recorder};
 pub use lane::LaneParams;
 pub use neighbours::{Lean, Neighbours, Walker};
 pub use obstacles::{HalfPlane, ellipse as ellipse_half_plane, polygon as polygon_half_plane};
+pub use panoc::{PanocExit, PanocSettings, PanocSolution};
 pub use params::MpcParams;
 pub use reference::LocalReference;
 pub use scp::clamp_inputs;

@@ -8,6 +8,7 @@ use crate::problem::{Layout, TickProblem, build_qp};
 use crate::qp::Qp;
 use crate::slots::Slots;
 use clarabel::solver::SolverStatus;
+use fonav_rt_config::MpcSolver;
 use fonav_shared_types::{Command, Outcome, Pose};
 use std::time::{Duration, Instant};
 
@@ -38,6 +39,31 @@ pub struct Workspace {
 }
 
 impl Workspace {
+    /// Starts a solve from the (clamped) warm start `u`: it is the best iterate so far.
+    pub(crate) fn keep_warm(&mut self, p: &MpcParams, tp: &TickProblem<'_>, u: &[Command]) {
+        self.qps = 0;
+        self.builds = 0;
+        rollout(tp.s0, u, p.ts, &mut self.xbar);
+        self.best_merit = merit(p, tp, u, &self.xbar);
+        self.best_u.clear();
+        self.best_u.extend_from_slice(u);
+        self.best_x.clone_from(&self.xbar);
+    }
+
+    /// Keeps `u` as the best iterate if its merit is no worse; whether it was kept.
+    pub(crate) fn offer(&mut self, p: &MpcParams, tp: &TickProblem<'_>, u: &[Command]) -> bool {
+        rollout(tp.s0, u, p.ts, &mut self.trial_x);
+        let m = merit(p, tp, u, &self.trial_x);
+        if m > self.best_merit {
+            return false;
+        }
+        self.best_merit = m;
+        self.best_u.clear();
+        self.best_u.extend_from_slice(u);
+        self.best_x.clone_from(&self.trial_x);
+        true
+    }
+
     /// Clarabel solvers built and QPs solved so far.
     pub fn qp_counts(&self) -> (usize, usize) {
         (self.qp.builds(), self.qp.solves())
@@ -50,6 +76,21 @@ pub fn clamp_inputs(p: &MpcParams, last: Command, u: &mut [Command]) {
     for c in u.iter_mut() {
         *c = p.limits.clamp(*c, prev, p.ts);
         prev = *c;
+    }
+}
+
+/// Solves the tick with the configured `mpc.solver` (see [`scp`] and [`crate::panoc`]).
+pub(crate) fn solve(
+    p: &MpcParams,
+    tp: &TickProblem<'_>,
+    deadline: Instant,
+    had_previous: bool,
+    ubar: &mut [Command],
+    w: &mut Workspace,
+) -> Outcome {
+    match p.cfg.solver {
+        MpcSolver::ScpClarabel => scp(p, tp, deadline, had_previous, ubar, w),
+        MpcSolver::Panoc => crate::panoc::panoc(p, tp, deadline, had_previous, ubar, w),
     }
 }
 
@@ -68,11 +109,7 @@ pub fn scp(
     let built = w.qp.builds();
     w.slots.new_tick(p.n, p.n_crit);
     clamp_inputs(p, tp.last, ubar);
-    rollout(tp.s0, ubar, p.ts, &mut w.xbar);
-    w.best_merit = merit(p, tp, ubar, &w.xbar);
-    w.best_u.clear();
-    w.best_u.extend_from_slice(ubar);
-    w.best_x.clone_from(&w.xbar);
+    w.keep_warm(p, tp, ubar);
     let (mut from_qp, mut converged, mut out_of_time) = (false, false, false);
     let layout = Layout::new(p.n);
     for _ in 0..p.cfg.max_sqp_iterations {

@@ -2,7 +2,9 @@
 //! hand-built instances of the long-term geometry: a robot driving down an aisle towards
 //! someone walking up it.
 
-use fonav_mpc::{Instance, LocalReference, Mpc, MpcParams, Neighbours, Walker};
+use fonav_mpc::{
+    Instance, LocalReference, Mpc, MpcParams, Neighbours, PanocExit, PanocSettings, Walker,
+};
 use fonav_rt_config::Config;
 use fonav_shared_types::{Command, Ellipse, ObstacleForecast, Pose};
 use glam::DVec2;
@@ -56,7 +58,7 @@ fn head_on(p: &MpcParams, person: DVec2, velocity: DVec2, parked: Vec<DVec2>) ->
                 velocity,
             }],
             parked,
-            lean: Default::default(),
+            ..Default::default()
         },
     }
 }
@@ -133,6 +135,41 @@ fn a_parked_robot_is_not_driven_into() {
     let closest = plan(&p, &inst)
         .iter()
         .map(|q| q.distance(DVec2::new(3.4, 0.0)))
+        .fold(f64::INFINITY, f64::min);
+    assert!(closest >= p.parked_distance - 0.05, "{closest:.3}");
+}
+
+#[test]
+fn panoc_holds_the_plan_off_walkers_and_parked_robots_too() {
+    // mpc.solver = "panoc" solves the same cost: the walker of the first test (its
+    // constant-velocity discs over N_crit) and a robot parked 3.4 m ahead, both kept off.
+    let p = params(true);
+    let w = Walker {
+        position: DVec2::new(2.6, 0.0),
+        velocity: DVec2::new(-1.5, 0.0),
+    };
+    let inst = head_on(&p, w.position, w.velocity, Vec::new());
+    let sol = inst.solve_panoc(&p, &PanocSettings::default());
+    assert_ne!(sol.exit, PanocExit::Error);
+    let mut xs = Vec::new();
+    fonav_mpc::rollout(inst.s0, &sol.u, p.ts, &mut xs);
+    let plan: Vec<DVec2> = xs[1..].iter().map(|s| s.position()).collect();
+    let touching = p.person_radius + p.extra_hard;
+    let kept = closest_over_crit(&p, &plan, &w);
+    assert!(kept >= touching - 0.05, "{kept:.3} of {touching} m");
+    let mut parked = head_on(
+        &p,
+        DVec2::new(30.0, 5.0),
+        DVec2::ZERO,
+        vec![DVec2::new(3.4, 0.0)],
+    );
+    parked.forecast.slots[0].clear();
+    parked.neighbours.walkers.clear();
+    let sol = parked.solve_panoc(&p, &PanocSettings::default());
+    fonav_mpc::rollout(parked.s0, &sol.u, p.ts, &mut xs);
+    let closest = xs
+        .iter()
+        .map(|q| q.position().distance(DVec2::new(3.4, 0.0)))
         .fold(f64::INFINITY, f64::min);
     assert!(closest >= p.parked_distance - 0.05, "{closest:.3}");
 }

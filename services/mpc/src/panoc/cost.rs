@@ -3,14 +3,17 @@
 //! penalty-method mapping F2(u) = max(0, −gap), all with hand-written adjoint gradients.
 //!
 //! f(u) + Σ_j w_j·(F2_j + F2_j²) ([`TickCost::hard_prices`]) is exactly the MPC's merit
-//! ([`Instance::merit`], checked in the tests): merit's hinge has a linear part, which is not
+//! ([`crate::cost::merit`], checked in the tests): merit's hinge has a linear part, which is not
 //! smooth, so PANOC sees the squared violations through OpEn's penalty c/2·‖F2‖² instead, and
 //! the result is priced with `merit`.
 
-use fonav_mpc::{
-    HARD_PRICE, Instance, MpcParams, STATIC_PRICE, ellipse_half_plane, fleet_at, jacobians,
-    polygon_half_plane,
-};
+use crate::constraints::{fleet_at, hard_discs};
+use crate::cost::alpha;
+use crate::dynamics::{jacobians, rollout};
+use crate::obstacles::{ellipse as ellipse_half_plane, polygon as polygon_half_plane};
+use crate::params::MpcParams;
+use crate::problem::TickProblem;
+use crate::sweep::{self, Sweep};
 use fonav_shared_types::geometry::closest_on_segment;
 use fonav_shared_types::kinematics::wrap_angle_diff;
 use fonav_shared_types::{Command, Ellipse, Polygon, Pose};
@@ -27,11 +30,14 @@ enum Hard {
     Polygon(usize),
     /// Another robot's planned position: distance minus the critical distance.
     Fleet(DVec2),
+    /// A walker's constant-velocity position over N_crit, or a parked robot: distance minus
+    /// the radius ([`hard_discs`]).
+    Disc(DVec2, f64),
 }
 
 /// One tick's problem, prepared once so that cost and gradient calls only loop.
 #[derive(Debug)]
-pub struct TickCost {
+pub(crate) struct TickCost {
     p: MpcParams,
     s0: Pose,
     last: Command,
@@ -45,6 +51,8 @@ pub struct TickCost {
     /// Per step k: hard constraints, in F2 order.
     hard: Vec<Vec<Hard>>,
     statics: Vec<Polygon>,
+    /// The walkers' paths the plan's end keeps off (`mpc.q_sweep`).
+    sweeps: Vec<Sweep>,
     n2: usize,
     scratch: RefCell<Scratch>,
 }
@@ -60,30 +68,18 @@ struct Scratch {
 }
 
 impl TickCost {
-    /// The problem of a recorded instance under parameters `p`.
-    pub fn new(p: &MpcParams, inst: &Instance) -> Self {
+    /// The problem `tp` under parameters `p`.
+    pub fn new(p: &MpcParams, tp: &TickProblem<'_>) -> Self {
         let n = p.n;
-        let statics: Vec<Polygon> = inst
-            .statics
-            .iter()
-            .filter_map(|v| {
-                Polygon::new(&v.iter().map(|q| DVec2::from(*q)).collect::<Vec<_>>()).ok()
-            })
-            .collect();
-        let alpha = |e: &Ellipse| {
-            if p.cfg.use_mode_weights {
-                e.weight
-            } else {
-                1.0
-            }
-        };
-        let now = inst.forecast.slots.first();
+        let statics = tp.statics.to_vec();
+        let alpha = |e: &Ellipse| alpha(p, e);
+        let now = tp.forecast.slots.first();
         let (mut soft, mut fleet_soft, mut hard) = (Vec::new(), Vec::new(), Vec::new());
         for k in 0..n {
             let kk = k + 1;
             let beta = p.cfg.beta.get(k).copied().unwrap_or(0.0);
             let mut s: Vec<(Ellipse, f64)> = Vec::new();
-            if let Some(slot) = inst.forecast.slots.get(kk) {
+            if let Some(slot) = tp.forecast.slots.get(kk) {
                 s.extend(slot.iter().map(|e| (*e, beta * alpha(e))));
             }
             let mut h = Vec::new();
@@ -93,12 +89,9 @@ impl TickCost {
                 s.extend(now.iter().map(|e| (*e, p.cfg.q_crit_dyn * alpha(e))));
                 h.extend(now.iter().map(|e| Hard::Ellipse(*e)));
             }
+            h.extend(hard_discs(p, tp, kk).map(|(c, r)| Hard::Disc(c, r)));
             h.extend((0..statics.len()).map(Hard::Polygon));
-            let at: Vec<DVec2> = inst
-                .fleet
-                .iter()
-                .filter_map(|pl| fleet_at(pl, kk))
-                .collect();
+            let at: Vec<DVec2> = tp.fleet.iter().filter_map(|pl| fleet_at(pl, kk)).collect();
             if kk <= p.n_crit {
                 h.extend(at.iter().map(|c| Hard::Fleet(*c)));
             }
@@ -109,15 +102,16 @@ impl TickCost {
         let n2 = hard.iter().map(Vec::len).sum();
         Self {
             p: p.clone(),
-            s0: inst.s0,
-            last: inst.last,
-            points: inst.local.points.clone(),
-            final_heading: inst.local.final_heading,
-            v_ref: inst.local.v_ref,
+            s0: tp.s0,
+            last: tp.last,
+            points: tp.local.points.clone(),
+            final_heading: tp.local.final_heading,
+            v_ref: tp.local.v_ref,
             soft,
             fleet_soft,
             hard,
             statics,
+            sweeps: sweep::sweeps(p, &tp.neighbours.walkers).collect(),
             n2,
             scratch: RefCell::new(Scratch::default()),
         }
@@ -188,18 +182,20 @@ impl TickCost {
         }
     }
 
+    #[cfg(test)]
     /// Σ_j w_j·(F2_j + F2_j²) of the violations `f2` (as [`TickCost::f2`] writes them): the
     /// exact penalties merit adds to f(u), the fleet's critical distance at `mpc.q_fleet_crit`,
-    /// walls at [`STATIC_PRICE`], people at [`HARD_PRICE`].
+    /// walls at `STATIC_PRICE`, people at `HARD_PRICE`.
     pub fn hard_prices(&self, f2: &[f64]) -> f64 {
         let weights = self.hard.iter().flatten().map(|h| match h {
             Hard::Fleet(_) => self.p.cfg.q_fleet_crit,
-            Hard::Ellipse(_) => HARD_PRICE,
-            Hard::Polygon(_) => STATIC_PRICE,
+            Hard::Ellipse(_) | Hard::Disc(..) => crate::cost::HARD_PRICE,
+            Hard::Polygon(_) => crate::cost::STATIC_PRICE,
         });
         weights.zip(f2).map(|(w, v)| w * (v + v * v)).sum()
     }
 
+    #[cfg(test)]
     /// The smooth cost f(u): `merit` without its hard-constraint prices.
     pub fn cost(&self, u: &[f64]) -> f64 {
         self.psi(u, &[], None)
@@ -279,11 +275,15 @@ impl TickCost {
             };
             let (v, w) = (u[2 * k], u[2 * k + 1]);
             let (av, aw) = ((v - pv) / ts, (w - pw) / ts);
+            let back = v.min(0.0);
             j += p.cfg.q_vel * (v - self.v_ref).powi(2)
+                + p.cfg.q_reverse * back * back
                 + p.cfg.q_acc_lin * av * av
                 + p.cfg.q_acc_ang * aw * aw;
             if let Some(g) = grad.as_deref_mut() {
-                g[2 * k] += 2.0 * p.cfg.q_vel * (v - self.v_ref) + 2.0 * p.cfg.q_acc_lin * av / ts;
+                g[2 * k] += 2.0 * p.cfg.q_vel * (v - self.v_ref)
+                    + 2.0 * p.cfg.q_reverse * back
+                    + 2.0 * p.cfg.q_acc_lin * av / ts;
                 g[2 * k + 1] += 2.0 * p.cfg.q_acc_ang * aw / ts;
                 if k > 0 {
                     g[2 * k - 2] -= 2.0 * p.cfg.q_acc_lin * av / ts;
@@ -299,8 +299,21 @@ impl TickCost {
         let dn = xn.position() - goal;
         let eh = wrap_angle_diff(self.final_heading - xn.theta);
         j += p.cfg.q_terminal_pos * dn.length_squared() + p.cfg.q_terminal_heading * eh * eh;
+        // The plan's end off the walkers' paths: q_sweep·(r − dist)²₊.
+        let mut g_sweep = DVec2::ZERO;
+        for s in &self.sweeps {
+            let (dist, dir) = distance(
+                xn.position(),
+                closest_on_segment(xn.position(), s.from, s.to),
+            );
+            let v = s.r - dist;
+            if v > 0.0 {
+                j += p.q_sweep * v * v;
+                g_sweep -= 2.0 * p.q_sweep * v * dir;
+            }
+        }
         let Some(g) = grad else { return j };
-        gq[n] += 2.0 * p.cfg.q_terminal_pos * dn;
+        gq[n] += 2.0 * p.cfg.q_terminal_pos * dn + g_sweep;
         // Adjoint: λ_N = ∂ψ/∂x_N, ∂ψ/∂u_k += B_kᵀ λ_{k+1}, λ_k = ∂ψ/∂x_k + A_kᵀ λ_{k+1}.
         let mut lam = [gq[n].x, gq[n].y, -2.0 * p.cfg.q_terminal_heading * eh];
         for k in (0..n).rev() {
@@ -359,10 +372,12 @@ impl TickCost {
                 (hp.gap + self.p.static_relief, hp.n)
             }
             Hard::Fleet(c) => {
-                let r = q - *c;
-                let d = r.length();
-                let dir = if d > 0.0 { r / d } else { DVec2::ZERO };
+                let (d, dir) = distance(q, *c);
                 (d - self.p.cfg.fleet_crit_distance_m.get(), dir)
+            }
+            Hard::Disc(c, r) => {
+                let (d, dir) = distance(q, *c);
+                (d - r, dir)
             }
         }
     }
@@ -371,8 +386,15 @@ impl TickCost {
         sc.cmds.clear();
         sc.cmds
             .extend(u.chunks_exact(2).map(|c| Command::new(c[0], c[1])));
-        fonav_mpc::rollout(self.s0, &sc.cmds, self.p.ts, &mut sc.xs);
+        rollout(self.s0, &sc.cmds, self.p.ts, &mut sc.xs);
     }
+}
+
+/// |q − c| and the unit direction from c to q (0 where they coincide).
+fn distance(q: DVec2, c: DVec2) -> (f64, DVec2) {
+    let r = q - c;
+    let d = r.length();
+    (d, if d > 0.0 { r / d } else { DVec2::ZERO })
 }
 
 /// u as commands.

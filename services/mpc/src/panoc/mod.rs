@@ -1,11 +1,15 @@
-//! The same tick problem solved as the authors do (AUTHORS_IMPLEMENTATION §5): OpEn's PANOC
-//! inside its augmented-Lagrangian / penalty outer loop, u ∈ R^{2N} in a Rectangle, the rate
-//! limits as the ALM set (F1 ∈ C) and the hard obstacle/fleet constraints by the penalty method
-//! (F2 = 0, priced c/2·‖F2‖², c from 10, ×5 per outer iteration).
+//! `mpc.solver = "panoc"`: the tick problem solved as the authors do (AUTHORS_IMPLEMENTATION
+//! §5): OpEn's PANOC inside its augmented-Lagrangian / penalty outer loop, u ∈ R^{2N} in a
+//! Rectangle, the rate limits as the ALM set (F1 ∈ C) and the hard obstacle/fleet constraints
+//! by the penalty method (F2 = 0, priced c/2·‖F2‖², c from 10, ×5 per outer iteration).
 
-use crate::gradient::{TickCost, from_commands, to_commands};
-use fonav_mpc::{Instance, MpcParams, clamp_inputs};
-use fonav_shared_types::Command;
+mod cost;
+
+use crate::params::MpcParams;
+use crate::problem::TickProblem;
+use crate::scp::{Workspace, clamp_inputs};
+use cost::{TickCost, from_commands, to_commands};
+use fonav_shared_types::{Command, Outcome};
 use optimization_engine::FunctionCallResult;
 use optimization_engine::alm::{AlmCache, AlmOptimizer, AlmProblem};
 use optimization_engine::constraints::{BallInf, Rectangle};
@@ -90,14 +94,24 @@ pub struct PanocSolution {
     pub time: Duration,
 }
 
-/// Solves `inst` with OpEn from its warm start (clamped as SCP clamps it).
-pub fn solve(p: &MpcParams, inst: &Instance, s: &PanocSettings) -> PanocSolution {
+/// Time kept back from the deadline for rolling out and publishing the plan.
+const FINISH_RESERVE: Duration = Duration::from_micros(500);
+
+/// Solves `tp` with OpEn from the warm start `warm` (clamped as SCP clamps it), stopping at
+/// `deadline` (or earlier, at `s.max_duration`).
+pub(crate) fn solve(
+    p: &MpcParams,
+    tp: &TickProblem<'_>,
+    warm: &[Command],
+    s: &PanocSettings,
+    deadline: Instant,
+) -> PanocSolution {
     let t0 = Instant::now();
-    let tc = TickCost::new(p, inst);
+    let tc = TickCost::new(p, tp);
     let (nu, n1, n2) = (tc.nu(), tc.n1(), tc.n2());
-    let mut warm = inst.warm.clone();
+    let mut warm = warm.to_vec();
     warm.resize(p.n, warm.last().copied().unwrap_or_default());
-    clamp_inputs(p, inst.last, &mut warm);
+    clamp_inputs(p, tp.last, &mut warm);
     let mut u = from_commands(&warm);
     let (umin, umax) = tc.input_box();
     let (cmin, cmax) = tc.rate_box();
@@ -135,10 +149,8 @@ pub fn solve(p: &MpcParams, inst: &Instance, s: &PanocSettings) -> PanocSolution
     // A fresh cache per tick: AlmCache::reset keeps the penalty and multipliers of the last
     // solve, and n2 changes from tick to tick; building it costs microseconds and is timed.
     let mut cache = AlmCache::new(PANOCCache::new(nu, s.tolerance, s.lbfgs_memory), n1, n2);
-    let max_duration = s
-        .max_duration
-        .unwrap_or_else(|| Duration::from_secs_f64(p.cfg.deadline_s.get()))
-        .saturating_sub(t0.elapsed());
+    let left = deadline.saturating_duration_since(Instant::now() + FINISH_RESERVE);
+    let max_duration = s.max_duration.map_or(left, |m| m.min(left));
     let mut opt = AlmOptimizer::new(&mut cache, problem)
         .with_max_outer_iterations(s.max_outer)
         .with_max_inner_iterations(s.max_inner)
@@ -169,7 +181,7 @@ pub fn solve(p: &MpcParams, inst: &Instance, s: &PanocSettings) -> PanocSolution
     };
     // PANOC meets the rate limits only to δ; the robot gets them exactly, as SCP's inputs do.
     let mut cmds = to_commands(&u);
-    clamp_inputs(p, inst.last, &mut cmds);
+    clamp_inputs(p, tp.last, &mut cmds);
     PanocSolution {
         u: cmds,
         exit,
@@ -181,7 +193,31 @@ pub fn solve(p: &MpcParams, inst: &Instance, s: &PanocSettings) -> PanocSolution
     }
 }
 
-/// The MPC's merit of `u` on `inst` ([`Instance::merit`]): the one yardstick for both solvers.
-pub fn merit_of(p: &MpcParams, inst: &Instance, u: &[Command]) -> f64 {
-    inst.merit(p, u)
+/// The controller's PANOC solve, in SCP's terms: from the warm start `ubar`, the better of it
+/// and PANOC's inputs by the merit ends in `w.best_u` / `w.best_x`; the outcome as SCP's
+/// (solved, deadline, iteration limit; the shifted plan, or brake, where PANOC did not help).
+pub(crate) fn panoc(
+    p: &MpcParams,
+    tp: &TickProblem<'_>,
+    deadline: Instant,
+    had_previous: bool,
+    ubar: &mut [Command],
+    w: &mut Workspace,
+) -> Outcome {
+    clamp_inputs(p, tp.last, ubar);
+    w.keep_warm(p, tp, ubar);
+    let sol = solve(p, tp, ubar, &PanocSettings::default(), deadline);
+    ubar.copy_from_slice(&sol.u);
+    if sol.exit == PanocExit::Error || !w.offer(p, tp, &sol.u) {
+        return if had_previous {
+            Outcome::ShiftedPlan
+        } else {
+            Outcome::Brake
+        };
+    }
+    match sol.exit {
+        PanocExit::Converged => Outcome::Solved,
+        PanocExit::NotConvergedOutOfTime => Outcome::DeadlineBestIterate,
+        _ => Outcome::IterationLimit,
+    }
 }

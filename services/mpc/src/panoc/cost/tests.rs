@@ -1,9 +1,14 @@
 use super::*;
-use fonav_mpc::LocalReference;
+use crate::instance::Instance;
+use crate::neighbours::{Neighbours, Walker};
+use crate::reference::LocalReference;
 use fonav_shared_types::{ObstacleForecast, Plan, Pose};
 
+/// The defaults, with reversing priced and the sweep on so that every merit term is checked.
 fn params() -> MpcParams {
     let cfg = fonav_rt_config::Config::builder()
+        .set("mpc.q_reverse", "5")
+        .set("mpc.q_sweep", "100")
         .build()
         .expect("default config");
     MpcParams::from_config(&cfg)
@@ -19,7 +24,8 @@ fn ellipse(x: f64, y: f64, a: f64, b: f64, angle: f64, weight: f64) -> Ellipse {
 }
 
 /// Like a recorded tick, but with every kind of term active along the warm start: a person now
-/// inside the hard zone, predicted ellipses on the path, a polygon crossed, another robot close.
+/// inside the hard zone, predicted ellipses on the path, a polygon crossed, another robot close,
+/// a walker coming head-on (constant-velocity discs, sweep) and a parked robot beside the path.
 fn synthetic(p: &MpcParams) -> Instance {
     let n = p.n;
     let points = (0..=n)
@@ -63,8 +69,19 @@ fn synthetic(p: &MpcParams) -> Instance {
         fleet: vec![fleet],
         warm,
         had_previous: true,
-        neighbours: Default::default(),
+        neighbours: Neighbours {
+            walkers: vec![Walker {
+                position: DVec2::new(2.2, 0.1),
+                velocity: DVec2::new(-1.0, 0.05),
+            }],
+            parked: vec![DVec2::new(1.2, -0.6)],
+            ..Default::default()
+        },
     }
+}
+
+fn tick_cost(p: &MpcParams, inst: &Instance) -> TickCost {
+    inst.with_problem(|tp| TickCost::new(p, tp))
 }
 
 fn with_terminal(mut p: MpcParams) -> MpcParams {
@@ -78,9 +95,9 @@ fn with_terminal(mut p: MpcParams) -> MpcParams {
 fn smooth_cost_plus_prices_is_merit() {
     let p = with_terminal(params());
     let inst = synthetic(&p);
-    let tc = TickCost::new(&p, &inst);
+    let tc = tick_cost(&p, &inst);
     let mut f2 = vec![0.0; tc.n2()];
-    for scale in [1.0, 0.3, 0.0, 1.4] {
+    for scale in [1.0, 0.3, 0.0, 1.4, -0.4] {
         let cmds: Vec<Command> = inst
             .warm
             .iter()
@@ -144,7 +161,7 @@ fn check_gradient(tc: &TickCost, u: &[f64], xi: &[f64]) {
 fn adjoint_gradient_matches_central_differences() {
     let p = with_terminal(params());
     let inst = synthetic(&p);
-    let tc = TickCost::new(&p, &inst);
+    let tc = tick_cost(&p, &inst);
     let u = from_commands(&inst.warm);
     // The smooth cost alone, then OpEn's ψ with multipliers that push F1 out of C both ways.
     check_gradient(&tc, &u, &[]);
@@ -163,4 +180,12 @@ fn adjoint_gradient_matches_central_differences() {
         .map(|(i, x)| x * 0.7 + 0.05 * i as f64 % 0.3)
         .collect();
     check_gradient(&tc, &shifted, &[10.0; 1]);
+    // Creeping, the plan ends on the walker's path (the sweep); reversing, q_reverse acts.
+    for scale in [0.1, -0.5] {
+        let slow: Vec<f64> = u
+            .chunks_exact(2)
+            .flat_map(|c| [scale * c[0], c[1]])
+            .collect();
+        check_gradient(&tc, &slow, &[10.0; 1]);
+    }
 }
