@@ -60,6 +60,28 @@ pub struct Observation<'a> {
     pub people_age_s: f64,
 }
 
+/// The solver of an MPC's tick problem (`mpc.solver`).
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum MpcSolver {
+    /// Sequential convex programming, each QP on Clarabel (`"scp-clarabel"`).
+    ScpClarabel,
+    /// OpEn's PANOC inside its penalty loop on the true cost, the authors' solver (`"panoc"`).
+    Panoc,
+}
+
+impl MpcSolver {
+    /// The name as written in the configuration.
+    pub fn name(self) -> &'static str {
+        match self {
+            MpcSolver::ScpClarabel => "scp-clarabel",
+            MpcSolver::Panoc => "panoc",
+        }
+    }
+}
+
 /// How a tick's command was obtained: solved, or which fallback was taken.
 #[derive(
     Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,

@@ -3,25 +3,7 @@
 use fonav_shared_types::units::{Metres, Seconds};
 use serde::{Deserialize, Serialize};
 
-/// The solver of the MPC's tick problem (`mpc.solver`).
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum MpcSolver {
-    /// Sequential convex programming, each QP on Clarabel (`"scp-clarabel"`).
-    ScpClarabel,
-    /// OpEn's PANOC inside its penalty loop on the true cost, the authors' solver (`"panoc"`).
-    Panoc,
-}
-
-impl MpcSolver {
-    /// The name as written in the configuration.
-    pub fn name(self) -> &'static str {
-        match self {
-            MpcSolver::ScpClarabel => "scp-clarabel",
-            MpcSolver::Panoc => "panoc",
-        }
-    }
-}
+pub use fonav_shared_types::MpcSolver;
 
 /// `[mpc]`: weights, constraints and solver settings of the MPC.
 ///

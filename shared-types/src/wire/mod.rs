@@ -45,7 +45,7 @@ pub use probmaps::{
 };
 pub use robot::{
     CommandMsg, PlanMsg, RobotState, WirePose, intervention_code, intervention_from_code,
-    outcome_code, outcome_from_code,
+    outcome_code, outcome_from_code, solver_code, solver_from_code,
 };
 pub use route::{MAX_ROUTE_NODES, RouteMsg};
 pub use services::ServicePrefix;
@@ -56,7 +56,7 @@ use iceoryx2::prelude::ZeroCopySend;
 
 /// Version of the wire layout. Bump it whenever any message's fields, meaning or capacities
 /// change; receivers refuse messages whose [`Header::schema`] differs.
-pub const SCHEMA_VERSION: u32 = 5;
+pub const SCHEMA_VERSION: u32 = 6;
 
 /// Most people carried in one message (tracks, map stacks).
 pub const MAX_PEOPLE: usize = 16;

@@ -6,7 +6,7 @@
 
 use super::{Header, SLOTS, WireError, check_capacity, check_finite, decode_flag};
 use crate::domain::{Command, Plan, Pose};
-use crate::traits::{Intervention, Outcome};
+use crate::traits::{Intervention, MpcSolver, Outcome};
 use bytemuck::{Pod, Zeroable};
 use iceoryx2::prelude::ZeroCopySend;
 
@@ -258,6 +258,24 @@ pub const fn intervention_from_code(code: u32) -> Option<Intervention> {
     })
 }
 
+/// Wire code of the [`MpcSolver`] that computed a command. Codes are part of the schema:
+/// append, never renumber.
+pub const fn solver_code(solver: MpcSolver) -> u32 {
+    match solver {
+        MpcSolver::ScpClarabel => 0,
+        MpcSolver::Panoc => 1,
+    }
+}
+
+/// The [`MpcSolver`] of a wire code, or `None` for a code this build does not know.
+pub const fn solver_from_code(code: u32) -> Option<MpcSolver> {
+    Some(match code {
+        0 => MpcSolver::ScpClarabel,
+        1 => MpcSolver::Panoc,
+        _ => return None,
+    })
+}
+
 /// A robot's command for tick `header.tick` (MPC → world / base controller).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend, Pod, Zeroable)]
@@ -282,8 +300,8 @@ pub struct CommandMsg {
     pub planned: u32,
     /// Other robots planned around from a stand-in because their plans stopped coming.
     pub stand_ins: u32,
-    /// Always zero.
-    pub _pad: u32,
+    /// The solver that computed it: [`solver_code`] (`mpc.solver`).
+    pub solver: u32,
     /// Linear speed, m/s.
     pub v: f64,
     /// Angular speed, rad/s.
@@ -304,7 +322,7 @@ impl CommandMsg {
             safety: intervention_code(Intervention::None),
             planned: 0,
             stand_ins: 0,
-            _pad: 0,
+            solver: solver_code(MpcSolver::ScpClarabel),
             v: command.v,
             omega: command.omega,
         }
@@ -334,13 +352,29 @@ impl CommandMsg {
         self
     }
 
+    /// The same command, marked with the solver that computed it.
+    pub fn with_solver(mut self, solver: MpcSolver) -> Self {
+        self.solver = solver_code(solver);
+        self
+    }
+
+    /// The solver that computed the command.
+    pub fn solver(&self) -> Result<MpcSolver, WireError> {
+        solver_from_code(self.solver).ok_or(WireError::UnknownCode {
+            message: Self::MESSAGE,
+            field: "solver",
+            index: 0,
+            code: self.solver,
+        })
+    }
+
     /// The same command, marked as sent after its tick's plan.
     pub fn with_plan_sent(mut self, planned: bool) -> Self {
         self.planned = u32::from(planned);
         self
     }
 
-    /// Checks schema, the outcome and safety codes, the planned flag and finiteness.
+    /// Checks schema, the outcome, safety and solver codes, the planned flag and finiteness.
     pub fn validate(&self) -> Result<(), WireError> {
         self.to_parts().map(|_| ())
     }
@@ -356,6 +390,7 @@ impl CommandMsg {
         };
         let outcome = outcome_from_code(self.outcome).ok_or(unknown("outcome", self.outcome))?;
         let safety = intervention_from_code(self.safety).ok_or(unknown("safety", self.safety))?;
+        solver_from_code(self.solver).ok_or(unknown("solver", self.solver))?;
         decode_flag(Self::MESSAGE, "planned", 0, self.planned)?;
         check_finite(Self::MESSAGE, "v/omega", 0, &[self.v, self.omega])?;
         Ok((Command::new(self.v, self.omega), outcome, safety))

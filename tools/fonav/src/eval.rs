@@ -3,6 +3,7 @@
 
 use crate::error::CliError;
 use fonav_harness::{AgentSpec, ConfigLayers, ControllerKind, PredictorKind};
+use fonav_rt_config::Config;
 use fonav_sim::metrics::{self, CollisionDetail, MetricParams, RobotMetrics, Summary};
 use fonav_sim::{Episode, EpisodeRecord, Scenario, run_episode, run_seed};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -77,6 +78,8 @@ pub struct EvalArgs {
 struct JsonReport<'a> {
     scenario: &'a str,
     controller: &'a str,
+    /// `mpc.solver` of the MPC controllers (`null` for RPP and DWA).
+    solver: Option<&'static str>,
     predictor: &'a str,
     seed: u64,
     #[serde(flatten)]
@@ -187,6 +190,7 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
         let report = JsonReport {
             scenario: &scenario.file.name,
             controller: args.controller.name(),
+            solver: solver_name(args.controller, &config),
             predictor: args.predictor.name(),
             seed: args.seed,
             summary: rounded_for_json(&summary),
@@ -199,10 +203,17 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
             serde_json::to_string_pretty(&report).map_err(|e| CliError::Run(e.to_string()))?;
         say!("{text}");
     } else {
-        table::print_table(&scenario.file.name, args, &summary, &dir);
+        let solver = solver_name(args.controller, &config);
+        table::print_table(&scenario.file.name, args, &summary, &dir, solver);
     }
     table::warn_deadline(&summary);
     Ok(())
+}
+
+/// The `mpc.solver` that `controller` runs, if it runs fonav's MPC.
+pub(crate) fn solver_name(controller: ControllerKind, config: &Config) -> Option<&'static str> {
+    matches!(controller, ControllerKind::Mpc | ControllerKind::TebMpc)
+        .then(|| config.mpc.solver.name())
 }
 
 /// A pool of `threads` workers (default: one per core).

@@ -124,6 +124,8 @@ fn identical_json_evals_agree_on_every_result_key() {
         assert!(v.get(key).is_some(), "missing {key}");
     }
     assert_eq!(v["runs"], 12);
+    // RPP runs no MPC, so there is no solver to name.
+    assert!(v["solver"].is_null(), "{}", v["solver"]);
     let pct = v["success_pct"].as_f64().unwrap()
         + v["collision_pct"].as_f64().unwrap()
         + v["timeout_pct"].as_f64().unwrap();
@@ -159,6 +161,7 @@ fn teb_mpc_evaluates_beside_the_papers_row() {
     );
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("fonav TEB-MPC"), "{text}");
+    assert!(text.contains("seed 1, solver scp-clarabel:"), "{text}");
     let paper = text
         .lines()
         .find(|l| l.starts_with("paper TEB-MPC"))

@@ -248,7 +248,8 @@ impl Ports {
             .with_docking(a.docking)
             .with_safety(a.safety)
             .with_plan_sent(a.plan.is_some())
-            .with_stand_ins(a.stand_ins);
+            .with_stand_ins(a.stand_ins)
+            .with_solver(ctx.config.mpc.solver);
         self.cmd_pub
             .send_copy(cmd)
             .map_err(|e| ipc("sending the command", &e))?;

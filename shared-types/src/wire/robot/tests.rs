@@ -184,6 +184,20 @@ fn command_round_trip() {
             ..
         })
     ));
+    // SCP unless marked; PANOC is code 1; an unknown solver is refused.
+    assert_eq!(msg.solver(), Ok(MpcSolver::ScpClarabel));
+    let panoc = msg.with_solver(MpcSolver::Panoc);
+    assert_eq!((panoc.solver, panoc.solver()), (1, Ok(MpcSolver::Panoc)));
+    let mut bad = msg;
+    bad.solver = 2;
+    assert!(matches!(
+        bad.validate(),
+        Err(WireError::UnknownCode {
+            field: "solver",
+            code: 2,
+            ..
+        })
+    ));
     assert_eq!((msg.planned, msg.with_plan_sent(true).planned), (0, 1));
     let mut bad = msg;
     bad.planned = 2;

@@ -88,6 +88,8 @@ impl Results {
 struct SuiteReport<'a> {
     suite: &'a str,
     controller: &'a str,
+    /// `mpc.solver` of the MPC controllers (`null` for RPP and DWA).
+    solver: Option<&'static str>,
     predictor: &'a str,
     seed: u64,
     scenarios: usize,
@@ -212,6 +214,9 @@ pub(super) fn run(args: &EvalArgs, runs: u32, suite_name: &str) -> Result<(), Cl
         let report = SuiteReport {
             suite: suite_name,
             controller: args.controller.name(),
+            solver: configs
+                .values()
+                .find_map(|c| super::solver_name(args.controller, c)),
             predictor: args.predictor.name(),
             seed: args.seed,
             scenarios: scenarios.len(),

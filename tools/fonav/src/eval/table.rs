@@ -11,10 +11,17 @@ fn cell(v: Option<f64>, digits: usize) -> String {
     v.map_or("-".into(), |x| format!("{x:.digits$}"))
 }
 
-pub(super) fn print_table(scenario: &str, args: &EvalArgs, s: &Summary, dir: &Path) {
+pub(super) fn print_table(
+    scenario: &str,
+    args: &EvalArgs,
+    s: &Summary,
+    dir: &Path,
+    solver: Option<&str>,
+) {
     let method = paper::method_name(args.controller.name(), args.predictor.name());
+    let solver = solver.map(|n| format!(", solver {n}")).unwrap_or_default();
     say!(
-        "{scenario}: {} runs, seed {}: success {:.0} %, collision {:.0} %, timeout {:.0} %",
+        "{scenario}: {} runs, seed {}{solver}: success {:.0} %, collision {:.0} %, timeout {:.0} %",
         s.runs,
         args.seed,
         s.success_pct,
