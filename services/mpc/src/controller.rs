@@ -141,7 +141,8 @@ impl Mpc {
         self.progress = Progress::at(docking.min(self.reference.len().saturating_sub(1)));
     }
 
-    /// Solves a recorded instance exactly as `control` would have (same SCP, same deadline).
+    /// Solves a recorded instance with SCP as `control` would have (same deadline), whatever
+    /// `mpc.solver` says: the benches time PANOC with [`Instance::solve_panoc`].
     pub fn solve_instance(&mut self, inst: &Instance) -> InstanceSolution {
         let deadline = Instant::now() + Duration::from_secs_f64(self.p.cfg.deadline_s.get());
         self.warm.clone_from(&inst.warm);

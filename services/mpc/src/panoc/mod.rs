@@ -90,7 +90,7 @@ pub struct PanocSolution {
     pub f2_norm: f64,
     /// Final penalty c.
     pub penalty: f64,
-    /// Wall time from the instance to `u` (problem set-up, cache, solve, clamp).
+    /// Wall time from the problem to `u` (cost set-up, caches, solve, clamp).
     pub time: Duration,
 }
 
@@ -207,7 +207,8 @@ pub(crate) fn panoc(
     clamp_inputs(p, tp.last, ubar);
     w.keep_warm(p, tp, ubar);
     let sol = solve(p, tp, ubar, &PanocSettings::default(), deadline);
-    ubar.copy_from_slice(&sol.u);
+    let len = ubar.len().min(sol.u.len());
+    ubar[..len].copy_from_slice(&sol.u[..len]);
     if sol.exit == PanocExit::Error || !w.offer(p, tp, &sol.u) {
         return if had_previous {
             Outcome::ShiftedPlan
