@@ -45,9 +45,7 @@ impl Workspace {
         self.builds = 0;
         rollout(tp.s0, u, p.ts, &mut self.xbar);
         self.best_merit = merit(p, tp, u, &self.xbar);
-        self.best_u.clear();
-        self.best_u.extend_from_slice(u);
-        self.best_x.clone_from(&self.xbar);
+        store(&mut self.best_u, &mut self.best_x, u, &self.xbar);
     }
 
     /// Keeps `u` as the best iterate if its merit is no worse; whether it was kept.
@@ -58,9 +56,7 @@ impl Workspace {
             return false;
         }
         self.best_merit = m;
-        self.best_u.clear();
-        self.best_u.extend_from_slice(u);
-        self.best_x.clone_from(&self.trial_x);
+        store(&mut self.best_u, &mut self.best_x, u, &self.trial_x);
         true
     }
 
@@ -68,6 +64,14 @@ impl Workspace {
     pub fn qp_counts(&self) -> (usize, usize) {
         (self.qp.builds(), self.qp.solves())
     }
+}
+
+/// Copies `u` and its roll-out `x` into the best-iterate buffers (no allocation once warm).
+fn store(best_u: &mut Vec<Command>, best_x: &mut Vec<Pose>, u: &[Command], x: &[Pose]) {
+    best_u.clear();
+    best_u.extend_from_slice(u);
+    best_x.clear();
+    best_x.extend_from_slice(x);
 }
 
 /// Feasible inputs nearest to `u`: each step within the rate limits of the one before.
@@ -147,16 +151,9 @@ pub fn scp(
             *u = Command::new(v, om);
         }
         clamp_inputs(p, tp.last, ubar);
-        rollout(tp.s0, ubar, p.ts, &mut w.trial_x);
-        let m = merit(p, tp, ubar, &w.trial_x);
+        // Kept if no worse by the merit; either way the next QP linearises around it.
+        from_qp |= w.offer(p, tp, ubar);
         std::mem::swap(&mut w.xbar, &mut w.trial_x);
-        if m <= w.best_merit {
-            w.best_merit = m;
-            w.best_u.clear();
-            w.best_u.extend_from_slice(ubar);
-            w.best_x.clone_from(&w.xbar);
-            from_qp = true;
-        }
         if out_of_time {
             break;
         }

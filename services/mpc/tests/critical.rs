@@ -63,13 +63,37 @@ fn head_on(p: &MpcParams, person: DVec2, velocity: DVec2, parked: Vec<DVec2>) ->
     }
 }
 
-/// Positions x_1 … x_N of the solution's roll-out.
+/// Positions x_1 … x_N of the SCP solution's roll-out.
 fn plan(p: &MpcParams, inst: &Instance) -> Vec<DVec2> {
     let mut mpc = Mpc::new(p.clone());
-    let sol = mpc.solve_instance(inst);
+    positions(p, inst, &mpc.solve_instance(inst).u)
+}
+
+/// Positions x_1 … x_N of `u` rolled out from the instance's x_0.
+fn positions(p: &MpcParams, inst: &Instance, u: &[Command]) -> Vec<DVec2> {
     let mut xs = Vec::new();
-    fonav_mpc::rollout(inst.s0, &sol.u, p.ts, &mut xs);
+    fonav_mpc::rollout(inst.s0, u, p.ts, &mut xs);
     xs[1..].iter().map(|s| s.position()).collect()
+}
+
+/// Nobody walking, another robot parked 3.4 m ahead on the route.
+fn parked_ahead(p: &MpcParams) -> Instance {
+    let mut inst = head_on(
+        p,
+        DVec2::new(30.0, 5.0),
+        DVec2::ZERO,
+        vec![DVec2::new(3.4, 0.0)],
+    );
+    inst.forecast.slots[0].clear();
+    inst.neighbours.walkers.clear();
+    inst
+}
+
+/// The plan's closest approach to `c`.
+fn closest_to(plan: &[DVec2], c: DVec2) -> f64 {
+    plan.iter()
+        .map(|q| q.distance(c))
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Closest approach over N_crit between the plan and the person walking on at constant velocity.
@@ -124,18 +148,7 @@ fn a_parked_robot_is_not_driven_into() {
     // (The warm start cruises to x = 3.2, inside the disc but short of its centre, as on the
     // tick it comes into the 4 s horizon; an iterate past the centre is pushed through.)
     let p = params(true);
-    let mut inst = head_on(
-        &p,
-        DVec2::new(30.0, 5.0),
-        DVec2::ZERO,
-        vec![DVec2::new(3.4, 0.0)],
-    );
-    inst.forecast.slots[0].clear();
-    inst.neighbours.walkers.clear();
-    let closest = plan(&p, &inst)
-        .iter()
-        .map(|q| q.distance(DVec2::new(3.4, 0.0)))
-        .fold(f64::INFINITY, f64::min);
+    let closest = closest_to(&plan(&p, &parked_ahead(&p)), DVec2::new(3.4, 0.0));
     assert!(closest >= p.parked_distance - 0.05, "{closest:.3}");
 }
 
@@ -151,25 +164,11 @@ fn panoc_holds_the_plan_off_walkers_and_parked_robots_too() {
     let inst = head_on(&p, w.position, w.velocity, Vec::new());
     let sol = inst.solve_panoc(&p, &PanocSettings::default());
     assert_ne!(sol.exit, PanocExit::Error);
-    let mut xs = Vec::new();
-    fonav_mpc::rollout(inst.s0, &sol.u, p.ts, &mut xs);
-    let plan: Vec<DVec2> = xs[1..].iter().map(|s| s.position()).collect();
     let touching = p.person_radius + p.extra_hard;
-    let kept = closest_over_crit(&p, &plan, &w);
+    let kept = closest_over_crit(&p, &positions(&p, &inst, &sol.u), &w);
     assert!(kept >= touching - 0.05, "{kept:.3} of {touching} m");
-    let mut parked = head_on(
-        &p,
-        DVec2::new(30.0, 5.0),
-        DVec2::ZERO,
-        vec![DVec2::new(3.4, 0.0)],
-    );
-    parked.forecast.slots[0].clear();
-    parked.neighbours.walkers.clear();
+    let parked = parked_ahead(&p);
     let sol = parked.solve_panoc(&p, &PanocSettings::default());
-    fonav_mpc::rollout(parked.s0, &sol.u, p.ts, &mut xs);
-    let closest = xs
-        .iter()
-        .map(|q| q.position().distance(DVec2::new(3.4, 0.0)))
-        .fold(f64::INFINITY, f64::min);
+    let closest = closest_to(&positions(&p, &parked, &sol.u), DVec2::new(3.4, 0.0));
     assert!(closest >= p.parked_distance - 0.05, "{closest:.3}");
 }

@@ -35,13 +35,14 @@ enum Hard {
     Disc(DVec2, f64),
 }
 
-/// One tick's problem, prepared once so that cost and gradient calls only loop.
+/// One tick's problem, prepared once so that cost and gradient calls only loop; it borrows the
+/// parameters, the reference and the polygons from the tick's problem instead of copying them.
 #[derive(Debug)]
-pub(crate) struct TickCost {
-    p: MpcParams,
+pub(crate) struct TickCost<'a> {
+    p: &'a MpcParams,
     s0: Pose,
     last: Command,
-    points: Vec<DVec2>,
+    points: &'a [DVec2],
     final_heading: f64,
     v_ref: f64,
     /// Per step k (position p_{k+1}): ellipses of the squared-penetration terms, with weights.
@@ -50,7 +51,7 @@ pub(crate) struct TickCost {
     fleet_soft: Vec<Vec<DVec2>>,
     /// Per step k: hard constraints, in F2 order.
     hard: Vec<Vec<Hard>>,
-    statics: Vec<Polygon>,
+    statics: &'a [Polygon],
     /// The walkers' paths the plan's end keeps off (`mpc.q_sweep`).
     sweeps: Vec<Sweep>,
     n2: usize,
@@ -67,11 +68,11 @@ struct Scratch {
     f1: Vec<f64>,
 }
 
-impl TickCost {
+impl<'a> TickCost<'a> {
     /// The problem `tp` under parameters `p`.
-    pub fn new(p: &MpcParams, tp: &TickProblem<'_>) -> Self {
+    pub fn new(p: &'a MpcParams, tp: &TickProblem<'a>) -> Self {
         let n = p.n;
-        let statics = tp.statics.to_vec();
+        let statics = tp.statics;
         let alpha = |e: &Ellipse| alpha(p, e);
         let now = tp.forecast.slots.first();
         let (mut soft, mut fleet_soft, mut hard) = (Vec::new(), Vec::new(), Vec::new());
@@ -101,10 +102,10 @@ impl TickCost {
         }
         let n2 = hard.iter().map(Vec::len).sum();
         Self {
-            p: p.clone(),
+            p,
             s0: tp.s0,
             last: tp.last,
-            points: tp.local.points.clone(),
+            points: &tp.local.points,
             final_heading: tp.local.final_heading,
             v_ref: tp.local.v_ref,
             soft,
@@ -134,26 +135,20 @@ impl TickCost {
 
     /// The box C of F1: accelerations (Δv/ts, Δω/ts) within the robot's limits.
     pub fn rate_box(&self) -> (Vec<f64>, Vec<f64>) {
-        let p = &self.p;
-        let lo = (0..p.n)
-            .flat_map(|_| [p.limits.acc_min, -p.limits.alpha_max])
-            .collect();
-        let hi = (0..p.n)
-            .flat_map(|_| [p.limits.acc_max, p.limits.alpha_max])
-            .collect();
-        (lo, hi)
+        let l = &self.p.limits;
+        self.per_step([l.acc_min, -l.alpha_max], [l.acc_max, l.alpha_max])
     }
 
     /// The input box U: v ∈ [v_min, v_max], |ω| ≤ ω_max.
     pub fn input_box(&self) -> (Vec<f64>, Vec<f64>) {
-        let p = &self.p;
-        let lo = (0..p.n)
-            .flat_map(|_| [p.limits.v_min, -p.limits.omega_max])
-            .collect();
-        let hi = (0..p.n)
-            .flat_map(|_| [p.limits.v_max, p.limits.omega_max])
-            .collect();
-        (lo, hi)
+        let l = &self.p.limits;
+        self.per_step([l.v_min, -l.omega_max], [l.v_max, l.omega_max])
+    }
+
+    /// The bounds (lo, hi) on one step's (v, ω) pair, repeated over the N steps.
+    fn per_step(&self, lo: [f64; 2], hi: [f64; 2]) -> (Vec<f64>, Vec<f64>) {
+        let n = self.p.n;
+        (lo.repeat(n), hi.repeat(n))
     }
 
     /// F1(u): (u_k − u_{k−1})/ts with u_{−1} the last applied command.
@@ -204,7 +199,7 @@ impl TickCost {
     /// OpEn's ψ(u; ξ) = f(u) + c/2·dist²(F1(u) + y/c, C) + c/2·‖F2(u)‖², ξ = (c, y); its gradient
     /// into `grad` when given. With c = 0 (OpEn's cost at the solution) ψ = f.
     pub fn psi(&self, u: &[f64], xi: &[f64], mut grad: Option<&mut [f64]>) -> f64 {
-        let p = &self.p;
+        let p = self.p;
         let (n, ts) = (p.n, p.ts);
         let c = xi.first().copied().unwrap_or(0.0);
         let mut guard = self.scratch.borrow_mut();
@@ -237,7 +232,7 @@ impl TickCost {
             }
             // The soft part of the static margin (beyond the hard one, `static_relief` inside).
             if p.static_relief > 0.0 {
-                for poly in &self.statics {
+                for poly in self.statics {
                     let hp = polygon_half_plane(poly, q);
                     let depth = (-hp.gap).max(0.0);
                     if depth > 0.0 {
@@ -337,7 +332,7 @@ impl TickCost {
         f1: &mut Vec<f64>,
         mut grad: Option<&mut [f64]>,
     ) -> f64 {
-        let p = &self.p;
+        let p = self.p;
         let ts = p.ts;
         // OpEn's psi divides y by max(c, 1) so that c → 0 recovers f; the same here, in both.
         let scale = c.max(1.0);

@@ -80,8 +80,9 @@ fn synthetic(p: &MpcParams) -> Instance {
     }
 }
 
-fn tick_cost(p: &MpcParams, inst: &Instance) -> TickCost {
-    inst.with_problem(|tp| TickCost::new(p, tp))
+/// Runs `f` on the PANOC cost of `inst` (it borrows the instance's problem).
+fn with_cost<R>(p: &MpcParams, inst: &Instance, f: impl FnOnce(&TickCost<'_>) -> R) -> R {
+    inst.with_problem(|tp| f(&TickCost::new(p, tp)))
 }
 
 fn with_terminal(mut p: MpcParams) -> MpcParams {
@@ -95,28 +96,29 @@ fn with_terminal(mut p: MpcParams) -> MpcParams {
 fn smooth_cost_plus_prices_is_merit() {
     let p = with_terminal(params());
     let inst = synthetic(&p);
-    let tc = tick_cost(&p, &inst);
-    let mut f2 = vec![0.0; tc.n2()];
-    for scale in [1.0, 0.3, 0.0, 1.4, -0.4] {
-        let cmds: Vec<Command> = inst
-            .warm
-            .iter()
-            .map(|c| Command::new(c.v * scale, c.omega * (1.0 - scale)))
-            .collect();
-        let u = from_commands(&cmds);
-        tc.f2(&u, &mut f2);
-        let want = inst.merit(&p, &cmds);
-        let got = tc.cost(&u) + tc.hard_prices(&f2);
+    with_cost(&p, &inst, |tc| {
+        let mut f2 = vec![0.0; tc.n2()];
+        for scale in [1.0, 0.3, 0.0, 1.4, -0.4] {
+            let cmds: Vec<Command> = inst
+                .warm
+                .iter()
+                .map(|c| Command::new(c.v * scale, c.omega * (1.0 - scale)))
+                .collect();
+            let u = from_commands(&cmds);
+            tc.f2(&u, &mut f2);
+            let want = inst.merit(&p, &cmds);
+            let got = tc.cost(&u) + tc.hard_prices(&f2);
+            assert!(
+                (got - want).abs() <= 1e-9 * want.abs().max(1.0),
+                "scale {scale}: {got} vs merit {want}"
+            );
+        }
+        tc.f2(&from_commands(&inst.warm), &mut f2);
         assert!(
-            (got - want).abs() <= 1e-9 * want.abs().max(1.0),
-            "scale {scale}: {got} vs merit {want}"
+            f2.iter().filter(|v| **v > 0.0).count() >= 3,
+            "hard terms inactive: {f2:?}"
         );
-    }
-    tc.f2(&from_commands(&inst.warm), &mut f2);
-    assert!(
-        f2.iter().filter(|v| **v > 0.0).count() >= 3,
-        "hard terms inactive: {f2:?}"
-    );
+    });
 }
 
 #[test]
@@ -161,31 +163,32 @@ fn check_gradient(tc: &TickCost, u: &[f64], xi: &[f64]) {
 fn adjoint_gradient_matches_central_differences() {
     let p = with_terminal(params());
     let inst = synthetic(&p);
-    let tc = tick_cost(&p, &inst);
-    let u = from_commands(&inst.warm);
-    // The smooth cost alone, then OpEn's ψ with multipliers that push F1 out of C both ways.
-    check_gradient(&tc, &u, &[]);
-    let y: Vec<f64> = (0..tc.n1())
-        .map(|i| 3.0 * ((i as f64) * 1.3).sin())
-        .collect();
-    for c in [10.0, 250.0] {
-        let mut xi = vec![c];
-        xi.extend_from_slice(&y);
-        check_gradient(&tc, &u, &xi);
-    }
-    // And away from the warm start, where other terms switch on.
-    let shifted: Vec<f64> = u
-        .iter()
-        .enumerate()
-        .map(|(i, x)| x * 0.7 + 0.05 * i as f64 % 0.3)
-        .collect();
-    check_gradient(&tc, &shifted, &[10.0; 1]);
-    // Creeping, the plan ends on the walker's path (the sweep); reversing, q_reverse acts.
-    for scale in [0.1, -0.5] {
-        let slow: Vec<f64> = u
-            .chunks_exact(2)
-            .flat_map(|c| [scale * c[0], c[1]])
+    with_cost(&p, &inst, |tc| {
+        let u = from_commands(&inst.warm);
+        // The smooth cost alone, then OpEn's ψ with multipliers that push F1 out of C both ways.
+        check_gradient(tc, &u, &[]);
+        let y: Vec<f64> = (0..tc.n1())
+            .map(|i| 3.0 * ((i as f64) * 1.3).sin())
             .collect();
-        check_gradient(&tc, &slow, &[10.0; 1]);
-    }
+        for c in [10.0, 250.0] {
+            let mut xi = vec![c];
+            xi.extend_from_slice(&y);
+            check_gradient(tc, &u, &xi);
+        }
+        // And away from the warm start, where other terms switch on.
+        let shifted: Vec<f64> = u
+            .iter()
+            .enumerate()
+            .map(|(i, x)| x * 0.7 + 0.05 * i as f64 % 0.3)
+            .collect();
+        check_gradient(tc, &shifted, &[10.0; 1]);
+        // Creeping, the plan ends on the walker's path (the sweep); reversing, q_reverse acts.
+        for scale in [0.1, -0.5] {
+            let slow: Vec<f64> = u
+                .chunks_exact(2)
+                .flat_map(|c| [scale * c[0], c[1]])
+                .collect();
+            check_gradient(tc, &slow, &[10.0; 1]);
+        }
+    });
 }
