@@ -229,6 +229,7 @@ fn mpc(c: &Check, cfg: &Config) -> Result<(), Error> {
         ("mpc.q_fleet", m.q_fleet),
         ("mpc.q_static", m.q_static),
         ("mpc.q_sweep", m.q_sweep),
+        ("mpc.q_encounter", m.q_encounter),
     ] {
         c.weight(key, v)?;
     }

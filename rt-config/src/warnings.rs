@@ -94,6 +94,13 @@ impl Config {
                  mpc.static_constraints = true)",
             );
         }
+        if !m.decisions && m.q_encounter != Config::default_config().mpc.q_encounter {
+            warn(
+                "mpc.q_encounter",
+                m.q_encounter.to_string(),
+                "it judges the candidates of mpc.decisions = true",
+            );
+        }
         if self.predictor.quantized && self.predictor.network == PredictorNetwork::Student {
             warn(
                 "predictor.network",
@@ -234,5 +241,15 @@ mod tests {
             "there is no critical horizon (timing.critical_steps = 0)"
         );
         assert_eq!(config(&[("timing.critical_steps", "1")]).warnings(), []);
+    }
+
+    #[test]
+    fn the_encounter_weight_warns_only_when_changed_without_decisions() {
+        assert_eq!(config(&[]).warnings(), []);
+        let w = config(&[("mpc.q_encounter", "10")]).warnings();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert_eq!((w[0].key, w[0].value.as_str()), ("mpc.q_encounter", "10"));
+        let on = config(&[("mpc.q_encounter", "10"), ("mpc.decisions", "true")]);
+        assert_eq!(on.warnings(), []);
     }
 }

@@ -120,6 +120,10 @@ pub struct MpcConfig {
     pub q_sweep: f64,
     /// How far past the horizon a walker's path is swept for `q_sweep`, seconds, [0, 10].
     pub sweep_s: Seconds,
+    /// With `decisions`: each candidate's plan is judged by its merit plus this times how deep
+    /// it runs into the walkers' constant-velocity contact discs over the horizon, its end
+    /// into their paths `sweep_s` further (m²); 0 = the merit alone.
+    pub q_encounter: f64,
 }
 
 impl MpcConfig {

@@ -1,7 +1,8 @@
 //! Go / pass-right / pass-left / yield: near people the MPC solves one problem per way past
 //! them, each from its own warm start, and keeps the one whose plan costs least on the common
-//! problem (the route as it is), with hysteresis so that it does not dither (after T-MPC's one
-//! MPC per passing topology, solved in parallel).
+//! problem (the route as it is) plus its encounter with the walkers (`crate::encounter`), with
+//! hysteresis so that it does not dither (after T-MPC's one MPC per passing topology, solved in
+//! parallel).
 
 use crate::crossing::first_on_path;
 use crate::lane::{Lane, LaneParams, Side};

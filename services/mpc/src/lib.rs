@@ -22,6 +22,7 @@ mod crossing;
 mod decisions;
 mod detour;
 mod dynamics;
+mod encounter;
 #[cfg(test)]
 mod fixtures;
 mod instance;

@@ -5,6 +5,7 @@ use super::{Mpc, RESEED_SPEED, record, warm_start};
 use crate::cost::merit;
 use crate::decisions::{self, Candidate, Decision, Job, Scene};
 use crate::detour;
+use crate::encounter::encounter;
 use crate::neighbours::{Lean, Neighbours};
 use crate::problem::{Fleet, TickProblem};
 use crate::reference::LocalReference;
@@ -122,14 +123,19 @@ impl Mpc {
                 go.outcome = f.outcome;
             }
         }
-        // Judged on the route's own problem: the go candidate's reference and speed.
+        // Judged on the route's own problem (the go candidate's reference and speed), plus how
+        // deep each plan runs into where the walkers will be (`mpc.q_encounter`).
         let go = &self.candidates[0];
         let judge = self.problem(obs, &go.local, &go.neighbours, fleet);
         let judged: Vec<(Decision, f64)> = Decision::ALL
             .into_iter()
             .zip(&self.candidates)
             .filter(|(_, c)| c.outcome.is_some_and(|o| o != Outcome::Brake))
-            .map(|(d, c)| (d, merit(&self.p, &judge, &c.work.best_u, &c.work.best_x)))
+            .map(|(d, c)| {
+                let m = merit(&self.p, &judge, &c.work.best_u, &c.work.best_x);
+                let e = encounter(&self.p, &self.neighbours.walkers, &c.work.best_x);
+                (d, m + self.p.cfg.q_encounter * e)
+            })
             .collect();
         let chosen = decisions::choose(&judged, self.chosen, self.p.cfg.decision_hysteresis);
         for c in &mut self.candidates {
