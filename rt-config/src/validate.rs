@@ -301,6 +301,12 @@ fn mpc(c: &Check, cfg: &Config) -> Result<(), Error> {
     )?;
     c.real("mpc.sweep_s", m.sweep_s.get(), Interval::cc(0.0, 10.0), "s")?;
     c.real(
+        "mpc.stall_decisions_s",
+        m.stall_decisions_s.get(),
+        Interval::cc(0.0, 60.0),
+        "s",
+    )?;
+    c.real(
         "mpc.yield_gap_m",
         m.yield_gap_m.get(),
         Interval::cc(0.0, 5.0),

@@ -94,11 +94,23 @@ impl Config {
                  mpc.static_constraints = true)",
             );
         }
-        if !m.decisions && m.q_encounter != Config::default_config().mpc.q_encounter {
+        let defaults = Config::default_config().mpc;
+        let stall = m.stall_decisions_s.get();
+        if !m.decisions && stall == 0.0 && m.q_encounter != defaults.q_encounter {
             warn(
                 "mpc.q_encounter",
                 m.q_encounter.to_string(),
-                "it judges the candidates of mpc.decisions = true",
+                "it judges the decisions' candidates (mpc.decisions = true or \
+                 mpc.stall_decisions_s > 0)",
+            );
+        }
+        if stall > 0.0 && !m.static_constraints {
+            warn("mpc.stall_decisions_s", stall.to_string(), NEEDS_STATIC);
+        } else if m.decisions && stall != defaults.stall_decisions_s.get() {
+            warn(
+                "mpc.stall_decisions_s",
+                stall.to_string(),
+                "with mpc.decisions = true the decisions are solved whenever people are near",
             );
         }
         if self.predictor.quantized && self.predictor.network == PredictorNetwork::Student {
@@ -140,7 +152,7 @@ mod tests {
             ("mpc.keep_aside_meeting", "true"),
         ]);
         let w = cfg.warnings();
-        assert_eq!(w.len(), 3, "{w:?}");
+        assert_eq!(w.len(), 4, "{w:?}");
         assert_eq!(
             w[0].to_string(),
             "config warning: key `mpc.cvm_critical` = true has no effect: it acts only with \
@@ -149,6 +161,10 @@ mod tests {
         assert_eq!((w[1].key, w[1].value.as_str()), ("mpc.keep_aside_m", "0.6"));
         assert_eq!(w[1].reason, NEEDS_STATIC);
         assert_eq!(w[2].key, "mpc.keep_aside_meeting");
+        assert_eq!(
+            (w[3].key, w[3].reason.as_str()),
+            ("mpc.stall_decisions_s", NEEDS_STATIC)
+        );
     }
 
     #[test]
@@ -214,6 +230,7 @@ mod tests {
             ("mpc.static_constraints", "false"),
             ("mpc.cvm_critical", "false"),
             ("mpc.keep_aside_m", "0"),
+            ("mpc.stall_decisions_s", "0"),
         ]);
         assert_eq!(cfg.warnings(), []);
         // Only the one still on warns.
@@ -221,6 +238,7 @@ mod tests {
             ("mpc.static_constraints", "false"),
             ("mpc.cvm_critical", "false"),
             ("mpc.keep_aside_m", "0.25"),
+            ("mpc.stall_decisions_s", "0"),
         ]);
         let w = cfg.warnings();
         assert_eq!(w.len(), 1, "{w:?}");
@@ -244,12 +262,19 @@ mod tests {
     }
 
     #[test]
-    fn the_encounter_weight_warns_only_when_changed_without_decisions() {
+    fn the_decision_keys_warn_only_where_they_cannot_act() {
         assert_eq!(config(&[]).warnings(), []);
-        let w = config(&[("mpc.q_encounter", "10")]).warnings();
+        // The judge acts with decisions on or when stalled.
+        assert_eq!(config(&[("mpc.q_encounter", "10")]).warnings(), []);
+        let off = [("mpc.q_encounter", "10"), ("mpc.stall_decisions_s", "0")];
+        let w = config(&off).warnings();
         assert_eq!(w.len(), 1, "{w:?}");
         assert_eq!((w[0].key, w[0].value.as_str()), ("mpc.q_encounter", "10"));
         let on = config(&[("mpc.q_encounter", "10"), ("mpc.decisions", "true")]);
         assert_eq!(on.warnings(), []);
+        // Always deciding, a changed stall time does nothing.
+        let w = config(&[("mpc.decisions", "true"), ("mpc.stall_decisions_s", "5")]).warnings();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert_eq!(w[0].key, "mpc.stall_decisions_s");
     }
 }

@@ -53,6 +53,7 @@ fn table1_only_disables_static_constraints_what_needs_them_and_the_safety_filter
     expected.mpc.keep_aside_m.0 = 0.0;
     expected.safety.enabled = false;
     expected.mpc.decisions = false;
+    expected.mpc.stall_decisions_s.0 = 0.0;
     expected.mpc.gap_acceptance = false;
     expected.predictor.network = PredictorNetwork::Teacher;
     assert_eq!(cfg, expected);

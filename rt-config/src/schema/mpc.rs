@@ -124,6 +124,10 @@ pub struct MpcConfig {
     /// it runs into the walkers' constant-velocity contact discs over the horizon, its end
     /// into their paths `sweep_s` further (m²); 0 = the merit alone.
     pub q_encounter: f64,
+    /// A robot that has stayed within 0.25 m of one spot this long, with people near, solves
+    /// the decisions (as `decisions = true`) until it is 1 m clear of it, seconds, [0, 60];
+    /// 0 = never.
+    pub stall_decisions_s: Seconds,
 }
 
 impl MpcConfig {

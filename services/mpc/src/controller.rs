@@ -13,6 +13,7 @@ use crate::parked::ParkedFleet;
 use crate::problem::{Fleet, TickProblem};
 use crate::reference::LocalReference;
 use crate::scp::{Workspace, clamp_inputs, scp, solve};
+use crate::stall::Stall;
 use fonav_shared_types::reference::Progress;
 use fonav_shared_types::{
     Command, ControlOutput, Controller, Observation, Outcome, Plan, Polygon, Pose, ReferenceSample,
@@ -57,6 +58,8 @@ pub struct Mpc {
     chosen: Option<Decision>,
     /// A second solve from a fresh warm start, when nearly standing.
     fresh: Candidate,
+    /// Where the robot has stood, and for how long (`mpc.stall_decisions_s`).
+    stall: Stall,
 }
 
 /// Slower than this, each tick is also solved from a fresh warm start, m/s.
@@ -104,6 +107,7 @@ impl Mpc {
             candidates: Default::default(),
             chosen: None,
             fresh: Candidate::default(),
+            stall: Stall::default(),
         }
     }
 
@@ -291,6 +295,7 @@ impl Controller for Mpc {
         for c in &mut self.candidates {
             c.previous = None;
         }
+        self.stall = Stall::default();
     }
 
     fn control(&mut self, obs: &Observation<'_>) -> ControlOutput {
@@ -304,7 +309,8 @@ impl Controller for Mpc {
         let standing = self.standing(obs);
         self.select_statics(pos);
         let fleet = Fleet::new(obs.fleet, self.robot_id);
-        if self.p.cfg.decisions
+        let stalled = self.stall.update(pos, self.p.stall_ticks);
+        if (self.p.cfg.decisions || stalled)
             && self.free.is_some()
             && decisions::people_near(
                 &self.local.points,

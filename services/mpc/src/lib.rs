@@ -38,6 +38,7 @@ mod qp;
 mod reference;
 mod scp;
 mod slots;
+mod stall;
 mod sweep;
 
 pub use constraints::fleet_at;

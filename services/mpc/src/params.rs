@@ -50,6 +50,9 @@ pub struct MpcParams {
     /// Weight of the plan's end on a walker's path (`mpc.q_sweep`, 0 without static
     /// constraints; read this, not `cfg.q_sweep`).
     pub q_sweep: f64,
+    /// Ticks near one spot after which the decisions are solved (`mpc.stall_decisions_s`
+    /// over the tick; 0 = never, and without static constraints: its pass lanes need the map).
+    pub stall_ticks: u32,
 }
 
 impl MpcParams {
@@ -85,6 +88,11 @@ impl MpcParams {
                 },
             },
             q_sweep: m.q_sweep_in_effect(),
+            stall_ticks: if m.static_constraints {
+                (m.stall_decisions_s.get() / c.timing.tick_s.get()).round() as u32
+            } else {
+                0
+            },
         }
     }
 }
