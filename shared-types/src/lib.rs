@@ -24,6 +24,6 @@ pub use domain::{Command, Ellipse, ObstacleForecast, Plan, Pose, Prediction, Tra
 pub use geometry::{MapSpec, Polygon, StaticMap};
 pub use map_stack::{MapStack, PersonMaps};
 pub use traits::{
-    ControlOutput, Controller, Grouper, Intervention, MpcSolver, Observation, Outcome, Predictor,
-    ReferenceSample, RobotTask,
+    ControlOutput, Controller, Decision, Grouper, Intervention, MpcSolver, Observation, Outcome,
+    Predictor, ReferenceSample, RobotTask,
 };

@@ -125,6 +125,43 @@ pub enum Intervention {
     Unavoidable,
 }
 
+/// A way past the people near the route, as the MPC's decisions choose it (`mpc.decisions`,
+/// `mpc.stall_decisions_s`).
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum Decision {
+    /// Along the route (today's reference, keep-right lean on the predictions).
+    Go,
+    /// Off the route to the right near people.
+    PassRight,
+    /// Off the route to the left near people.
+    PassLeft,
+    /// Stop short of where the people will walk, and let them by.
+    Yield,
+}
+
+impl Decision {
+    /// Every decision, in the order they are solved and break ties.
+    pub const ALL: [Decision; 4] = [
+        Decision::Go,
+        Decision::PassRight,
+        Decision::PassLeft,
+        Decision::Yield,
+    ];
+
+    /// Its name in records and pictures (`go`, `pass-right`, `pass-left`, `yield`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Decision::Go => "go",
+            Decision::PassRight => "pass-right",
+            Decision::PassLeft => "pass-left",
+            Decision::Yield => "yield",
+        }
+    }
+}
+
 /// A controller's answer for one tick.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControlOutput {
@@ -136,6 +173,8 @@ pub struct ControlOutput {
     pub outcome: Outcome,
     /// What the safety filter did to it.
     pub safety: Intervention,
+    /// The way past people the plan follows, when the controller chose among several.
+    pub decision: Option<Decision>,
 }
 
 impl ControlOutput {
@@ -146,6 +185,7 @@ impl ControlOutput {
             plan,
             outcome,
             safety: Intervention::None,
+            decision: None,
         }
     }
 }

@@ -6,8 +6,8 @@ use crate::scenario::Scenario;
 use crate::world::{Collision, EndReason, World};
 use fonav_rt_config::Config;
 use fonav_shared_types::{
-    Command, Controller, Ellipse, Grouper, Intervention, Observation, ObstacleForecast, Outcome,
-    Plan, Pose, Prediction, Predictor, RobotTask, Track, thread_cpu_ns,
+    Command, Controller, Decision, Ellipse, Grouper, Intervention, Observation, ObstacleForecast,
+    Outcome, Plan, Pose, Prediction, Predictor, RobotTask, Track, thread_cpu_ns,
 };
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
@@ -104,6 +104,9 @@ pub struct Frame<'a> {
     pub plans: &'a [Plan],
     /// The command each robot applied this tick, by id (zero for a robot that is done).
     pub commands: &'a [Command],
+    /// The way past people each robot's controller chose this tick, by id (`None`: no choice
+    /// made). Only in-process: it is not on the wire, so not in the record either.
+    pub decisions: &'a [Option<Decision>],
     /// The obstacle forecast the controllers saw this tick.
     pub forecast: &'a ObstacleForecast,
 }
@@ -258,6 +261,7 @@ pub fn run_episode(
     let mut next_plans: Vec<Plan> = Vec::new();
     let mut commands = vec![Command::default(); n];
     let mut outcomes = vec![None; n];
+    let mut decisions = vec![None; n];
     while !stepper.finished() {
         stepper.tracks(&mut tracks);
         let (t0, cpu0) = (Instant::now(), thread_cpu_ns());
@@ -278,6 +282,7 @@ pub fn run_episode(
         for i in 0..n {
             commands[i] = Command::default();
             outcomes[i] = None;
+            decisions[i] = None;
             if world.is_done(i) {
                 continue;
             }
@@ -295,6 +300,7 @@ pub fn run_episode(
             let out = agents.controllers[i].control(&obs);
             timing.solve_s.push(t0.elapsed().as_secs_f64());
             outcomes[i] = Some((out.outcome, out.safety));
+            decisions[i] = out.decision;
             commands[i] = out.command;
             if let Some(p) = out.plan {
                 next_plans.push(p);
@@ -310,6 +316,7 @@ pub fn run_episode(
                 people: world.people_positions().collect(),
                 plans: &plans,
                 commands: &commands,
+                decisions: &decisions,
                 forecast: &forecast,
             });
         }

@@ -3,7 +3,7 @@
 use fonav_harness::{AgentSpec, ConfigLayers, ControllerKind, PredictorKind};
 use fonav_rt_config::Config;
 use fonav_shared_types::{Outcome, Pose, StaticMap};
-use fonav_sim::{EndReason, Episode, Scenario, run_episode};
+use fonav_sim::{EndReason, Episode, Frame, Scenario, run_episode};
 
 /// The MPC on every robot, CVM predictions grouped by CGF (or none when `predict` is false).
 fn mpc_agents(scenario: &Scenario, config: &Config, predict: bool) -> fonav_sim::Agents<'static> {
@@ -96,7 +96,9 @@ fn a_person_standing_on_the_path_is_avoided() {
     }
 }
 
-/// With `mpc.decisions` on, the go / pass / yield candidates are solved on two threads.
+/// With `mpc.decisions` on, the go / pass / yield candidates are solved on two threads, and
+/// the decision made reaches the observer on each tick near the person (off, and with the
+/// stall trigger off, on none).
 fn standing_person_avoided(decisions: &str) {
     let text = "name = \"t\"\ndescription = \"t\"\nmap = \"warehouse\"\ntime_limit_s = 40.0\n\
                 [[robots]]\nstart = [1.0, -1.7]\nheading_deg = 90.0\nroute = [12, 11, 10, 9, 8]\n\
@@ -104,9 +106,19 @@ fn standing_person_avoided(decisions: &str) {
     let s = Scenario::from_toml("t", text).unwrap();
     let cfg = Config::builder()
         .set("mpc.decisions", decisions)
+        .set("mpc.stall_decisions_s", "0")
         .build()
         .unwrap();
-    let ep = run(&s, &cfg, true);
+    let mut agents = mpc_agents(&s, &cfg, true);
+    let mut decided = 0;
+    let mut count = |f: &Frame<'_>| decided += f.decisions.iter().flatten().count();
+    let ep = run_episode(&s, &cfg, 0, 1, &mut agents, Some(&mut count));
+    if decisions == "true" {
+        // People are within keep_aside_far_m (5 m) of the reference for most of the drive.
+        assert!(decided > 10, "{decided} ticks decided");
+    } else {
+        assert_eq!(decided, 0);
+    }
     assert_eq!(
         ep.record.end,
         EndReason::Success,

@@ -11,32 +11,10 @@ use crate::params::MpcParams;
 use crate::problem::TickProblem;
 use crate::reference::LocalReference;
 use crate::scp::{Workspace, solve};
+pub use fonav_shared_types::Decision;
 use fonav_shared_types::{Command, Outcome, StaticMap};
 use glam::DVec2;
 use std::time::Instant;
-
-/// A way past the people near the route.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Decision {
-    /// Along the route (today's reference, keep-right lean on the predictions).
-    Go,
-    /// Off the route to the right near people.
-    PassRight,
-    /// Off the route to the left near people.
-    PassLeft,
-    /// Stop short of where the people will walk, and let them by.
-    Yield,
-}
-
-impl Decision {
-    /// Every decision, in the order they are solved and break ties.
-    pub const ALL: [Decision; 4] = [
-        Decision::Go,
-        Decision::PassRight,
-        Decision::PassLeft,
-        Decision::Yield,
-    ];
-}
 
 /// One decision's problem and solution, kept from tick to tick for its warm start.
 #[derive(Debug, Default)]

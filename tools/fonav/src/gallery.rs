@@ -215,6 +215,7 @@ fn draw_cell(scene: &Scene<'_>, rec: &Recording, config: &Config) -> Result<Imag
             first = Snapshot {
                 tick: 0,
                 speeds: vec![0.0; start.len()],
+                decisions: Vec::new(),
                 robots: start.clone(),
                 people: Vec::new(),
                 plans: Vec::new(),

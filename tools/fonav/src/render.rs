@@ -4,7 +4,7 @@
 use crate::error::CliError;
 use fonav_harness::{AgentSpec, ConfigLayers, ControllerKind, PredictorKind};
 use fonav_rt_config::Config;
-use fonav_shared_types::{Ellipse, Plan, Pose, RobotTask};
+use fonav_shared_types::{Decision, Ellipse, Plan, Pose, RobotTask};
 use fonav_sim::{Collision, Episode, EpisodeRecord, Frame, Scenario, run_episode, run_seed};
 use glam::DVec2;
 use plotters::coord::Shift;
@@ -60,6 +60,8 @@ pub(crate) struct Snapshot {
     pub(crate) robots: Vec<Pose>,
     /// Each robot's speed command in the tick just completed (signed), m/s.
     pub(crate) speeds: Vec<f64>,
+    /// The way past people each robot's MPC chose in that tick (`None`: it did not choose).
+    pub(crate) decisions: Vec<Option<Decision>>,
     /// Every person by id; `None` before it appears (`start_delay_s`), so it is not drawn.
     pub(crate) people: Vec<Option<DVec2>>,
     /// The plans the controllers returned this tick.
@@ -82,6 +84,7 @@ impl Snapshot {
             tick: f.tick,
             robots: f.robots.clone(),
             speeds: f.commands.iter().map(|c| c.v).collect(),
+            decisions: f.decisions.to_vec(),
             people: f
                 .people
                 .iter()
@@ -255,6 +258,7 @@ pub fn gif_from_record(
                         .collect()
                 })
                 .unwrap_or_default(),
+            decisions: Vec::new(),
             plans: Vec::new(),
             ellipses: Vec::new(),
         })

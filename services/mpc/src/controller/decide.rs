@@ -160,7 +160,9 @@ impl Mpc {
             states: c.work.best_x.clone(),
             margin_m: 0.0,
         };
-        ControlOutput::new(c.work.best_u[0], Some(plan), outcome)
+        let mut out = ControlOutput::new(c.work.best_u[0], Some(plan), outcome);
+        out.decision = Some(d);
+        out
     }
 
     fn problem<'a>(

@@ -1,5 +1,6 @@
-//! The GIFs' side panel: scenario, time and tick, each robot's speed in its colour, and a
-//! legend of what the map shows, so a frame explains itself without the command line.
+//! The GIFs' side panel: scenario, time and tick, each robot's speed in its colour (and the
+//! way past people its MPC chose, when it chose one), and a legend of what the map shows, so
+//! a frame explains itself without the command line.
 
 use super::{PERSON, ROBOT_COLOURS, Scene, Snapshot, WALL};
 use crate::fonts::{self, SANS};
@@ -93,8 +94,12 @@ impl Panel<'_> {
             let c = ROBOT_COLOURS[i % ROBOT_COLOURS.len()];
             area.draw(&Circle::new((PAD + 6, y + 7), 6, c.filled()))?;
             let v = snap.speeds.get(i).copied().unwrap_or(0.0);
+            let decision = match snap.decisions.get(i).copied().flatten() {
+                Some(d) => format!("  {}", d.name()),
+                None => String::new(),
+            };
             area.draw(&Text::new(
-                format!("robot {i}: {v:+.2} m/s"),
+                format!("robot {i}: {v:+.2} m/s{decision}"),
                 (PAD + 18, y),
                 text.clone(),
             ))?;
