@@ -42,6 +42,7 @@ impl Config {
     /// for every built-in preset.
     pub fn warnings(&self) -> Vec<ConfigWarning> {
         let m = &self.mpc;
+        let defaults = Config::default_config().mpc;
         let mut out = Vec::new();
         let mut warn = |key, value: String, reason: &str| {
             out.push(ConfigWarning {
@@ -67,15 +68,14 @@ impl Config {
             warn("mpc.keep_aside_m", keep_aside.to_string(), NEEDS_STATIC);
         }
         if m.solver == MpcSolver::Panoc {
-            let scp = Config::default_config().mpc;
-            if m.max_sqp_iterations != scp.max_sqp_iterations {
+            if m.max_sqp_iterations != defaults.max_sqp_iterations {
                 warn(
                     "mpc.max_sqp_iterations",
                     m.max_sqp_iterations.to_string(),
                     ONLY_SCP,
                 );
             }
-            if m.solver_tolerance != scp.solver_tolerance {
+            if m.solver_tolerance != defaults.solver_tolerance {
                 warn(
                     "mpc.solver_tolerance",
                     m.solver_tolerance.to_string(),
@@ -94,7 +94,6 @@ impl Config {
                  mpc.static_constraints = true)",
             );
         }
-        let defaults = Config::default_config().mpc;
         let stall = m.stall_decisions_s.get();
         if !m.decisions && stall == 0.0 && m.q_encounter != defaults.q_encounter {
             warn(
@@ -104,7 +103,7 @@ impl Config {
                  mpc.stall_decisions_s > 0)",
             );
         }
-        if stall > 0.0 && !m.static_constraints {
+        if stall > 0.0 && m.stall_decisions_in_effect_s() == 0.0 {
             warn("mpc.stall_decisions_s", stall.to_string(), NEEDS_STATIC);
         } else if m.decisions && stall != defaults.stall_decisions_s.get() {
             warn(

@@ -148,6 +148,16 @@ impl MpcConfig {
         }
     }
 
+    /// `stall_decisions_s` as it acts, seconds: 0 without the static constraints (the pass
+    /// lanes need the map).
+    pub fn stall_decisions_in_effect_s(&self) -> f64 {
+        if self.static_constraints {
+            self.stall_decisions_s.get()
+        } else {
+            0.0
+        }
+    }
+
     /// `keep_aside_m` as it acts, metres: 0 without the static constraints (see
     /// [`cvm_critical_in_effect`](Self::cvm_critical_in_effect)).
     pub fn keep_aside_in_effect_m(&self) -> f64 {

@@ -170,7 +170,7 @@ impl Mpc {
     /// The gap-acceptance parameters.
     fn crossing(&self) -> crossing::Crossing {
         crossing::Crossing {
-            contact: self.p.radius + self.p.person_radius + self.p.cfg.hard_margin_m.get(),
+            contact: self.p.contact,
             gap: self.p.cfg.yield_gap_m.get(),
             margin_s: self.p.cfg.yield_margin_s.get(),
             horizon_s: self.p.n as f64 * self.p.ts,

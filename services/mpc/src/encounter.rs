@@ -7,8 +7,8 @@
 
 use crate::neighbours::Walker;
 use crate::params::MpcParams;
+use crate::sweep::Sweep;
 use fonav_shared_types::Pose;
-use fonav_shared_types::geometry::closest_on_segment;
 
 /// A walker's position is less certain the further ahead: the contact radius grows by this, m/s.
 const GROWTH_M_S: f64 = 0.1;
@@ -16,7 +16,7 @@ const GROWTH_M_S: f64 = 0.1;
 /// Σ over walkers and steps of the squared depth of `states` (x_0 … x_N) inside each walker's
 /// contact disc, plus the plan end's depth in their path past the horizon, m².
 pub(crate) fn encounter(p: &MpcParams, walkers: &[Walker], states: &[Pose]) -> f64 {
-    let r0 = p.radius + p.person_radius + p.cfg.hard_margin_m.get();
+    let r0 = p.contact;
     let Some(end) = states.last() else {
         return 0.0;
     };
@@ -35,10 +35,13 @@ pub(crate) fn encounter(p: &MpcParams, walkers: &[Walker], states: &[Pose]) -> f
                     (r - s.position().distance(w.at(t))).max(0.0).powi(2)
                 })
                 .sum();
-            let q = end.position();
-            let c = closest_on_segment(q, w.at(t_n), w.at(t_n + tail));
-            let r = r0 + GROWTH_M_S * t_n;
-            along + (r - q.distance(c)).max(0.0).powi(2)
+            // The end against the path past the horizon: the sweep's capsule, weight 1.
+            let past = Sweep {
+                from: w.at(t_n),
+                to: w.at(t_n + tail),
+                r: r0 + GROWTH_M_S * t_n,
+            };
+            along + past.cost(1.0, end.position())
         })
         .sum()
 }

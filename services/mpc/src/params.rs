@@ -42,6 +42,9 @@ pub struct MpcParams {
     /// How far inside the `static_margin_m` polygons the hard static constraint lies, m
     /// (`static_margin_m − static_hard_margin_m`); the depth up to it is priced `q_static`.
     pub static_relief: f64,
+    /// Least centre distance to a person, m (robot + person radius + `hard_margin_m`): gap
+    /// acceptance, the yield cut, the sweep and the decisions' encounter term.
+    pub contact: f64,
     /// Least centre distance to a parked robot, m (2·radius + `hard_margin_m`).
     pub parked_distance: f64,
     /// How far the local reference keeps off the route near people: `mpc.keep_aside_*`, the
@@ -51,7 +54,7 @@ pub struct MpcParams {
     /// constraints; read this, not `cfg.q_sweep`).
     pub q_sweep: f64,
     /// Ticks near one spot after which the decisions are solved (`mpc.stall_decisions_s`
-    /// over the tick; 0 = never, and without static constraints: its pass lanes need the map).
+    /// over the tick, as in effect; 0 = never).
     pub stall_ticks: u32,
 }
 
@@ -75,6 +78,7 @@ impl MpcParams {
             standing_step: c.predictor.standing_speed_m_s * c.timing.tick_s.get(),
             cvm_critical: m.cvm_critical_in_effect(),
             person_radius: c.pedestrian.radius_m.get(),
+            contact: r.radius_m.get() + c.pedestrian.radius_m.get() + m.hard_margin_m.get(),
             parked_distance: 2.0 * r.radius_m.get() + m.hard_margin_m.get(),
             static_relief: m.static_margin_m.get() - m.static_hard_margin_m.get(),
             keep_aside: LaneParams {
@@ -88,11 +92,7 @@ impl MpcParams {
                 },
             },
             q_sweep: m.q_sweep_in_effect(),
-            stall_ticks: if m.static_constraints {
-                (m.stall_decisions_s.get() / c.timing.tick_s.get()).round() as u32
-            } else {
-                0
-            },
+            stall_ticks: (m.stall_decisions_in_effect_s() / c.timing.tick_s.get()).round() as u32,
         }
     }
 }

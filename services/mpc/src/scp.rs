@@ -167,7 +167,16 @@ pub fn scp(
         (true, true, _) => Outcome::Solved,
         (true, false, true) => Outcome::DeadlineBestIterate,
         (true, false, false) => Outcome::IterationLimit,
-        (false, _, _) if had_previous => Outcome::ShiftedPlan,
-        (false, _, _) => Outcome::Brake,
+        (false, _, _) => unimproved(had_previous),
+    }
+}
+
+/// The outcome when no solve improved on the warm start: the shifted plan if there was one to
+/// shift, else a brake.
+pub(crate) fn unimproved(had_previous: bool) -> Outcome {
+    if had_previous {
+        Outcome::ShiftedPlan
+    } else {
+        Outcome::Brake
     }
 }

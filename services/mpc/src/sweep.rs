@@ -65,7 +65,7 @@ pub(crate) fn sweeps<'a>(
     let on = p.q_sweep > 0.0;
     let t0 = p.n_crit.min(p.n) as f64 * p.ts;
     let t1 = p.n as f64 * p.ts + p.cfg.sweep_s.get();
-    let r = p.radius + p.person_radius + p.cfg.hard_margin_m.get();
+    let r = p.contact;
     walkers
         .iter()
         .filter(move |w| on && w.velocity.length() >= WALKING_M_S)

@@ -97,6 +97,14 @@ fn closest_to(plan: &[DVec2], c: DVec2) -> f64 {
 }
 
 /// Closest approach over N_crit between the plan and the person walking on at constant velocity.
+/// 2.6 m ahead, walking at the robot at 1.5 m/s.
+fn oncoming() -> Walker {
+    Walker {
+        position: DVec2::new(2.6, 0.0),
+        velocity: DVec2::new(-1.5, 0.0),
+    }
+}
+
 fn closest_over_crit(p: &MpcParams, plan: &[DVec2], w: &Walker) -> f64 {
     (1..=p.n_crit)
         .map(|k| plan[k - 1].distance(w.at(k as f64 * p.ts)))
@@ -110,10 +118,7 @@ fn a_plan_is_held_off_where_a_walker_will_be_not_only_where_they_are() {
     // 0.78 m, so 0.55 m is within reach. Against their position now alone, the plan cruises on
     // into where they will be.
     let on = params(true);
-    let w = Walker {
-        position: DVec2::new(2.6, 0.0),
-        velocity: DVec2::new(-1.5, 0.0),
-    };
+    let w = oncoming();
     let inst = head_on(&on, w.position, w.velocity, Vec::new());
     let touching = on.person_radius + on.extra_hard;
     let with_cvm = closest_over_crit(&on, &plan(&on, &inst), &w);
@@ -157,10 +162,7 @@ fn panoc_holds_the_plan_off_walkers_and_parked_robots_too() {
     // mpc.solver = "panoc" solves the same cost: the walker of the first test (its
     // constant-velocity discs over N_crit) and a robot parked 3.4 m ahead, both kept off.
     let p = params(true);
-    let w = Walker {
-        position: DVec2::new(2.6, 0.0),
-        velocity: DVec2::new(-1.5, 0.0),
-    };
+    let w = oncoming();
     let inst = head_on(&p, w.position, w.velocity, Vec::new());
     let sol = inst.solve_panoc(&p, &PanocSettings::default());
     assert_ne!(sol.exit, PanocExit::Error);

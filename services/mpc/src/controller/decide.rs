@@ -30,7 +30,7 @@ impl Mpc {
             lane: &self.p.keep_aside,
             free,
             yield_gap: self.p.cfg.yield_gap_m.get(),
-            contact: self.p.radius + self.p.person_radius + self.p.cfg.hard_margin_m.get(),
+            contact: self.p.contact,
             horizon_s: self.p.n as f64 * self.p.ts,
         };
         let mut active = [false; Decision::ALL.len()];

@@ -7,7 +7,7 @@ mod cost;
 
 use crate::params::MpcParams;
 use crate::problem::TickProblem;
-use crate::scp::{Workspace, clamp_inputs};
+use crate::scp::{Workspace, clamp_inputs, unimproved};
 use cost::{TickCost, from_commands, to_commands};
 use fonav_shared_types::{Command, Outcome};
 use optimization_engine::FunctionCallResult;
@@ -210,11 +210,7 @@ pub(crate) fn panoc(
     let len = ubar.len().min(sol.u.len());
     ubar[..len].copy_from_slice(&sol.u[..len]);
     if sol.exit == PanocExit::Error || !w.offer(p, tp, &sol.u) {
-        return if had_previous {
-            Outcome::ShiftedPlan
-        } else {
-            Outcome::Brake
-        };
+        return unimproved(had_previous);
     }
     match sol.exit {
         PanocExit::Converged => Outcome::Solved,
