@@ -209,6 +209,16 @@ pub struct SafetyConfig {
     /// reachable sets too: a person the map turns towards the robot, which a constant velocity
     /// misses.
     pub predictions: bool,
+    /// Evasion: when the robot has no plan of its own (the MPC brakes, or the filter replaced
+    /// its command) and someone walking on at constant velocity would reach it, braking and
+    /// standing, within `evade_horizon_s`, the command becomes the first tick of the motion
+    /// primitive that keeps clear of everyone longest.
+    pub evade: bool,
+    /// How far ahead evasion looks, s, (0, 10].
+    pub evade_horizon_s: Seconds,
+    /// Gap beyond the radii an evasive primitive keeps from everyone's constant-velocity
+    /// disc, m, [0, 1].
+    pub evade_margin_m: Metres,
 }
 
 impl RobotSpec {

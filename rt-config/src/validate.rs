@@ -63,7 +63,19 @@ fn safety(c: &Check, cfg: &Config) -> Result<(), Error> {
         "m",
     )?;
     c.count("safety.speed_levels", s.speed_levels, 2, 21)?;
-    c.count("safety.turn_levels", s.turn_levels, 1, 21)
+    c.count("safety.turn_levels", s.turn_levels, 1, 21)?;
+    c.real(
+        "safety.evade_horizon_s",
+        s.evade_horizon_s.get(),
+        Interval::oc(0.0, 10.0),
+        "s",
+    )?;
+    c.real(
+        "safety.evade_margin_m",
+        s.evade_margin_m.get(),
+        Interval::cc(0.0, 1.0),
+        "m",
+    )
 }
 
 fn ros2(c: &Check, cfg: &Config) -> Result<(), Error> {

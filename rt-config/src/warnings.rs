@@ -42,7 +42,8 @@ impl Config {
     /// for every built-in preset.
     pub fn warnings(&self) -> Vec<ConfigWarning> {
         let m = &self.mpc;
-        let defaults = Config::default_config().mpc;
+        let base = Config::default_config();
+        let defaults = &base.mpc;
         let mut out = Vec::new();
         let mut warn = |key, value: String, reason: &str| {
             out.push(ConfigWarning {
@@ -111,6 +112,29 @@ impl Config {
                 stall.to_string(),
                 "with mpc.decisions = true the decisions are solved whenever people are near",
             );
+        }
+        let s = &self.safety;
+        if !(s.enabled && s.evade) {
+            for (key, value, default) in [
+                (
+                    "safety.evade_horizon_s",
+                    s.evade_horizon_s.get(),
+                    base.safety.evade_horizon_s.get(),
+                ),
+                (
+                    "safety.evade_margin_m",
+                    s.evade_margin_m.get(),
+                    base.safety.evade_margin_m.get(),
+                ),
+            ] {
+                if value != default {
+                    warn(
+                        key,
+                        value.to_string(),
+                        "it acts only with safety.enabled = true and safety.evade = true",
+                    );
+                }
+            }
         }
         if self.predictor.quantized && self.predictor.network == PredictorNetwork::Student {
             warn(
@@ -258,6 +282,24 @@ mod tests {
             "there is no critical horizon (timing.critical_steps = 0)"
         );
         assert_eq!(config(&[("timing.critical_steps", "1")]).warnings(), []);
+    }
+
+    #[test]
+    fn the_evasion_keys_warn_without_evasion() {
+        assert_eq!(config(&[("safety.evade_horizon_s", "2")]).warnings(), []);
+        let w = config(&[("safety.evade_horizon_s", "2"), ("safety.evade", "false")]).warnings();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert_eq!(
+            (w[0].key, w[0].value.as_str()),
+            ("safety.evade_horizon_s", "2")
+        );
+        let w = config(&[
+            ("safety.evade_margin_m", "0.2"),
+            ("safety.enabled", "false"),
+        ])
+        .warnings();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert_eq!(w[0].key, "safety.evade_margin_m");
     }
 
     #[test]

@@ -123,6 +123,8 @@ pub enum Intervention {
     Replaced,
     /// No admissible command was passively safe; the one that meets anyone latest was sent.
     Unavoidable,
+    /// Someone walking on would have reached the robot on its way; an evasive command was sent.
+    Evaded,
 }
 
 /// A way past the people near the route, as the MPC's decisions choose it (`mpc.decisions`,

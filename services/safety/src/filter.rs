@@ -1,6 +1,8 @@
 //! The filter: each candidate's braking manoeuvre checked against the bodies and the walls,
 //! the command kept if safe, else the nearest safe candidate (see the crate README).
 
+mod evade;
+
 use crate::bodies::{self, Body};
 use crate::params::SafetyParams;
 use crate::path::{BrakingPath, Sample, Steer};
@@ -55,6 +57,7 @@ pub struct SafetyFilter {
     touched_predicted: Vec<Vec<bool>>,
     path: BrakingPath,
     candidates: Vec<Command>,
+    evasion: evade::Evasion,
 }
 
 impl SafetyFilter {
@@ -71,6 +74,7 @@ impl SafetyFilter {
             touched_predicted: Vec::new(),
             path: BrakingPath::default(),
             candidates: Vec::new(),
+            evasion: evade::Evasion::default(),
         }
     }
 
@@ -94,14 +98,34 @@ impl SafetyFilter {
     }
 
     /// This tick's command: `proposed` if passively safe, else the nearest safe candidate, else
-    /// the candidate that closes in slowest, and of those the gentlest. `me` is the robot's own id in `obs.fleet`.
+    /// the candidate that closes in slowest, and of those the gentlest. Then, with
+    /// `safety.evade`, unless the robot follows the controller's plan (`planned` and
+    /// `proposed` passed), an evasive one if someone walking on would reach it braking and
+    /// standing. `me` is the robot's own id in `obs.fleet`.
     pub fn filter(
         &mut self,
         obs: &Observation<'_>,
         me: Option<u32>,
         proposed: Command,
+        planned: bool,
     ) -> (Command, Intervention) {
         self.prepare(obs, me);
+        let (u, what) = self.passive(obs, proposed);
+        // A plan that passes is the controller's way past people (its own constant-velocity
+        // discs); second-guessing it made the suites no better (issue 15's notes).
+        if !self.p.evade || (planned && what == Intervention::None) {
+            self.evasion_off();
+            return (u, what);
+        }
+        let safe = what != Intervention::Unavoidable;
+        match self.evade(obs, u, safe) {
+            Some(e) => (e, Intervention::Evaded),
+            None => (u, what),
+        }
+    }
+
+    /// The passive-safety part of [`SafetyFilter::filter`], after [`SafetyFilter::prepare`].
+    fn passive(&mut self, obs: &Observation<'_>, proposed: Command) -> (Command, Intervention) {
         let (s0, last) = (obs.pose, obs.last_command);
         let clamped = self.p.limits.clamp(proposed, last, self.p.ts);
         if self.assess(s0, clamped).is_safe() {

@@ -57,7 +57,8 @@ impl<C: Controller> Controller for Guarded<C> {
         let mut out = self.inner.control(obs);
         if let Some(f) = &mut self.filter {
             let t0 = Instant::now();
-            (out.command, out.safety) = f.filter(obs, self.robot_id, out.command);
+            (out.command, out.safety) =
+                f.filter(obs, self.robot_id, out.command, out.plan.is_some());
             self.last_filter = t0.elapsed();
         }
         out

@@ -24,6 +24,12 @@ pub struct SafetyParams {
     pub turn_levels: usize,
     /// The predicted ellipses are reachable sets too (`safety.predictions`).
     pub predictions: bool,
+    /// Evasion from constant-velocity walkers (`safety.evade`).
+    pub evade: bool,
+    /// How far ahead evasion looks, s.
+    pub evade_horizon: f64,
+    /// Gap an evasive primitive keeps beyond the radii, m.
+    pub evade_margin: f64,
 }
 
 impl SafetyParams {
@@ -40,6 +46,9 @@ impl SafetyParams {
             speed_levels: s.speed_levels,
             turn_levels: s.turn_levels,
             predictions: s.predictions,
+            evade: s.evade,
+            evade_horizon: s.evade_horizon_s.get(),
+            evade_margin: s.evade_margin_m.get(),
         }
     }
 }

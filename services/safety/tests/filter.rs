@@ -12,12 +12,14 @@ use glam::DVec2;
 
 fn filter() -> SafetyFilter {
     let cfg = Config::default_config();
-    let p = SafetyParams::from_config(&cfg);
+    let mut p = SafetyParams::from_config(&cfg);
     assert_eq!(
         (p.robot_radius, p.person_radius, p.margin),
         (0.25, 0.2, 0.05)
     );
     assert_eq!((p.deviation, p.limits.acc_min, p.ts), (0.4, -1.0, 0.2));
+    // The passive filter alone (evasion has its own tests, tests/evade.rs).
+    p.evade = false;
     SafetyFilter::new(p)
 }
 
@@ -60,7 +62,7 @@ fn decide(
 ) -> (Command, Intervention) {
     let (forecast, prediction) = (ObstacleForecast::default(), Prediction::default());
     let obs = observation(speed, people, fleet, age, &forecast, &prediction);
-    f.filter(&obs, Some(0), proposed)
+    f.filter(&obs, Some(0), proposed, false)
 }
 
 #[test]
@@ -93,7 +95,7 @@ fn a_command_whose_braking_reaches_a_person_is_replaced_by_a_safe_slower_one() {
     assert!((keep.closing - 0.2).abs() < 1e-9, "{keep:?}");
     assert!(f.assess(s0, Command::new(0.8, 0.0)).is_safe());
 
-    let (u, what) = f.filter(&obs, Some(0), Command::new(1.0, 0.0));
+    let (u, what) = f.filter(&obs, Some(0), Command::new(1.0, 0.0), false);
     assert_eq!(what, Intervention::Replaced);
     assert!(u.v < 1.0, "{u:?}");
     assert!(f.assess(s0, u).is_safe(), "{u:?}");
@@ -219,9 +221,13 @@ fn a_predicted_turn_towards_the_robot_counts_like_a_track() {
     let u = Command::new(1.0, 0.0);
     let mut cfg = Config::default_config();
     cfg.safety.predictions = true;
+    cfg.safety.evade = false;
     let mut seeing = SafetyFilter::new(SafetyParams::from_config(&cfg));
-    assert_ne!(seeing.filter(&obs, Some(0), u).1, Intervention::None);
+    assert_ne!(seeing.filter(&obs, Some(0), u, false).1, Intervention::None);
     // Off (the default): the track alone, harmless.
     let mut blind = filter();
-    assert_eq!(blind.filter(&obs, Some(0), u), (u, Intervention::None));
+    assert_eq!(
+        blind.filter(&obs, Some(0), u, false),
+        (u, Intervention::None)
+    );
 }

@@ -245,6 +245,7 @@ pub const fn intervention_code(safety: Intervention) -> u32 {
         Intervention::None => 0,
         Intervention::Replaced => 1,
         Intervention::Unavoidable => 2,
+        Intervention::Evaded => 3,
     }
 }
 
@@ -254,6 +255,7 @@ pub const fn intervention_from_code(code: u32) -> Option<Intervention> {
         0 => Intervention::None,
         1 => Intervention::Replaced,
         2 => Intervention::Unavoidable,
+        3 => Intervention::Evaded,
         _ => return None,
     })
 }

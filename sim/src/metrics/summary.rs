@@ -100,6 +100,9 @@ pub struct Summary {
     /// Share of them for which no admissible command was passively safe, %.
     #[serde(default)]
     pub safety_unavoidable_pct: Option<f64>,
+    /// Share of them replaced by an evasive command (`safety.evade`), %.
+    #[serde(default)]
+    pub safety_evaded_pct: Option<f64>,
     /// Share of the controllers' ticks cut short by the solve deadline (the best iterate sent), %.
     #[serde(default)]
     pub deadline_pct: Option<f64>,
@@ -239,6 +242,7 @@ pub fn summarise(
         ),
         safety_replaced_pct: safety_pct(records, Intervention::Replaced),
         safety_unavoidable_pct: safety_pct(records, Intervention::Unavoidable),
+        safety_evaded_pct: safety_pct(records, Intervention::Evaded),
         deadline_pct: outcome_pct(records, Outcome::DeadlineBestIterate),
         deadline_runs_pct: runs_with_pct(records, Outcome::DeadlineBestIterate),
         at_fault_collision_pct: blame_pct(details, runs, |d| d.at_fault),
