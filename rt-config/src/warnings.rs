@@ -286,8 +286,10 @@ mod tests {
 
     #[test]
     fn the_evasion_keys_warn_without_evasion() {
-        assert_eq!(config(&[("safety.evade_horizon_s", "2")]).warnings(), []);
-        let w = config(&[("safety.evade_horizon_s", "2"), ("safety.evade", "false")]).warnings();
+        let on = [("safety.evade_horizon_s", "2"), ("safety.evade", "true")];
+        assert_eq!(config(&on).warnings(), []);
+        // Evasion is off by default.
+        let w = config(&[("safety.evade_horizon_s", "2")]).warnings();
         assert_eq!(w.len(), 1, "{w:?}");
         assert_eq!(
             (w[0].key, w[0].value.as_str()),
@@ -295,6 +297,7 @@ mod tests {
         );
         let w = config(&[
             ("safety.evade_margin_m", "0.2"),
+            ("safety.evade", "true"),
             ("safety.enabled", "false"),
         ])
         .warnings();

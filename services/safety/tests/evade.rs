@@ -10,8 +10,10 @@ use fonav_shared_types::{
 use glam::DVec2;
 
 fn filter() -> SafetyFilter {
-    let p = SafetyParams::from_config(&Config::default_config());
-    assert!(p.evade);
+    let mut p = SafetyParams::from_config(&Config::default_config());
+    // Off by default (issue 15's notes).
+    assert!(!p.evade);
+    p.evade = true;
     assert_eq!((p.evade_horizon, p.evade_margin), (3.0, 0.1));
     assert_eq!((p.limits.acc_max, p.limits.v_max, p.ts), (1.0, 1.5, 0.2));
     SafetyFilter::new(p)
@@ -92,9 +94,7 @@ fn braking_in_front_of_someone_walking_behind_keeps_going_a_plan_is_left_alone()
 
 #[test]
 fn evasion_off_sends_the_brake() {
-    let mut cfg = Config::default_config();
-    cfg.safety.evade = false;
-    let mut f = SafetyFilter::new(SafetyParams::from_config(&cfg));
+    let mut f = SafetyFilter::new(SafetyParams::from_config(&Config::default_config()));
     let people = [person(DVec2::new(-3.0, 0.0), DVec2::new(1.5, 0.0))];
     let stand = Command::new(0.0, 0.0);
     assert_eq!(
