@@ -194,14 +194,7 @@ impl SafetyFilter {
             let l = &self.p.limits;
             let v = obs.last_command.v.abs() + l.acc_max * self.p.ts;
             let reach = 2.0 * v * self.p.ts + v * v / (2.0 * l.acc_min.abs().min(l.acc_max));
-            self.near.extend(
-                walls
-                    .obstacles
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, o)| o.distance(pos) <= reach)
-                    .map(|(i, _)| i),
-            );
+            within(walls, pos, reach, &mut self.near);
         }
     }
 
@@ -235,12 +228,7 @@ impl SafetyFilter {
             let speed = s.velocity.length();
             if self.check_walls && speed > CLOSING {
                 let walls = self.walls.as_ref().expect("check_walls implies walls");
-                let inside = !walls.boundary.contains(s.position)
-                    || self
-                        .near
-                        .iter()
-                        .any(|&i| walls.obstacles[i].contains(s.position));
-                if inside {
+                if off_free(walls, &self.near, s.position) {
                     return Assessment {
                         contact: Some(s.t),
                         closing: speed,
@@ -322,6 +310,24 @@ impl SafetyFilter {
         self.candidates.push(self.p.limits.brake(last, self.p.ts));
         self.candidates.push(Command::new(v_stop, clamped.omega));
     }
+}
+
+/// Appends the indices of `walls`' obstacles within `reach` of `pos` to `out`.
+fn within(walls: &StaticMap, pos: DVec2, reach: f64, out: &mut Vec<usize>) {
+    out.extend(
+        walls
+            .obstacles
+            .iter()
+            .enumerate()
+            .filter(|(_, o)| o.distance(pos) <= reach)
+            .map(|(i, _)| i),
+    );
+}
+
+/// Whether `q` is off the free space of `walls`: outside the boundary or inside one of the
+/// obstacles `near` (indices).
+fn off_free(walls: &StaticMap, near: &[usize], q: DVec2) -> bool {
+    !walls.boundary.contains(q) || near.iter().any(|&i| walls.obstacles[i].contains(q))
 }
 
 /// A touch at sample `s` of a body centred at `centre`: at fault (an [`Assessment`] with a

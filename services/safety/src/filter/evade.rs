@@ -4,7 +4,7 @@
 //! horizon, the command becomes the first tick of the motion primitive (a speed and turn rate
 //! held, then braking) that keeps clear of everyone longest.
 
-use super::{CLOSING, SafetyFilter};
+use super::{CLOSING, SafetyFilter, off_free, within};
 use crate::bodies::Body;
 use crate::path::{SUBSTEPS, Steer};
 use fonav_shared_types::kinematics::rk4_step;
@@ -26,11 +26,11 @@ const CLEARANCE_STEP: f64 = 0.05;
 
 /// How a motion fares against everyone's constant-velocity disc.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Fate {
+struct Fate {
     /// The first moment someone's disc reaches the robot, s (`None`: clear to the horizon).
-    pub contact: Option<f64>,
+    contact: Option<f64>,
     /// The least gap between the robot's centre and a disc's edge before then, m.
-    pub clearance: f64,
+    clearance: f64,
 }
 
 /// A speed and turn rate held for `hold` s, then braking with the turn straightened.
@@ -100,7 +100,7 @@ impl SafetyFilter {
                 best = Some((key, i, u));
             }
         }
-        // Only a primitive that meets no one sooner than the intended motion does is worth it.
+        // Only a primitive clear for longer than the fallback is worth it.
         match best {
             Some((key, i, u)) if key.0 > (hit / ts).floor() as i64 => {
                 self.evasion.kept = Some(i);
@@ -130,14 +130,7 @@ impl SafetyFilter {
         e.near.clear();
         if let Some(walls) = &self.walls {
             let reach = (last.v.abs() + p.limits.v_max) * p.evade_horizon;
-            e.near.extend(
-                walls
-                    .obstacles
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, o)| o.distance(pos) <= reach)
-                    .map(|(i, _)| i),
-            );
+            within(walls, pos, reach, &mut e.near);
         }
     }
 
@@ -212,15 +205,10 @@ impl SafetyFilter {
 
     /// Whether the robot's centre at `q` is off the free space (with walls checked at all).
     fn in_wall(&self, q: DVec2) -> bool {
-        let Some(walls) = self.walls.as_ref().filter(|_| self.check_walls) else {
-            return false;
-        };
-        !walls.boundary.contains(q)
-            || self
-                .evasion
-                .near
-                .iter()
-                .any(|&i| walls.obstacles[i].contains(q))
+        self.walls
+            .as_ref()
+            .filter(|_| self.check_walls)
+            .is_some_and(|walls| off_free(walls, &self.evasion.near, q))
     }
 
     /// The fate of a motion given as (time, centre) samples.
