@@ -168,6 +168,9 @@ fn command_round_trip() {
         filtered.to_parts().map(|p| p.2),
         Ok(Intervention::Unavoidable)
     );
+    let evaded = msg.with_safety(Intervention::Evaded);
+    assert_eq!(evaded.safety, 3);
+    assert_eq!(evaded.to_parts().map(|p| p.2), Ok(Intervention::Evaded));
     let mut bad = msg;
     bad.outcome = 9;
     assert!(matches!(
@@ -175,12 +178,12 @@ fn command_round_trip() {
         Err(WireError::UnknownCode { code: 9, .. })
     ));
     let mut bad = msg;
-    bad.safety = 3;
+    bad.safety = 4;
     assert!(matches!(
         bad.validate(),
         Err(WireError::UnknownCode {
             field: "safety",
-            code: 3,
+            code: 4,
             ..
         })
     ));
