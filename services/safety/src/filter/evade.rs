@@ -24,7 +24,7 @@ const ENOUGH: f64 = 0.3;
 /// Clearances within this of each other count as equal, m.
 const CLEARANCE_STEP: f64 = 0.05;
 
-/// How a motion fares against everyone's constant-velocity disc.
+/// How a motion fares against everyone's constant-velocity disc, gathered sample by sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Fate {
     /// The first moment someone's disc reaches the robot, s (`None`: clear to the horizon).
@@ -62,11 +62,12 @@ impl SafetyFilter {
         sent_safe: bool,
     ) -> Option<Command> {
         let (s0, last) = (obs.pose, obs.last_command);
-        self.prepare_evasion(s0.position(), last);
+        self.evasion_bodies();
         let Some(hit) = self.braking_fate(s0, sent).contact else {
             self.evasion.kept = None;
             return None;
         };
+        self.evasion_walls(s0.position(), last);
         if let Some(k) = self.evasion.kept {
             let m = self.primitive(k);
             if self
@@ -118,8 +119,9 @@ impl SafetyFilter {
         self.evasion.kept = None;
     }
 
-    /// The bodies as constant-velocity discs and the walls within the horizon's reach.
-    fn prepare_evasion(&mut self, pos: DVec2, last: Command) {
+    /// The filter's bodies as constant-velocity discs: no growth, and the evasion margin in
+    /// place of the filter's.
+    fn evasion_bodies(&mut self) {
         let (p, e) = (&self.p, &mut self.evasion);
         e.bodies.clear();
         e.bodies.extend(self.bodies.iter().map(|b| Body {
@@ -127,6 +129,11 @@ impl SafetyFilter {
             growth: 0.0,
             ..*b
         }));
+    }
+
+    /// The walls within the horizon's reach (only once the fallback is threatened).
+    fn evasion_walls(&mut self, pos: DVec2, last: Command) {
+        let (p, e) = (&self.p, &mut self.evasion);
         e.near.clear();
         if let Some(walls) = &self.walls {
             let reach = (last.v.abs() + p.limits.v_max) * p.evade_horizon;
@@ -181,7 +188,7 @@ impl SafetyFilter {
         let dt = ts / SUBSTEPS as f64;
         let ticks = (self.p.evade_horizon / ts).ceil() as usize;
         let (mut pose, mut cmd) = (s0, last);
-        let mut gauge = Gauge::default();
+        let mut fate = Fate::default();
         for k in 0..ticks {
             let target = if k as f64 * ts < m.hold {
                 Command::new(m.v, m.omega)
@@ -195,12 +202,12 @@ impl SafetyFilter {
                     return None;
                 }
                 let t = (k * SUBSTEPS + j) as f64 * dt;
-                if gauge.meets(&self.evasion.bodies, t, pose.position()) {
-                    return Some(gauge.fate());
+                if fate.meets(&self.evasion.bodies, t, pose.position()) {
+                    return Some(fate);
                 }
             }
         }
-        Some(gauge.fate())
+        Some(fate)
     }
 
     /// Whether the robot's centre at `q` is off the free space (with walls checked at all).
@@ -213,33 +220,26 @@ impl SafetyFilter {
 
     /// The fate of a motion given as (time, centre) samples.
     fn fate(&self, samples: impl Iterator<Item = (f64, DVec2)>) -> Fate {
-        let mut gauge = Gauge::default();
+        let mut fate = Fate::default();
         for (t, q) in samples {
-            if gauge.meets(&self.evasion.bodies, t, q) {
+            if fate.meets(&self.evasion.bodies, t, q) {
                 break;
             }
         }
-        gauge.fate()
+        fate
     }
 }
 
-/// The least gap along a motion so far, and the first contact.
-#[derive(Debug, Clone, Copy)]
-struct Gauge {
-    clearance: f64,
-    contact: Option<f64>,
-}
-
-impl Default for Gauge {
+impl Default for Fate {
     fn default() -> Self {
         Self {
-            clearance: f64::INFINITY,
             contact: None,
+            clearance: f64::INFINITY,
         }
     }
 }
 
-impl Gauge {
+impl Fate {
     /// Takes the robot's centre `q` at `t`; true once someone's disc reaches it.
     fn meets(&mut self, bodies: &[Body], t: f64, q: DVec2) -> bool {
         for b in bodies {
@@ -252,12 +252,5 @@ impl Gauge {
             self.clearance = self.clearance.min(gap);
         }
         false
-    }
-
-    fn fate(self) -> Fate {
-        Fate {
-            contact: self.contact,
-            clearance: self.clearance,
-        }
     }
 }
