@@ -64,6 +64,9 @@ impl Config {
                 );
             }
         }
+        if m.standing_critical && !m.standing_critical_in_effect() {
+            warn("mpc.standing_critical", "true".into(), NEEDS_STATIC);
+        }
         let keep_aside = m.keep_aside_m.get();
         if keep_aside > 0.0 && m.keep_aside_in_effect_m() == 0.0 {
             warn("mpc.keep_aside_m", keep_aside.to_string(), NEEDS_STATIC);
@@ -169,23 +172,27 @@ mod tests {
 
     #[test]
     fn cvm_critical_and_keep_aside_warn_without_static_constraints() {
-        // The defaults switch the first two on (keep_aside_m = 0.6) and static constraints on.
+        // The defaults switch the first three on (keep_aside_m = 0.6) and static constraints on.
         let cfg = config(&[
             ("mpc.static_constraints", "false"),
             ("mpc.keep_aside_meeting", "true"),
         ]);
         let w = cfg.warnings();
-        assert_eq!(w.len(), 4, "{w:?}");
+        assert_eq!(w.len(), 5, "{w:?}");
         assert_eq!(
             w[0].to_string(),
             "config warning: key `mpc.cvm_critical` = true has no effect: it acts only with \
              mpc.static_constraints = true"
         );
-        assert_eq!((w[1].key, w[1].value.as_str()), ("mpc.keep_aside_m", "0.6"));
-        assert_eq!(w[1].reason, NEEDS_STATIC);
-        assert_eq!(w[2].key, "mpc.keep_aside_meeting");
         assert_eq!(
-            (w[3].key, w[3].reason.as_str()),
+            (w[1].key, w[1].reason.as_str()),
+            ("mpc.standing_critical", NEEDS_STATIC)
+        );
+        assert_eq!((w[2].key, w[2].value.as_str()), ("mpc.keep_aside_m", "0.6"));
+        assert_eq!(w[2].reason, NEEDS_STATIC);
+        assert_eq!(w[3].key, "mpc.keep_aside_meeting");
+        assert_eq!(
+            (w[4].key, w[4].reason.as_str()),
             ("mpc.stall_decisions_s", NEEDS_STATIC)
         );
     }
@@ -252,6 +259,7 @@ mod tests {
         let cfg = config(&[
             ("mpc.static_constraints", "false"),
             ("mpc.cvm_critical", "false"),
+            ("mpc.standing_critical", "false"),
             ("mpc.keep_aside_m", "0"),
             ("mpc.stall_decisions_s", "0"),
         ]);
@@ -260,6 +268,7 @@ mod tests {
         let cfg = config(&[
             ("mpc.static_constraints", "false"),
             ("mpc.cvm_critical", "false"),
+            ("mpc.standing_critical", "false"),
             ("mpc.keep_aside_m", "0.25"),
             ("mpc.stall_decisions_s", "0"),
         ]);

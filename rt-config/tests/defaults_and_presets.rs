@@ -50,6 +50,7 @@ fn table1_only_disables_static_constraints_what_needs_them_and_the_safety_filter
     let mut expected = Config::default_config();
     expected.mpc.static_constraints = false;
     expected.mpc.cvm_critical = false;
+    expected.mpc.standing_critical = false;
     expected.mpc.keep_aside_m.0 = 0.0;
     expected.safety.enabled = false;
     expected.mpc.decisions = false;

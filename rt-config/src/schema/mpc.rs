@@ -78,6 +78,11 @@ pub struct MpcConfig {
     /// not only off where they stand now (a walker covers 1.5 m of a 1 s critical horizon).
     /// Only with `static_constraints`: it pushes plans sideways, towards the walls.
     pub cvm_critical: bool,
+    /// Hold the plan off people standing still (over `predictor.history`, under
+    /// `predictor.standing_speed_m_s`) over the whole horizon with their critical terms (soft
+    /// and hard), not over `N_crit` only: a plan could otherwise wait the critical horizon out
+    /// and squeeze past them later, every tick again. Only with `static_constraints`.
+    pub standing_critical: bool,
     /// Least gap the hard constraints keep between the robot and a person or a parked robot,
     /// metres, [0, 1]: people's hard ellipses grow by at least robot radius + this.
     pub hard_margin_m: Metres,
@@ -136,6 +141,12 @@ impl MpcConfig {
     /// hold it off (with those off, preset ral2025-table1, S1 fell from 94 % to 71 % success).
     pub fn cvm_critical_in_effect(&self) -> bool {
         self.cvm_critical && self.static_constraints
+    }
+
+    /// `standing_critical` as it acts: only with the static constraints (see
+    /// [`cvm_critical_in_effect`](Self::cvm_critical_in_effect)).
+    pub fn standing_critical_in_effect(&self) -> bool {
+        self.standing_critical && self.static_constraints
     }
 
     /// `q_sweep` as it acts: 0 without the static constraints (see

@@ -4,13 +4,13 @@
 //! and hard over N_crit), each with the weights the QP prices its slack with.
 
 use crate::cost::{HARD_PRICE, STATIC_PRICE, alpha};
-use crate::neighbours::Walker;
+use crate::neighbours::{OWN_ELLIPSE_M, Walker};
 use crate::obstacles::{self, HalfPlane};
 use crate::params::MpcParams;
 use crate::passing;
 use crate::problem::TickProblem;
 use crate::sweep;
-use fonav_shared_types::{Plan, Pose};
+use fonav_shared_types::{Ellipse, Plan, Pose};
 use glam::DVec2;
 
 /// Half-planes farther than this from the iterate (beyond the trust region) are left out.
@@ -48,6 +48,33 @@ pub(crate) fn hard_discs<'a>(
         .chain(nb.parked.iter().map(|&c| (c, p.parked_distance)))
 }
 
+/// The slot-0 ellipses (people where they are now) that hold p_k: every one over N_crit (the
+/// paper's critical terms), past it those of people standing still, who will still be there.
+/// Ending them at N_crit let plans wait the critical horizon out and squeeze past a standing
+/// person later, every tick again: a freeze.
+pub(crate) fn now_ellipses<'a>(
+    p: &MpcParams,
+    tp: &TickProblem<'a>,
+    k: usize,
+) -> impl Iterator<Item = &'a Ellipse> + 'a {
+    let all = k <= p.n_crit;
+    let standing: &'a [DVec2] = if p.standing_critical && !all {
+        &tp.neighbours.standing
+    } else {
+        &[]
+    };
+    let now: &'a [Ellipse] = if all || !standing.is_empty() {
+        tp.forecast.slots.first().map_or(&[], Vec::as_slice)
+    } else {
+        &[]
+    };
+    now.iter().filter(move |e| {
+        all || standing
+            .iter()
+            .any(|c| c.distance(e.centre) < OWN_ELLIPSE_M)
+    })
+}
+
 /// Calls `f(k, half-plane, weight_quadratic, weight_linear)` for every obstacle constraint that
 /// the iterate x̄ makes relevant: soft ellipses, hard ellipses, static polygons, the fleet.
 pub(crate) fn for_each_constraint(
@@ -80,24 +107,20 @@ pub(crate) fn for_each_constraint(
                 }
             }
         }
-        if k <= p.n_crit
-            && let Some(now) = tp.forecast.slots.first()
-        {
-            for e in now {
-                let h = obstacles::ellipse(e, extra_soft, pb, -heading);
-                if h.gap < near {
-                    let r2 = (e.semi_axes.x + extra_soft) * (e.semi_axes.y + extra_soft);
-                    f(
-                        k,
-                        h,
-                        p.cfg.q_crit_dyn * alpha(p, e) * 4.0 / r2.max(1e-6),
-                        0.0,
-                    );
-                }
-                let h = obstacles::ellipse(e, p.extra_hard, pb, -heading);
-                if h.gap < near {
-                    f(k, h, HARD_PRICE, HARD_PRICE);
-                }
+        for e in now_ellipses(p, tp, k) {
+            let h = obstacles::ellipse(e, extra_soft, pb, -heading);
+            if h.gap < near {
+                let r2 = (e.semi_axes.x + extra_soft) * (e.semi_axes.y + extra_soft);
+                f(
+                    k,
+                    h,
+                    p.cfg.q_crit_dyn * alpha(p, e) * 4.0 / r2.max(1e-6),
+                    0.0,
+                );
+            }
+            let h = obstacles::ellipse(e, p.extra_hard, pb, -heading);
+            if h.gap < near {
+                f(k, h, HARD_PRICE, HARD_PRICE);
             }
         }
         for (c, r) in hard_discs(p, tp, k) {

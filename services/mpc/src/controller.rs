@@ -415,10 +415,11 @@ impl Mpc {
         Some(self.brake(obs.last_command))
     }
 
-    /// This tick's people (with velocities) and parked robots.
+    /// This tick's people (with velocities, and who stands) and parked robots.
     fn observe(&mut self, obs: &Observation<'_>) {
         let nb = &mut self.neighbours;
         neighbours::from_tracks(obs.people, self.p.ts, &mut nb.walkers);
+        neighbours::standing_from_tracks(obs.people, self.p.standing_step, &mut nb.standing);
         self.fleet_memory
             .update(obs.fleet, self.robot_id, &mut nb.parked);
     }

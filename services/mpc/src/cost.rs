@@ -2,7 +2,7 @@
 //! them (§5.3), with the "hard" constraints priced as the QP prices their slacks. SCP keeps the
 //! iterate whose merit is lowest.
 
-use crate::constraints::{fleet_at, hard_discs};
+use crate::constraints::{fleet_at, hard_discs, now_ellipses};
 use crate::obstacles;
 use crate::params::MpcParams;
 use crate::problem::TickProblem;
@@ -78,16 +78,10 @@ pub fn merit(p: &MpcParams, tp: &TickProblem<'_>, u: &[Command], x: &[Pose]) -> 
                 .map(|e| beta * alpha(p, e) * inside_measure(e, extra_soft, q).max(0.0).powi(2))
                 .sum::<f64>();
         }
-        if kk <= p.n_crit
-            && let Some(now) = tp.forecast.slots.first()
-        {
-            for e in now {
-                j += p.cfg.q_crit_dyn
-                    * alpha(p, e)
-                    * inside_measure(e, extra_soft, q).max(0.0).powi(2);
-                let h = obstacles::ellipse(e, p.extra_hard, q, DVec2::X);
-                j += priced(HARD_PRICE, h.gap);
-            }
+        for e in now_ellipses(p, tp, kk) {
+            j += p.cfg.q_crit_dyn * alpha(p, e) * inside_measure(e, extra_soft, q).max(0.0).powi(2);
+            let h = obstacles::ellipse(e, p.extra_hard, q, DVec2::X);
+            j += priced(HARD_PRICE, h.gap);
         }
         j += hard_discs(p, tp, kk)
             .map(|(c, r)| priced(HARD_PRICE, q.distance(c) - r))

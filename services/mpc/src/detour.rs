@@ -7,12 +7,11 @@
 //! local reference sideways, to a side that has room, turns the wait into a pass. People who
 //! walk are left to the predicted ellipses: their space changes every tick.
 
+use crate::neighbours::{OWN_ELLIPSE_M, stands};
 use fonav_shared_types::geometry::{Ends, closest_on_polyline};
 use fonav_shared_types::{ObstacleForecast, StaticMap, Track};
 use glam::DVec2;
 
-/// A predicted ellipse this close to a standing person's position is that person's.
-const OWN_ELLIPSE_M: f64 = 0.2;
 /// Length over which the reference returns to the path on either side of the detour's flat part.
 const RAMP_M: f64 = 1.5;
 /// Offsets of less than this count as equal when choosing a side.
@@ -38,12 +37,9 @@ pub fn standing_people(
 ) -> Vec<Standing> {
     people
         .iter()
+        .filter(|t| stands(t, step_m))
         .filter_map(|t| {
-            let h = &t.history;
-            let (first, now) = (*h.first()?, *h.last()?);
-            if h.len() < 2 || first.distance(now) >= step_m * (h.len() - 1) as f64 {
-                return None;
-            }
+            let now = t.current()?;
             let radius = forecast
                 .slots
                 .iter()

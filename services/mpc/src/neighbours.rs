@@ -20,6 +20,10 @@ pub struct Neighbours {
     pub walkers: Vec<Walker>,
     /// Robots that stopped planning (parked or dead), where they were last seen.
     pub parked: Vec<DVec2>,
+    /// People standing still over their whole track ([`stands`]), where they stand: held off
+    /// over the whole horizon, as parked robots are (absent in older recordings).
+    #[serde(default)]
+    pub standing: Vec<DVec2>,
     /// Which way the predicted-ellipse tangents of people ahead lean.
     pub lean: Lean,
 }
@@ -64,6 +68,32 @@ pub fn from_tracks(tracks: &[Track], ts: f64, out: &mut Vec<Walker>) {
     }));
 }
 
+/// A forecast ellipse centred this close to a standing person is that person's.
+pub(crate) const OWN_ELLIPSE_M: f64 = 0.2;
+
+/// Whether `track` moved less than `step_m` per tick over its whole history (at least two
+/// positions): a person standing still (`predictor.standing_speed_m_s` per tick).
+pub fn stands(track: &Track, step_m: f64) -> bool {
+    let h = &track.history;
+    match (h.first(), h.last()) {
+        (Some(first), Some(now)) if h.len() >= 2 => {
+            first.distance(*now) < step_m * (h.len() - 1) as f64
+        }
+        _ => false,
+    }
+}
+
+/// The positions of the people in `tracks` who [`stands`].
+pub fn standing_from_tracks(tracks: &[Track], step_m: f64, out: &mut Vec<DVec2>) {
+    out.clear();
+    out.extend(
+        tracks
+            .iter()
+            .filter(|t| stands(t, step_m))
+            .filter_map(Track::current),
+    );
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -90,5 +120,27 @@ mod tests {
         assert!((w[0].velocity - DVec2::new(1.5, 0.5)).length() < 1e-12);
         assert!((w[0].at(1.0) - DVec2::new(1.9, 0.6)).length() < 1e-12);
         assert_eq!(w[1].velocity, DVec2::ZERO);
+    }
+
+    #[test]
+    fn standing_is_less_than_a_step_per_tick_over_the_whole_history() {
+        // Five positions (four ticks) at 0.02 m per tick: under 0.08 m end to end stands.
+        let track = |end: f64| Track {
+            id: 1,
+            history: [0.0, 0.01, 0.03, 0.05, end]
+                .map(|x| DVec2::new(x, 0.0))
+                .to_vec(),
+        };
+        assert!(stands(&track(0.07), 0.02));
+        assert!(!stands(&track(0.08), 0.02));
+        // A single position says nothing yet.
+        let new = Track {
+            id: 2,
+            history: vec![DVec2::ZERO],
+        };
+        assert!(!stands(&new, 0.02));
+        let mut out = Vec::new();
+        standing_from_tracks(&[track(0.07), track(0.5), new], 0.02, &mut out);
+        assert_eq!(out, vec![DVec2::new(0.07, 0.0)]);
     }
 }

@@ -37,6 +37,8 @@ pub struct MpcParams {
     /// Hard N_crit constraints at each person's constant-velocity position too:
     /// `mpc.cvm_critical`, and only with static constraints (read this, not `cfg.cvm_critical`).
     pub cvm_critical: bool,
+    /// `mpc.standing_critical`, and only with static constraints.
+    pub standing_critical: bool,
     /// A person's radius, m (their slot-0 circle; the constant-velocity discs are as big).
     pub person_radius: f64,
     /// How far inside the `static_margin_m` polygons the hard static constraint lies, m
@@ -77,6 +79,7 @@ impl MpcParams {
             detour_clearance: m.obstacle_extra_m.get() + m.detour_margin_m.get(),
             standing_step: c.predictor.standing_speed_m_s * c.timing.tick_s.get(),
             cvm_critical: m.cvm_critical_in_effect(),
+            standing_critical: m.standing_critical_in_effect(),
             person_radius: c.pedestrian.radius_m.get(),
             contact: r.radius_m.get() + c.pedestrian.radius_m.get() + m.hard_margin_m.get(),
             parked_distance: 2.0 * r.radius_m.get() + m.hard_margin_m.get(),

@@ -7,7 +7,7 @@
 //! smooth, so PANOC sees the squared violations through OpEn's penalty c/2·‖F2‖² instead, and
 //! the result is priced with `merit`.
 
-use crate::constraints::{fleet_at, hard_discs};
+use crate::constraints::{fleet_at, hard_discs, now_ellipses};
 use crate::cost::alpha;
 use crate::dynamics::{jacobians, rollout};
 use crate::obstacles::{ellipse as ellipse_half_plane, polygon as polygon_half_plane};
@@ -74,7 +74,6 @@ impl<'a> TickCost<'a> {
         let n = p.n;
         let statics = tp.statics;
         let alpha = |e: &Ellipse| alpha(p, e);
-        let now = tp.forecast.slots.first();
         let (mut soft, mut fleet_soft, mut hard) = (Vec::new(), Vec::new(), Vec::new());
         for k in 0..n {
             let kk = k + 1;
@@ -84,11 +83,9 @@ impl<'a> TickCost<'a> {
                 s.extend(slot.iter().map(|e| (*e, beta * alpha(e))));
             }
             let mut h = Vec::new();
-            if kk <= p.n_crit
-                && let Some(now) = now
-            {
-                s.extend(now.iter().map(|e| (*e, p.cfg.q_crit_dyn * alpha(e))));
-                h.extend(now.iter().map(|e| Hard::Ellipse(*e)));
+            for e in now_ellipses(p, tp, kk) {
+                s.push((*e, p.cfg.q_crit_dyn * alpha(e)));
+                h.push(Hard::Ellipse(*e));
             }
             h.extend(hard_discs(p, tp, kk).map(|(c, r)| Hard::Disc(c, r)));
             h.extend((0..statics.len()).map(Hard::Polygon));
