@@ -20,8 +20,9 @@ pub struct Neighbours {
     pub walkers: Vec<Walker>,
     /// Robots that stopped planning (parked or dead), where they were last seen.
     pub parked: Vec<DVec2>,
-    /// People standing still over their whole track ([`stands`]), where they stand: held off
-    /// over the whole horizon, as parked robots are (absent in older recordings).
+    /// People standing still over their whole track (under `predictor.standing_speed_m_s`),
+    /// where they stand: held off over the whole horizon, as parked robots are (absent in
+    /// older recordings).
     #[serde(default)]
     pub standing: Vec<DVec2>,
     /// Which way the predicted-ellipse tangents of people ahead lean.
