@@ -3,7 +3,7 @@
 //! constant-velocity positions and of parked robots, the static polygons and the fleet (soft,
 //! and hard over N_crit), each with the weights the QP prices its slack with.
 
-use crate::cost::{HARD_PRICE, STATIC_PRICE, alpha};
+use crate::cost::{CONTACT_PRICE, HARD_PRICE, STATIC_PRICE, alpha};
 use crate::neighbours::{OWN_ELLIPSE_M, Walker};
 use crate::obstacles::{self, HalfPlane};
 use crate::params::MpcParams;
@@ -130,8 +130,9 @@ pub(crate) fn for_each_constraint(
             }
         }
         for poly in tp.statics {
-            // Soft at static_margin_m, hard static_relief further in: where two walls are
-            // closer than twice the margin, the soft terms balance and the lane stays open.
+            // Soft at static_margin_m, hard static_relief further in (where two walls are
+            // closer than twice the margin, the soft terms balance and the lane stays open),
+            // and priced CONTACT_PRICE where the body would nearly touch the wall.
             let h = obstacles::polygon(poly, pb);
             if h.gap < near {
                 if p.static_relief > 0.0 {
@@ -143,6 +144,16 @@ pub(crate) fn for_each_constraint(
                     ..h
                 };
                 f(k, hard, STATIC_PRICE, STATIC_PRICE);
+                if let Some(r) = p.contact_relief
+                    && h.gap + r < near
+                {
+                    let contact = HalfPlane {
+                        d: h.d - r,
+                        gap: h.gap + r,
+                        ..h
+                    };
+                    f(k, contact, CONTACT_PRICE, CONTACT_PRICE);
+                }
             }
         }
         if k == p.n {

@@ -22,6 +22,15 @@ pub const HARD_PRICE: f64 = 1e3;
 /// touches the wall (and its safety filter then holds it there).
 pub const STATIC_PRICE: f64 = 1e4;
 
+/// The price of the robot's body coming within `CONTACT_GAP_M` of a wall, a hundred times
+/// [`STATIC_PRICE`]: the safety filter refuses every command that closes on a wall there, so
+/// a plan through it is one the robot cannot follow (at a corridor junction, a plan cutting the
+/// corner 0.25 m off the wall was refused 192 ticks in a row).
+pub const CONTACT_PRICE: f64 = 1e6;
+
+/// The least gap between the robot's body and a wall that plans keep before `CONTACT_PRICE`.
+pub const CONTACT_GAP_M: f64 = 0.02;
+
 /// The mode weight α_m of an ellipse: its cluster share (authors) or 1 (paper).
 pub(crate) fn alpha(p: &MpcParams, e: &Ellipse) -> f64 {
     if p.cfg.use_mode_weights {
@@ -92,6 +101,9 @@ pub fn merit(p: &MpcParams, tp: &TickProblem<'_>, u: &[Command], x: &[Pose]) -> 
                 j += p.cfg.q_static * (-gap).max(0.0).powi(2);
             }
             j += priced(STATIC_PRICE, gap + p.static_relief);
+            if let Some(r) = p.contact_relief {
+                j += priced(CONTACT_PRICE, gap + r);
+            }
         }
         for plan in tp.fleet.iter() {
             let Some(c) = fleet_at(plan, kk) else {

@@ -43,7 +43,7 @@ mod sweep;
 
 pub use constraints::fleet_at;
 pub use controller::{InstanceSolution, Mpc};
-pub use cost::{HARD_PRICE, STATIC_PRICE};
+pub use cost::{CONTACT_GAP_M, CONTACT_PRICE, HARD_PRICE, STATIC_PRICE};
 pub use decisions::Decision;
 pub use dynamics::{jacobians, rollout};
 pub use instance::{Instance, Recorder};

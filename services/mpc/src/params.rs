@@ -44,6 +44,10 @@ pub struct MpcParams {
     /// How far inside the `static_margin_m` polygons the hard static constraint lies, m
     /// (`static_margin_m − static_hard_margin_m`); the depth up to it is priced `q_static`.
     pub static_relief: f64,
+    /// How far inside the inflated polygons the robot's body comes within
+    /// [`crate::cost::CONTACT_GAP_M`] of the wall, where [`crate::cost::CONTACT_PRICE`] starts
+    /// (`None` where the hard margin already keeps it that far off).
+    pub contact_relief: Option<f64>,
     /// Least centre distance to a person, m (robot + person radius + `hard_margin_m`): gap
     /// acceptance, the yield cut, the sweep and the decisions' encounter term.
     pub contact: f64,
@@ -84,6 +88,10 @@ impl MpcParams {
             contact: r.radius_m.get() + c.pedestrian.radius_m.get() + m.hard_margin_m.get(),
             parked_distance: 2.0 * r.radius_m.get() + m.hard_margin_m.get(),
             static_relief: m.static_margin_m.get() - m.static_hard_margin_m.get(),
+            contact_relief: {
+                let contact = r.radius_m.get() + crate::cost::CONTACT_GAP_M;
+                (m.static_hard_margin_m.get() > contact).then(|| m.static_margin_m.get() - contact)
+            },
             keep_aside: LaneParams {
                 offset: m.keep_aside_in_effect_m(),
                 near: m.keep_aside_near_m.get(),

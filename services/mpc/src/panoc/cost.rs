@@ -28,6 +28,8 @@ enum Hard {
     Ellipse(Ellipse),
     /// An inflated static polygon (index into `statics`): its signed distance.
     Polygon(usize),
+    /// The same polygon where the robot's body nearly touches its wall (`contact_relief`).
+    Contact(usize),
     /// Another robot's planned position: distance minus the critical distance.
     Fleet(DVec2),
     /// A walker's constant-velocity position over N_crit, or a parked robot: distance minus
@@ -89,6 +91,9 @@ impl<'a> TickCost<'a> {
             }
             h.extend(hard_discs(p, tp, kk).map(|(c, r)| Hard::Disc(c, r)));
             h.extend((0..statics.len()).map(Hard::Polygon));
+            if p.contact_relief.is_some() {
+                h.extend((0..statics.len()).map(Hard::Contact));
+            }
             let at: Vec<DVec2> = tp.fleet.iter().filter_map(|pl| fleet_at(pl, kk)).collect();
             if kk <= p.n_crit {
                 h.extend(at.iter().map(|c| Hard::Fleet(*c)));
@@ -177,12 +182,13 @@ impl<'a> TickCost<'a> {
     #[cfg(test)]
     /// Σ_j w_j·(F2_j + F2_j²) of the violations `f2` (as [`TickCost::f2`] writes them): the
     /// exact penalties merit adds to f(u), the fleet's critical distance at `mpc.q_fleet_crit`,
-    /// walls at `STATIC_PRICE`, people at `HARD_PRICE`.
+    /// walls at `STATIC_PRICE` (`CONTACT_PRICE` nearly touching), people at `HARD_PRICE`.
     pub fn hard_prices(&self, f2: &[f64]) -> f64 {
         let weights = self.hard.iter().flatten().map(|h| match h {
             Hard::Fleet(_) => self.p.cfg.q_fleet_crit,
             Hard::Ellipse(_) | Hard::Disc(..) => crate::cost::HARD_PRICE,
             Hard::Polygon(_) => crate::cost::STATIC_PRICE,
+            Hard::Contact(_) => crate::cost::CONTACT_PRICE,
         });
         weights.zip(f2).map(|(w, v)| w * (v + v * v)).sum()
     }
@@ -362,6 +368,10 @@ impl<'a> TickCost<'a> {
             Hard::Polygon(i) => {
                 let hp = polygon_half_plane(&self.statics[*i], q);
                 (hp.gap + self.p.static_relief, hp.n)
+            }
+            Hard::Contact(i) => {
+                let hp = polygon_half_plane(&self.statics[*i], q);
+                (hp.gap + self.p.contact_relief.unwrap_or(0.0), hp.n)
             }
             Hard::Fleet(c) => {
                 let (d, dir) = distance(q, *c);
