@@ -1,7 +1,8 @@
 //! The obstacle constraints of one tick as half-planes around the iterate x̄: the predicted
-//! ellipses (eq. 5), the people now over N_crit (soft, and hard), the hard discs of people's
-//! constant-velocity positions and of parked robots, the static polygons and the fleet (soft,
-//! and hard over N_crit), each with the weights the QP prices its slack with.
+//! ellipses (eq. 5), the people now over N_crit (soft, and hard; those standing still over the
+//! whole horizon), the hard discs of people's constant-velocity positions and of parked robots,
+//! the static polygons (soft, hard, and nearly touching) and the fleet (soft, and hard over
+//! N_crit), each with the weights the QP prices its slack with.
 
 use crate::cost::{CONTACT_PRICE, HARD_PRICE, STATIC_PRICE, alpha};
 use crate::neighbours::{OWN_ELLIPSE_M, Walker};
