@@ -64,11 +64,7 @@ pub(crate) fn now_ellipses<'a>(
     } else {
         &[]
     };
-    let now: &'a [Ellipse] = if all || !standing.is_empty() {
-        tp.forecast.slots.first().map_or(&[], Vec::as_slice)
-    } else {
-        &[]
-    };
+    let now: &'a [Ellipse] = tp.forecast.slots.first().map_or(&[], Vec::as_slice);
     now.iter().filter(move |e| {
         all || standing
             .iter()

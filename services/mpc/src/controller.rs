@@ -184,10 +184,10 @@ impl Mpc {
         if !self.p.cfg.standing_detour || self.free.is_none() {
             return Vec::new();
         }
+        // Who stands was found once this tick, in `observe`.
         let mut standing = detour::standing_people(
-            obs.people,
+            &self.neighbours.standing,
             obs.obstacles,
-            self.p.standing_step,
             self.p.detour_clearance,
         );
         // A parked robot is passed like a person standing: its disc plus the soft margin.

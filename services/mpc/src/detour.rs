@@ -7,9 +7,9 @@
 //! local reference sideways, to a side that has room, turns the wait into a pass. People who
 //! walk are left to the predicted ellipses: their space changes every tick.
 
-use crate::neighbours::{OWN_ELLIPSE_M, stands};
+use crate::neighbours::OWN_ELLIPSE_M;
 use fonav_shared_types::geometry::{Ends, closest_on_polyline};
-use fonav_shared_types::{ObstacleForecast, StaticMap, Track};
+use fonav_shared_types::{ObstacleForecast, StaticMap};
 use glam::DVec2;
 
 /// Length over which the reference returns to the path on either side of the detour's flat part.
@@ -26,20 +26,17 @@ pub struct Standing {
     pub clearance: f64,
 }
 
-/// The people whose tracks moved less than `step_m` per tick over their whole history, each with
-/// the clearance `extra` beyond the largest semi-axis of the forecast ellipses at their position
+/// The people standing at `standing` (see [`crate::neighbours::stands`]), each with the
+/// clearance `extra` beyond the largest semi-axis of the forecast ellipses at their position
 /// (at least their slot-0 circle).
 pub fn standing_people(
-    people: &[Track],
+    standing: &[DVec2],
     forecast: &ObstacleForecast,
-    step_m: f64,
     extra: f64,
 ) -> Vec<Standing> {
-    people
+    standing
         .iter()
-        .filter(|t| stands(t, step_m))
-        .filter_map(|t| {
-            let now = t.current()?;
+        .map(|&now| {
             let radius = forecast
                 .slots
                 .iter()
@@ -47,10 +44,10 @@ pub fn standing_people(
                 .filter(|e| e.centre.distance(now) < OWN_ELLIPSE_M)
                 .map(|e| e.semi_axes.max_element())
                 .fold(0.0, f64::max);
-            Some(Standing {
+            Standing {
                 centre: now,
                 clearance: radius + extra,
-            })
+            }
         })
         .collect()
 }
@@ -156,7 +153,7 @@ mod tests {
     use super::*;
     use crate::fixtures::{corridor, line};
     use fonav_shared_types::geometry::MapSpec;
-    use fonav_shared_types::{Ellipse, ObstacleForecast};
+    use fonav_shared_types::{Ellipse, ObstacleForecast, Track};
 
     #[test]
     fn a_person_standing_near_the_upper_wall_is_passed_below() {
@@ -338,7 +335,9 @@ mod tests {
             ],
         };
         // Under 0.02 m/tick: 0.02 m over 2 ticks is (0.01 m/tick), 0.32 m is not.
-        let s = standing_people(&[still, walking], &forecast, 0.02, 0.45);
+        let mut at = Vec::new();
+        crate::neighbours::standing_from_tracks(&[still, walking], 0.02, &mut at);
+        let s = standing_people(&at, &forecast, 0.45);
         assert_eq!(s.len(), 1);
         assert_eq!(s[0].centre, DVec2::new(2.02, 1.0));
         assert!((s[0].clearance - 0.8).abs() < 1e-12);
