@@ -199,6 +199,9 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
         ep.record.end,
         ep.record.ticks
     );
+    if let Some(tally) = panel::decision_tally(&rec.frames) {
+        eprintln!("decisions in the drawn frames: {tally}");
+    }
     Ok(())
 }
 

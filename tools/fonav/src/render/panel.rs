@@ -4,6 +4,7 @@
 
 use super::{PERSON, ROBOT_COLOURS, Scene, Snapshot, WALL};
 use crate::fonts::{self, SANS};
+use fonav_shared_types::Decision;
 use fonav_sim::Collision;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -143,5 +144,61 @@ impl Panel<'_> {
             area.draw(&Text::new(format!("contact: {what}"), (PAD, y + PAD), red))?;
         }
         Ok(())
+    }
+}
+
+/// Each robot's decisions counted over `frames`, with the first tick of each ("robot 0: go 12
+/// from t1, yield 3 from t40"), so a GIF's
+/// interesting stretch can be found without watching it; `None` when no robot decided.
+pub(super) fn decision_tally(frames: &[Snapshot]) -> Option<String> {
+    let robots = frames.iter().map(|f| f.decisions.len()).max().unwrap_or(0);
+    let lines: Vec<String> = (0..robots)
+        .filter_map(|i| {
+            let counts: Vec<String> = Decision::ALL
+                .iter()
+                .filter_map(|&d| {
+                    let mut ticks = frames
+                        .iter()
+                        .filter(|f| f.decisions.get(i) == Some(&Some(d)))
+                        .map(|f| f.tick);
+                    let first = ticks.next()?;
+                    Some(format!("{} {} from t{first}", d.name(), 1 + ticks.count()))
+                })
+                .collect();
+            (!counts.is_empty()).then(|| format!("robot {i}: {}", counts.join(", ")))
+        })
+        .collect();
+    (!lines.is_empty()).then(|| lines.join("; "))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame(tick: u64, decisions: Vec<Option<Decision>>) -> Snapshot {
+        Snapshot {
+            tick,
+            robots: Vec::new(),
+            speeds: Vec::new(),
+            decisions,
+            people: Vec::new(),
+            plans: Vec::new(),
+            ellipses: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn the_tally_counts_each_robots_decisions_in_their_order() {
+        let (go, y) = (Some(Decision::Go), Some(Decision::Yield));
+        let frames = [
+            frame(3, vec![go, None]),
+            frame(6, vec![y, Some(Decision::PassLeft)]),
+            frame(9, vec![go, None]),
+        ];
+        assert_eq!(
+            decision_tally(&frames).as_deref(),
+            Some("robot 0: go 2 from t3, yield 1 from t6; robot 1: pass-left 1 from t6")
+        );
+        assert_eq!(decision_tally(&[frame(3, vec![None, None])]), None);
     }
 }
