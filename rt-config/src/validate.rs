@@ -319,6 +319,18 @@ fn mpc(c: &Check, cfg: &Config) -> Result<(), Error> {
         "s",
     )?;
     c.real(
+        "mpc.turn_around_deg",
+        m.turn_around_deg,
+        Interval::cc(0.0, 180.0),
+        "deg",
+    )?;
+    c.real(
+        "mpc.turn_clear_m",
+        m.turn_clear_m.get(),
+        Interval::cc(0.0, 20.0),
+        "m",
+    )?;
+    c.real(
         "mpc.yield_gap_m",
         m.yield_gap_m.get(),
         Interval::cc(0.0, 5.0),

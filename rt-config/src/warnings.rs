@@ -116,6 +116,13 @@ impl Config {
                 "with mpc.decisions = true the decisions are solved whenever people are near",
             );
         }
+        if m.turn_around_deg == 0.0 && m.turn_clear_m.get() != defaults.turn_clear_m.get() {
+            warn(
+                "mpc.turn_clear_m",
+                m.turn_clear_m.get().to_string(),
+                "it acts only with mpc.turn_around_deg > 0",
+            );
+        }
         let s = &self.safety;
         if !(s.enabled && s.evade) {
             for (key, value, default) in [
@@ -252,6 +259,14 @@ mod tests {
             ("predictor.network", "teacher"),
         ];
         assert_eq!(config(&teacher).warnings(), []);
+    }
+
+    #[test]
+    fn the_turns_clearance_warns_only_with_the_turn_off() {
+        let w = config(&[("mpc.turn_around_deg", "0"), ("mpc.turn_clear_m", "5")]).warnings();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert_eq!((w[0].key, w[0].value.as_str()), ("mpc.turn_clear_m", "5"));
+        assert_eq!(config(&[("mpc.turn_clear_m", "5")]).warnings(), []);
     }
 
     #[test]

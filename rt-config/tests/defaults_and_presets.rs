@@ -44,7 +44,8 @@ fn every_preset_builds() {
 }
 
 #[test]
-fn table1_only_disables_static_constraints_what_needs_them_and_the_safety_filter_and_the_student() {
+fn table1_only_disables_static_constraints_what_needs_them_the_safety_filter_the_turn_and_the_student()
+ {
     let cfg = Config::builder().preset("ral2025-table1").build().unwrap();
     assert!(!cfg.mpc.static_constraints);
     let mut expected = Config::default_config();
@@ -56,6 +57,7 @@ fn table1_only_disables_static_constraints_what_needs_them_and_the_safety_filter
     expected.mpc.decisions = false;
     expected.mpc.stall_decisions_s.0 = 0.0;
     expected.mpc.gap_acceptance = false;
+    expected.mpc.turn_around_deg = 0.0;
     expected.predictor.network = PredictorNetwork::Teacher;
     assert_eq!(cfg, expected);
 }

@@ -98,6 +98,8 @@ pub enum Outcome {
     ShiftedPlan,
     /// Braking within the robot's limits.
     Brake,
+    /// Turning in place towards the route, no solve (`mpc.turn_around_deg`).
+    TurnInPlace,
 }
 
 /// What the passive-safety filter did to a tick's command.

@@ -80,6 +80,7 @@ fn outcome() -> impl Strategy<Value = Outcome> {
         Outcome::DeadlineBestIterate,
         Outcome::ShiftedPlan,
         Outcome::Brake,
+        Outcome::TurnInPlace,
     ])
 }
 

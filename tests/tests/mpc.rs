@@ -221,3 +221,44 @@ fn a_start_inside_an_obstacle_brakes_instead_of_panicking() {
         out.command
     );
 }
+
+/// S1 without people, the robot started facing away from its route, with the turn in place on
+/// (default) or off.
+fn s1_facing_away(turn_around_deg: &str) -> Episode {
+    let mut s = Scenario::load("s1").unwrap();
+    s.file.people.clear();
+    s.person_routes.clear();
+    s.file.robots[0].heading_deg += 180.0;
+    let layers = ConfigLayers {
+        preset: Some("default".into()),
+        sets: vec![format!("mpc.turn_around_deg={turn_around_deg}")],
+        ..ConfigLayers::default()
+    };
+    let cfg = layers.build(Some(&s)).unwrap();
+    run(&s, &cfg, false)
+}
+
+#[test]
+fn a_robot_facing_away_from_its_route_turns_in_place_instead_of_reversing() {
+    let ep = s1_facing_away("120");
+    assert_eq!(ep.record.end, EndReason::Success);
+    let trace = &ep.record.robots[0];
+    // From 180° to within 20° at ω_max = 0.5 rad/s: 2.79 rad / 0.5 = 5.6 s, 28 ticks.
+    let turning = trace.outcomes.get(&Outcome::TurnInPlace).copied();
+    assert!(matches!(turning, Some(26..=30)), "{:?}", trace.outcomes);
+    let start = trace.poses[0].position();
+    let moved = trace.poses[..26]
+        .iter()
+        .map(|p| p.position().distance(start))
+        .fold(0.0, f64::max);
+    assert!(moved < 0.01, "moved {moved} m while turning");
+    assert!(trace.commands.iter().all(|c| c.v > -0.05), "never reverses");
+    // Without it the MPC drives backwards: reversing pays within its 4 s horizon.
+    let off = s1_facing_away("0");
+    let reverse = off.record.robots[0]
+        .commands
+        .iter()
+        .map(|c| c.v)
+        .fold(0.0, f64::min);
+    assert!(reverse < -0.3, "least speed {reverse}");
+}

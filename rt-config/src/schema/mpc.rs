@@ -133,6 +133,14 @@ pub struct MpcConfig {
     /// the decisions (as `decisions = true`) until it is 1 m clear of it, seconds, [0, 60];
     /// 0 = never.
     pub stall_decisions_s: Seconds,
+    /// A robot heading more than this many degrees away from its route's direction ahead, with
+    /// nobody within `turn_clear_m`, brakes and turns in place towards it before the MPC drives
+    /// on, [0, 180]; 0 = never. A half turn takes longer than the horizon, so the MPC alone
+    /// drives such a robot backwards (for tens of seconds at times).
+    pub turn_around_deg: f64,
+    /// Turning in place waits for, and stops when, a person or another robot is this near
+    /// (the MPC's plan handles them), metres, [0, 20].
+    pub turn_clear_m: Metres,
 }
 
 impl MpcConfig {

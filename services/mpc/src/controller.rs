@@ -14,6 +14,7 @@ use crate::problem::{Fleet, TickProblem};
 use crate::reference::LocalReference;
 use crate::scp::{Workspace, clamp_inputs, scp, solve};
 use crate::stall::Stall;
+use crate::turn::TurnAround;
 use fonav_shared_types::reference::Progress;
 use fonav_shared_types::{
     Command, ControlOutput, Controller, Observation, Outcome, Plan, Polygon, Pose, ReferenceSample,
@@ -22,6 +23,7 @@ use fonav_shared_types::{
 use std::time::{Duration, Instant};
 
 mod decide;
+mod turning;
 
 /// One robot's MPC.
 pub struct Mpc {
@@ -60,6 +62,8 @@ pub struct Mpc {
     fresh: Candidate,
     /// Where the robot has stood, and for how long (`mpc.stall_decisions_s`).
     stall: Stall,
+    /// Whether it is turning in place towards its route (`mpc.turn_around_deg`).
+    turn: TurnAround,
 }
 
 /// Slower than this, each tick is also solved from a fresh warm start, m/s.
@@ -108,6 +112,7 @@ impl Mpc {
             chosen: None,
             fresh: Candidate::default(),
             stall: Stall::default(),
+            turn: TurnAround::default(),
         }
     }
 
@@ -296,6 +301,7 @@ impl Controller for Mpc {
             c.previous = None;
         }
         self.stall = Stall::default();
+        self.turn = TurnAround::default();
     }
 
     fn control(&mut self, obs: &Observation<'_>) -> ControlOutput {
@@ -305,6 +311,9 @@ impl Controller for Mpc {
         }
         self.local_reference(obs.pose.position());
         self.observe(obs);
+        if let Some(out) = self.turn_around(obs) {
+            return out;
+        }
         let pos = obs.pose.position();
         let standing = self.standing(obs);
         self.select_statics(pos);

@@ -40,6 +40,7 @@ mod scp;
 mod slots;
 mod stall;
 mod sweep;
+mod turn;
 
 pub use constraints::fleet_at;
 pub use controller::{InstanceSolution, Mpc};
@@ -54,3 +55,4 @@ pub use panoc::{PanocExit, PanocSettings, PanocSolution};
 pub use params::MpcParams;
 pub use reference::LocalReference;
 pub use scp::clamp_inputs;
+pub use turn::TurnParams;

@@ -2,6 +2,7 @@
 //! from it and from the rest of the configuration once (paper symbols in the names).
 
 use crate::lane::LaneParams;
+use crate::turn::TurnParams;
 use fonav_rt_config::{Config, MpcConfig};
 use fonav_shared_types::limits::Limits;
 
@@ -62,6 +63,8 @@ pub struct MpcParams {
     /// Ticks near one spot after which the decisions are solved (`mpc.stall_decisions_s`
     /// over the tick, as in effect; 0 = never).
     pub stall_ticks: u32,
+    /// When to turn in place towards the route (`mpc.turn_around_deg`, `mpc.turn_clear_m`).
+    pub turn: TurnParams,
 }
 
 impl MpcParams {
@@ -104,6 +107,13 @@ impl MpcParams {
             },
             q_sweep: m.q_sweep_in_effect(),
             stall_ticks: (m.stall_decisions_in_effect_s() / c.timing.tick_s.get()).round() as u32,
+            turn: TurnParams {
+                start: m.turn_around_deg.to_radians(),
+                clear: m.turn_clear_m.get(),
+                nominal: r.nominal_speed_ratio * r.v_max_m_s.get(),
+                limits: r.limits(),
+                ts: c.timing.tick_s.get(),
+            },
         }
     }
 }

@@ -223,6 +223,7 @@ pub const fn outcome_code(outcome: Outcome) -> u32 {
         Outcome::DeadlineBestIterate => 2,
         Outcome::ShiftedPlan => 3,
         Outcome::Brake => 4,
+        Outcome::TurnInPlace => 5,
     }
 }
 
@@ -234,6 +235,7 @@ pub const fn outcome_from_code(code: u32) -> Option<Outcome> {
         2 => Outcome::DeadlineBestIterate,
         3 => Outcome::ShiftedPlan,
         4 => Outcome::Brake,
+        5 => Outcome::TurnInPlace,
         _ => return None,
     })
 }

@@ -136,12 +136,13 @@ fn outcome_codes_round_trip() {
         Outcome::DeadlineBestIterate,
         Outcome::ShiftedPlan,
         Outcome::Brake,
+        Outcome::TurnInPlace,
     ];
     for (i, o) in all.into_iter().enumerate() {
         assert_eq!(outcome_code(o), i as u32);
         assert_eq!(outcome_from_code(i as u32), Some(o));
     }
-    assert_eq!(outcome_from_code(5), None);
+    assert_eq!(outcome_from_code(6), None);
 }
 
 #[test]
