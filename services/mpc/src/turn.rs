@@ -11,7 +11,7 @@ use glam::DVec2;
 
 /// Turning ends with the heading this close to the route's direction, radians (20°).
 const DONE_RAD: f64 = 20.0 * std::f64::consts::PI / 180.0;
-/// The route's direction is the bearing of the first reference point this far ahead, m.
+/// The route's direction is towards the first reference point this far past the first, m.
 pub(crate) const AHEAD_M: f64 = 0.5;
 
 /// When to turn in place, and within which limits.
@@ -46,7 +46,8 @@ pub(crate) struct Situation {
     pub s0: Pose,
     /// Its last command.
     pub last: Command,
-    /// The first reference point [`AHEAD_M`] or more away (`None` near the goal).
+    /// The route's direction: from the first reference point to the first one [`AHEAD_M`] or
+    /// more past it (`None` near the goal).
     pub ahead: Option<DVec2>,
     /// Distance to the nearest person or other robot, m.
     pub nearest: f64,
@@ -65,9 +66,7 @@ impl TurnAround {
     /// This tick's command when the robot should turn in place, else `None` (the MPC drives).
     pub fn update(&mut self, tp: &TurnParams, now: &Situation) -> Option<Command> {
         let s0 = now.s0;
-        let error = now
-            .ahead
-            .map(|a| wrap_angle_diff((a - s0.position()).to_angle() - s0.theta));
+        let error = now.ahead.map(|a| wrap_angle_diff(a.to_angle() - s0.theta));
         let Some(error) = error.filter(|_| tp.start > 0.0 && now.nearest >= tp.clear) else {
             self.engaged = false;
             return None;
@@ -106,7 +105,7 @@ mod tests {
         }
     }
 
-    /// Standing at the origin facing +x, the route ahead at `deg` degrees with 20 m to go.
+    /// Standing at the origin facing +x, the route heading `deg` degrees with 20 m to go.
     fn at(deg: f64) -> Situation {
         Situation {
             s0: Pose::new(0.0, 0.0, 0.0),

@@ -10,12 +10,16 @@ impl Mpc {
     /// `None` (the MPC solves). Its plan stands where it is, for the other robots.
     pub(super) fn turn_around(&mut self, obs: &Observation<'_>) -> Option<ControlOutput> {
         let (s0, pos) = (obs.pose, obs.pose.position());
-        let ahead = self
-            .local
-            .points
-            .iter()
-            .copied()
-            .find(|p| p.distance(pos) >= AHEAD_M);
+        // The path's own direction from the docking point: the bearing of a reference point
+        // from the robot points sideways wherever the robot is off the path (a cut corner).
+        let ahead = self.local.points.first().and_then(|&r0| {
+            let r = self
+                .local
+                .points
+                .iter()
+                .find(|r| r.distance(r0) >= AHEAD_M)?;
+            Some(*r - r0)
+        });
         let people = self.neighbours.walkers.iter().map(|w| w.position);
         let robots = obs
             .fleet
