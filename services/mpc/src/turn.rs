@@ -93,14 +93,8 @@ mod tests {
             start: 120f64.to_radians(),
             clear: 3.0,
             nominal: 1.2,
-            limits: Limits {
-                v_min: -0.5,
-                v_max: 1.5,
-                omega_max: 0.5,
-                acc_min: -1.0,
-                acc_max: 1.0,
-                alpha_max: 3.0,
-            },
+            // The default robot's: ω_max 0.5 rad/s, v_min −0.5 m/s, ±1 m/s², 3 rad/s².
+            limits: fonav_rt_config::Config::default_config().robot.limits(),
             ts: 0.2,
         }
     }
