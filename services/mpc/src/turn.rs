@@ -51,8 +51,6 @@ pub(crate) struct Situation {
     pub ahead: Option<DVec2>,
     /// Distance to the nearest person or other robot, m.
     pub nearest: f64,
-    /// Route length left from the docking point, m.
-    pub remaining: f64,
 }
 
 /// Whether the robot is turning round; engaged past `start` where turning pays, until within
@@ -64,7 +62,13 @@ pub(crate) struct TurnAround {
 
 impl TurnAround {
     /// This tick's command when the robot should turn in place, else `None` (the MPC drives).
-    pub fn update(&mut self, tp: &TurnParams, now: &Situation) -> Option<Command> {
+    /// `remaining` gives the route length left, m; it is asked for only when a turn would start.
+    pub fn update(
+        &mut self,
+        tp: &TurnParams,
+        now: &Situation,
+        remaining: impl FnOnce() -> f64,
+    ) -> Option<Command> {
         let s0 = now.s0;
         let error = now.ahead.map(|a| wrap_angle_diff(a.to_angle() - s0.theta));
         let Some(error) = error.filter(|_| tp.start > 0.0 && now.nearest >= tp.clear) else {
@@ -74,7 +78,7 @@ impl TurnAround {
         self.engaged = if self.engaged {
             error.abs() > DONE_RAD
         } else {
-            error.abs() > tp.start && tp.pays(error, now.remaining)
+            error.abs() > tp.start && tp.pays(error, remaining())
         };
         // Brake to a stand, and turn at the rate that closes the error within a tick (at most
         // ω_max); the limits' clamp keeps both within reach of the last command.
@@ -99,14 +103,16 @@ mod tests {
         }
     }
 
-    /// Standing at the origin facing +x, the route heading `deg` degrees with 20 m to go.
+    /// 20 m of route left.
+    const TWENTY_M: fn() -> f64 = || 20.0;
+
+    /// Standing at the origin facing +x, the route heading `deg` degrees.
     fn at(deg: f64) -> Situation {
         Situation {
             s0: Pose::new(0.0, 0.0, 0.0),
             last: Command::default(),
             ahead: Some(DVec2::from_angle(deg.to_radians())),
             nearest: 10.0,
-            remaining: 20.0,
         }
     }
 
@@ -118,41 +124,33 @@ mod tests {
             last: Command::new(-0.5, 0.0),
             ..at(150.0)
         };
-        let u = t.update(&params(), &reversing).expect("turns");
+        let u = t.update(&params(), &reversing, TWENTY_M).expect("turns");
         assert!(
             (u.v - -0.3).abs() < 1e-12 && (u.omega - 0.5).abs() < 1e-12,
             "{u:?}"
         );
         // Behind-right: turns right.
         let mut t = TurnAround::default();
-        let u = t.update(&params(), &at(-150.0)).expect("turns");
+        let u = t.update(&params(), &at(-150.0), TWENTY_M).expect("turns");
         assert!((u.omega - -0.5).abs() < 1e-12);
     }
 
     #[test]
     fn it_keeps_turning_below_the_start_angle_until_within_twenty_degrees() {
         let mut t = TurnAround::default();
-        assert!(t.update(&params(), &at(90.0)).is_none());
-        assert!(t.update(&params(), &at(130.0)).is_some());
-        assert!(t.update(&params(), &at(90.0)).is_some());
-        assert!(t.update(&params(), &at(15.0)).is_none());
-        assert!(t.update(&params(), &at(90.0)).is_none());
+        assert!(t.update(&params(), &at(90.0), TWENTY_M).is_none());
+        assert!(t.update(&params(), &at(130.0), TWENTY_M).is_some());
+        assert!(t.update(&params(), &at(90.0), TWENTY_M).is_some());
+        assert!(t.update(&params(), &at(15.0), TWENTY_M).is_none());
+        assert!(t.update(&params(), &at(90.0), TWENTY_M).is_none());
     }
 
     #[test]
     fn it_turns_only_where_that_beats_reversing() {
         // A half turn takes π / 0.5 = 6.28 s; d / 1.2 + 6.28 < d / 0.5 from d = 5.39 m.
         let mut t = TurnAround::default();
-        let near_goal = Situation {
-            remaining: 5.3,
-            ..at(180.0)
-        };
-        assert!(t.update(&params(), &near_goal).is_none());
-        let far = Situation {
-            remaining: 5.5,
-            ..at(180.0)
-        };
-        assert!(t.update(&params(), &far).is_some());
+        assert!(t.update(&params(), &at(180.0), || 5.3).is_none());
+        assert!(t.update(&params(), &at(180.0), || 5.5).is_some());
     }
 
     #[test]
@@ -162,19 +160,19 @@ mod tests {
             nearest: 2.9,
             ..at(180.0)
         };
-        assert!(t.update(&params(), &crowded).is_none());
+        assert!(t.update(&params(), &crowded, TWENTY_M).is_none());
         let at_goal = Situation {
             ahead: None,
             ..at(180.0)
         };
-        assert!(t.update(&params(), &at_goal).is_none());
+        assert!(t.update(&params(), &at_goal, TWENTY_M).is_none());
         let off = TurnParams {
             start: 0.0,
             ..params()
         };
-        assert!(t.update(&off, &at(180.0)).is_none());
+        assert!(t.update(&off, &at(180.0), TWENTY_M).is_none());
         // Engaged, then someone comes within 3 m: handed back at once.
-        assert!(t.update(&params(), &at(180.0)).is_some());
-        assert!(t.update(&params(), &crowded).is_none());
+        assert!(t.update(&params(), &at(180.0), TWENTY_M).is_some());
+        assert!(t.update(&params(), &crowded, TWENTY_M).is_none());
     }
 }

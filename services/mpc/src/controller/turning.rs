@@ -2,6 +2,7 @@
 //! near, and the output while it turns.
 
 use super::Mpc;
+use crate::problem::Fleet;
 use crate::turn::{AHEAD_M, Situation};
 use fonav_shared_types::{ControlOutput, Observation, Outcome, Plan};
 
@@ -21,27 +22,27 @@ impl Mpc {
             Some(*r - r0)
         });
         let people = self.neighbours.walkers.iter().map(|w| w.position);
-        let robots = obs
-            .fleet
+        let robots = Fleet::new(obs.fleet, self.robot_id)
             .iter()
-            .filter(|plan| plan.robot_id != self.robot_id)
             .filter_map(|plan| plan.states.first().map(|s| s.position()));
         let nearest = people
             .chain(robots)
             .map(|q| q.distance(pos))
             .fold(f64::INFINITY, f64::min);
-        let remaining = self.reference[self.progress.docking().min(self.reference.len())..]
-            .windows(2)
-            .map(|w| w[0].position.distance(w[1].position))
-            .sum();
         let now = Situation {
             s0,
             last: obs.last_command,
             ahead,
             nearest,
-            remaining,
         };
-        let u = self.turn.update(&self.p.turn, &now)?;
+        // Summed only when a turn would start (O(samples) from the docking point).
+        let rest = &self.reference[self.progress.docking().min(self.reference.len())..];
+        let remaining = || {
+            rest.windows(2)
+                .map(|w| w[0].position.distance(w[1].position))
+                .sum()
+        };
+        let u = self.turn.update(&self.p.turn, &now, remaining)?;
         // The MPC starts afresh once the turn is done: its last plan drove the other way.
         self.previous = None;
         let plan = Plan {
